@@ -1,0 +1,95 @@
+// tearlab — command-line front end.
+//
+//   tearlab run SCENARIO [--set k=v]... [--out DIR] [--threads N] [--quiet] [--overwrite]
+//   tearlab mesh SCENARIO [...]     write the lattice and the FEM mesh to VTK, print statistics
+//   tearlab check SCENARIO [...]    validate a scenario and print it resolved
+//   tearlab spec [--markdown]       every scenario key with type, default, unit, range, doc
+//
+// Exit codes: 0 success, 1 runtime failure, 2 bad input (scenario, options, files).
+// Bad input is reported as ONE line: "tearlab: error: FILE:LINE: key 'K': reason".
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "apps/commands.hpp"
+#include "io/scenario.hpp"
+
+namespace {
+
+struct Common {
+  std::string scenario;
+  std::vector<std::string> sets;
+  tearlab::app::RunDirOptions dir;
+  int threads = 0;
+};
+
+void add_common(CLI::App* c, Common& o) {
+  c->add_option("scenario", o.scenario, "scenario file (TOML)")->required();
+  c->add_option("--set", o.sets, "override a key: section.key=value (repeatable)");
+  c->add_option("--out,-o", o.dir.out_override, "output directory (default: output.directory)");
+  c->add_option("--threads,-t", o.threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 1024));
+  c->add_flag("--quiet,-q", o.dir.quiet, "no progress or log lines on stdout");
+  c->add_flag("--overwrite", o.dir.overwrite, "replace an earlier run in the output directory");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"tearlab: forced tearing of thin sheets (lattice and shell FEM solvers)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "tearlab 0.1.0");
+
+  Common run_o, mesh_o, check_o;
+  CLI::App* run = app.add_subcommand("run", "run a scenario with the solver it names (solver.kind)");
+  add_common(run, run_o);
+  CLI::App* mesh = app.add_subcommand("mesh", "write the random lattice and the FEM mesh of a scenario to VTK");
+  add_common(mesh, mesh_o);
+  CLI::App* check = app.add_subcommand("check", "validate a scenario and print it with every default filled in");
+  check->add_option("scenario", check_o.scenario, "scenario file (TOML)")->required();
+  check->add_option("--set", check_o.sets, "override a key: section.key=value (repeatable)");
+  bool markdown = false;
+  CLI::App* spec = app.add_subcommand("spec", "print the reference of every scenario key");
+  spec->add_flag("--markdown", markdown, "Markdown (docs/scenario.md) instead of a TOML template");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+
+  using tearlab::io::SpecError;
+  try {
+    if (spec->parsed()) {
+      if (markdown) {
+        std::cout << tearlab::io::scenario_markdown();
+      } else {
+        // An empty file is a complete scenario: the paper's brittle cylinder.
+        const tearlab::io::Scenario defaults = tearlab::io::parse_scenario("", "defaults.toml");
+        std::cout << tearlab::io::resolved_toml(defaults);
+      }
+      return 0;
+    }
+    if (check->parsed()) {
+      const auto s = tearlab::io::load_scenario(check_o.scenario, check_o.sets);
+      std::cout << tearlab::io::resolved_toml(s);
+      return 0;
+    }
+    Common& o = run->parsed() ? run_o : mesh_o;
+    if (o.threads > 0) omp_set_num_threads(o.threads);
+    const auto s = tearlab::io::load_scenario(o.scenario, o.sets);
+    if (mesh->parsed()) return tearlab::app::cmd_mesh(s, o.dir);
+    return tearlab::app::cmd_run(s, o.dir);
+  } catch (const SpecError& e) {
+    std::fprintf(stderr, "tearlab: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tearlab: error: %s\n", e.what());
+    return 1;
+  }
+}

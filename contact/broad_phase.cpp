@@ -1,0 +1,319 @@
+// tearlab::contact — cell-list broad phase and Verlet list (algorithm in contact/broad_phase.hpp).
+#include "contact/broad_phase.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace tearlab::contact {
+
+// ------------------------------------------------------------------ ExclusionList
+
+ExclusionList ExclusionList::from_pairs(int num_points, const std::vector<IndexPair>& pairs) {
+  if (num_points < 0) throw std::out_of_range("ExclusionList: negative number of points");
+  ExclusionList ex;
+  const auto n = static_cast<std::size_t>(num_points);
+  ex.m_offsets.assign(n + 1, 0);
+  ex.m_count.assign(n, 0);
+  for (const IndexPair& p : pairs) {
+    if (p.i < 0 || p.j < 0 || p.i >= num_points || p.j >= num_points)
+      throw std::out_of_range("ExclusionList: pair index out of range");
+    if (p.i == p.j) continue;
+    ++ex.m_offsets[static_cast<std::size_t>(p.i) + 1];
+    ++ex.m_offsets[static_cast<std::size_t>(p.j) + 1];
+  }
+  for (std::size_t k = 0; k < n; ++k) ex.m_offsets[k + 1] += ex.m_offsets[k];
+  ex.m_adj.assign(static_cast<std::size_t>(ex.m_offsets[n]), 0);
+  std::vector<std::int64_t> fill(ex.m_offsets.begin(), ex.m_offsets.end() - 1);
+  for (const IndexPair& p : pairs) {
+    if (p.i == p.j) continue;
+    ex.m_adj[static_cast<std::size_t>(fill[static_cast<std::size_t>(p.i)]++)] = p.j;
+    ex.m_adj[static_cast<std::size_t>(fill[static_cast<std::size_t>(p.j)]++)] = p.i;
+  }
+  std::int64_t total = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    int* b = ex.m_adj.data() + ex.m_offsets[k];
+    int* e = ex.m_adj.data() + ex.m_offsets[k + 1];
+    std::sort(b, e);
+    ex.m_count[k] = static_cast<int>(std::unique(b, e) - b);
+    total += ex.m_count[k];
+  }
+  ex.m_num_pairs = total / 2;
+  return ex;
+}
+
+bool ExclusionList::excluded(int i, int j) const {
+  if (i < 0 || i >= num_points() || j < 0 || j >= num_points()) return false;
+  const int* b = partners(i);
+  const int* e = b + degree(i);
+  if (degree(i) <= 16) {
+    for (const int* p = b; p != e; ++p)
+      if (*p == j) return true;
+    return false;
+  }
+  return std::binary_search(b, e, j);
+}
+
+bool ExclusionList::remove(int i, int j) {
+  if (!excluded(i, j)) return false;
+  for (const auto& [a, b] : {std::pair<int, int>{i, j}, std::pair<int, int>{j, i}}) {
+    int* first = m_adj.data() + m_offsets[static_cast<std::size_t>(a)];
+    int* last = first + m_count[static_cast<std::size_t>(a)];
+    int* hit = std::lower_bound(first, last, b);
+    std::copy(hit + 1, last, hit);
+    --m_count[static_cast<std::size_t>(a)];
+  }
+  --m_num_pairs;
+  return true;
+}
+
+// ------------------------------------------------------------------ PairFinder
+
+namespace {
+
+constexpr std::uint64_t kEmpty = std::numeric_limits<std::uint64_t>::max();
+
+/// The 13 neighbour offsets (dx, dy, dz) with (dz, dy, dx) lexicographically > (0, 0, 0).
+std::array<std::array<int, 3>, 13> forward_offsets() {
+  std::array<std::array<int, 3>, 13> out{};
+  int k = 0;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        if (dz > 0 || (dz == 0 && (dy > 0 || (dy == 0 && dx > 0)))) out[k++] = {dx, dy, dz};
+  return out;
+}
+
+inline std::size_t hash_slot(std::uint64_t key, int bits) {
+  return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> (64 - bits));
+}
+
+/// Stable LSD radix sort of (keys, order) by keys, 11-bit digits, only as many passes as the
+/// largest key needs.
+void radix_sort(std::vector<std::uint64_t>& keys, std::vector<int>& order,
+                std::vector<std::uint64_t>& keys_tmp, std::vector<int>& order_tmp,
+                std::uint64_t max_key) {
+  constexpr int kBits = 11;
+  constexpr std::size_t kBuckets = std::size_t{1} << kBits;
+  const std::size_t n = keys.size();
+  keys_tmp.resize(n);
+  order_tmp.resize(n);
+  std::vector<std::size_t> count(kBuckets);
+  for (int shift = 0; shift < 64 && (max_key >> shift) != 0; shift += kBits) {
+    std::fill(count.begin(), count.end(), 0);
+    for (std::size_t k = 0; k < n; ++k) ++count[(keys[k] >> shift) & (kBuckets - 1)];
+    std::size_t sum = 0;
+    for (std::size_t b = 0; b < kBuckets; ++b) {
+      const std::size_t c = count[b];
+      count[b] = sum;
+      sum += c;
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t pos = count[(keys[k] >> shift) & (kBuckets - 1)]++;
+      keys_tmp[pos] = keys[k];
+      order_tmp[pos] = order[k];
+    }
+    keys.swap(keys_tmp);
+    order.swap(order_tmp);
+  }
+}
+
+}  // namespace
+
+std::vector<IndexPair> PairFinder::find(const Eigen::Matrix3Xd& X, double cutoff,
+                                        const ExclusionList* exclusion,
+                                        const PairPredicate& excluded) {
+  if (!(cutoff > 0.0) || !std::isfinite(cutoff))
+    throw std::invalid_argument("find_close_pairs: cutoff must be > 0");
+  const Eigen::Index n = X.cols();
+  if (n > std::numeric_limits<int>::max())
+    throw std::invalid_argument("find_close_pairs: too many points");
+  std::vector<IndexPair> result;
+  if (n < 2) return result;
+  if (!X.allFinite()) throw std::invalid_argument("find_close_pairs: non-finite coordinates");
+
+  // 1. Cell keys over the bounding box.
+  const Eigen::Vector3d lo = X.rowwise().minCoeff();
+  const Eigen::Vector3d hi = X.rowwise().maxCoeff();
+  std::array<std::uint64_t, 3> dims{};
+  double cells_total = 1.0;
+  for (int a = 0; a < 3; ++a) {
+    const double na = std::floor((hi(a) - lo(a)) / cutoff) + 1.0;
+    if (!(na < 4.0e18)) throw std::invalid_argument("find_close_pairs: bounding box too large");
+    dims[static_cast<std::size_t>(a)] = static_cast<std::uint64_t>(na);
+    cells_total *= na;
+  }
+  if (!(cells_total < 4.0e18))
+    throw std::invalid_argument("find_close_pairs: bounding box too large for the cutoff");
+  const std::uint64_t nx = dims[0], ny = dims[1], nz = dims[2];
+  const double inv = 1.0 / cutoff;
+  const auto un = static_cast<std::size_t>(n);
+  m_keys.resize(un);
+  m_order.resize(un);
+  std::uint64_t max_key = 0;
+  for (std::size_t k = 0; k < un; ++k) {
+    const Eigen::Index j = static_cast<Eigen::Index>(k);
+    std::array<std::uint64_t, 3> c{};
+    for (int a = 0; a < 3; ++a) {
+      const auto ua = static_cast<std::size_t>(a);
+      const auto ca = static_cast<std::uint64_t>((X(a, j) - lo(a)) * inv);
+      c[ua] = std::min(ca, dims[ua] - 1);
+    }
+    m_keys[k] = c[0] + nx * (c[1] + ny * c[2]);
+    max_key = std::max(max_key, m_keys[k]);
+    m_order[k] = static_cast<int>(k);
+  }
+
+  // 2. Sort points by cell (stable), find the runs (occupied cells).
+  radix_sort(m_keys, m_order, m_keys_tmp, m_order_tmp, max_key);
+  m_run_start.clear();
+  for (std::size_t k = 0; k < un; ++k)
+    if (k == 0 || m_keys[k] != m_keys[k - 1]) m_run_start.push_back(static_cast<int>(k));
+  const auto ncells = m_run_start.size();
+  m_run_start.push_back(static_cast<int>(un));
+
+  // 3. Hash table key -> run.
+  int bits = 4;
+  while ((std::size_t{1} << bits) < 2 * ncells) ++bits;
+  const std::size_t cap = std::size_t{1} << bits;
+  m_table_keys.assign(cap, kEmpty);
+  m_table_runs.assign(cap, -1);
+  for (std::size_t c = 0; c < ncells; ++c) {
+    const std::uint64_t key = m_keys[static_cast<std::size_t>(m_run_start[c])];
+    std::size_t s = hash_slot(key, bits);
+    while (m_table_keys[s] != kEmpty) s = (s + 1) & (cap - 1);
+    m_table_keys[s] = key;
+    m_table_runs[s] = static_cast<int>(c);
+  }
+  const auto lookup = [&](std::uint64_t key) -> int {
+    std::size_t s = hash_slot(key, bits);
+    while (true) {
+      const std::uint64_t k = m_table_keys[s];
+      if (k == key) return m_table_runs[s];
+      if (k == kEmpty) return -1;
+      s = (s + 1) & (cap - 1);
+    }
+  };
+
+  // 4. Candidate pairs, cell by cell, in fixed blocks of cells.
+  const double cut2 = cutoff * cutoff;
+  const auto offsets = forward_offsets();
+  constexpr std::size_t kCellsPerBlock = 2048;
+  const std::size_t nblocks = (ncells + kCellsPerBlock - 1) / kCellsPerBlock;
+  std::vector<std::vector<IndexPair>> block_pairs(nblocks);
+  const bool has_pred = static_cast<bool>(excluded);
+
+#pragma omp parallel for schedule(dynamic, 1) if (nblocks > 1)
+  for (std::size_t b = 0; b < nblocks; ++b) {
+    std::vector<IndexPair>& out = block_pairs[b];
+    const auto accept = [&](int p, int q) {
+      const int i = std::min(p, q), j = std::max(p, q);
+      if ((X.col(i) - X.col(j)).squaredNorm() >= cut2) return;
+      if (exclusion && exclusion->excluded(i, j)) return;
+      if (has_pred && excluded(i, j)) return;
+      out.push_back({i, j});
+    };
+    const std::size_t c1 = std::min(ncells, (b + 1) * kCellsPerBlock);
+    for (std::size_t c = b * kCellsPerBlock; c < c1; ++c) {
+      const int s0 = m_run_start[c], e0 = m_run_start[c + 1];
+      for (int p = s0; p < e0; ++p)
+        for (int q = p + 1; q < e0; ++q)
+          accept(m_order[static_cast<std::size_t>(p)], m_order[static_cast<std::size_t>(q)]);
+      const std::uint64_t key = m_keys[static_cast<std::size_t>(s0)];
+      const std::uint64_t ix = key % nx, iy = (key / nx) % ny, iz = key / (nx * ny);
+      for (const auto& o : offsets) {
+        const std::int64_t jx = static_cast<std::int64_t>(ix) + o[0];
+        const std::int64_t jy = static_cast<std::int64_t>(iy) + o[1];
+        const std::int64_t jz = static_cast<std::int64_t>(iz) + o[2];
+        if (jx < 0 || jy < 0 || jz < 0 || jx >= static_cast<std::int64_t>(nx) ||
+            jy >= static_cast<std::int64_t>(ny) || jz >= static_cast<std::int64_t>(nz))
+          continue;
+        const int run = lookup(static_cast<std::uint64_t>(jx) +
+                               nx * (static_cast<std::uint64_t>(jy) +
+                                     ny * static_cast<std::uint64_t>(jz)));
+        if (run < 0) continue;
+        const int s1 = m_run_start[static_cast<std::size_t>(run)];
+        const int e1 = m_run_start[static_cast<std::size_t>(run) + 1];
+        for (int p = s0; p < e0; ++p)
+          for (int q = s1; q < e1; ++q)
+            accept(m_order[static_cast<std::size_t>(p)], m_order[static_cast<std::size_t>(q)]);
+      }
+    }
+  }
+
+  // 5. Bucket by i (counting sort, block order), then sort each bucket by j.
+  std::vector<std::int64_t> start(un + 1, 0);
+  for (const auto& v : block_pairs)
+    for (const IndexPair& p : v) ++start[static_cast<std::size_t>(p.i) + 1];
+  for (std::size_t k = 0; k < un; ++k) start[k + 1] += start[k];
+  result.resize(static_cast<std::size_t>(start[un]));
+  {
+    std::vector<std::int64_t> fill(start.begin(), start.end() - 1);
+    for (const auto& v : block_pairs)
+      for (const IndexPair& p : v)
+        result[static_cast<std::size_t>(fill[static_cast<std::size_t>(p.i)]++)] = p;
+  }
+  const auto ni = static_cast<std::int64_t>(un);
+#pragma omp parallel for schedule(static) if (ni > 65536)
+  for (std::int64_t i = 0; i < ni; ++i) {
+    auto b = result.begin() + start[static_cast<std::size_t>(i)];
+    auto e = result.begin() + start[static_cast<std::size_t>(i) + 1];
+    if (e - b > 1) std::sort(b, e);
+  }
+  return result;
+}
+
+std::vector<IndexPair> find_close_pairs(const Eigen::Matrix3Xd& X, double cutoff,
+                                        const ExclusionList* exclusion,
+                                        const PairPredicate& excluded) {
+  PairFinder finder;
+  return finder.find(X, cutoff, exclusion, excluded);
+}
+
+// ------------------------------------------------------------------ VerletList
+
+VerletList::VerletList(double cutoff, double skin) : m_cutoff(cutoff), m_skin(skin) {
+  if (!(cutoff > 0.0) || !std::isfinite(cutoff))
+    throw std::invalid_argument("VerletList: cutoff must be > 0");
+  if (!(skin >= 0.0) || !std::isfinite(skin))
+    throw std::invalid_argument("VerletList: skin must be >= 0");
+}
+
+void VerletList::rebuild(const Eigen::Matrix3Xd& X, const ExclusionList* exclusion,
+                         const PairPredicate& excluded) {
+  m_pairs = m_finder.find(X, m_cutoff + m_skin, exclusion, excluded);
+  m_reference = X;
+  m_valid = true;
+  ++m_rebuilds;
+}
+
+double VerletList::max_displacement(const Eigen::Matrix3Xd& X) const {
+  if (!m_valid || X.cols() != m_reference.cols()) return 0.0;
+  const Eigen::Index n = X.cols();
+  double max2 = 0.0;
+#pragma omp parallel for reduction(max : max2) schedule(static) if (n > 65536)
+  for (Eigen::Index j = 0; j < n; ++j)
+    max2 = std::max(max2, (X.col(j) - m_reference.col(j)).squaredNorm());
+  return std::sqrt(max2);
+}
+
+bool VerletList::needs_rebuild(const Eigen::Matrix3Xd& X) const {
+  if (!m_valid || X.cols() != m_reference.cols()) return true;
+  return max_displacement(X) > 0.5 * m_skin;
+}
+
+bool VerletList::update(const Eigen::Matrix3Xd& X, const ExclusionList* exclusion,
+                        const PairPredicate& excluded) {
+  if (!needs_rebuild(X)) return false;
+  rebuild(X, exclusion, excluded);
+  return true;
+}
+
+void VerletList::include_pair(int i, int j) {
+  if (i == j) throw std::invalid_argument("VerletList::include_pair: i == j");
+  m_pairs.push_back({std::min(i, j), std::max(i, j)});
+}
+
+}  // namespace tearlab::contact

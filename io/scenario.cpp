@@ -1,0 +1,398 @@
+#include "io/scenario.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace tearlab::io {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+KeyDef D(std::string path, double def, Dim dim, double lo, double hi, bool lo_ex, bool hi_ex,
+         std::string doc) {
+  KeyDef k;
+  k.path = std::move(path);
+  k.type = ValueType::Double;
+  k.def = def;
+  k.dim = dim;
+  k.min = lo;
+  k.max = hi;
+  k.min_exclusive = lo_ex;
+  k.max_exclusive = hi_ex;
+  k.doc = std::move(doc);
+  return k;
+}
+KeyDef Pos(std::string path, double def, Dim dim, std::string doc) {  // > 0, finite
+  return D(std::move(path), def, dim, 0, 1e300, true, false, std::move(doc));
+}
+KeyDef NonNeg(std::string path, double def, Dim dim, std::string doc) {
+  return D(std::move(path), def, dim, 0, 1e300, false, false, std::move(doc));
+}
+KeyDef Any(std::string path, double def, Dim dim, std::string doc) {
+  return D(std::move(path), def, dim, -1e300, 1e300, false, false, std::move(doc));
+}
+KeyDef E(std::string path, std::string def, std::vector<std::string> choices, std::string doc) {
+  KeyDef k;
+  k.path = std::move(path);
+  k.type = ValueType::Enum;
+  k.def = std::move(def);
+  k.choices = std::move(choices);
+  k.doc = std::move(doc);
+  return k;
+}
+KeyDef S(std::string path, std::string def, std::string doc) {
+  KeyDef k;
+  k.path = std::move(path);
+  k.type = ValueType::String;
+  k.def = std::move(def);
+  k.doc = std::move(doc);
+  return k;
+}
+KeyDef B(std::string path, bool def, std::string doc) {
+  KeyDef k;
+  k.path = std::move(path);
+  k.type = ValueType::Bool;
+  k.def = def;
+  k.doc = std::move(doc);
+  return k;
+}
+KeyDef I(std::string path, std::int64_t def, double lo, double hi, std::string doc) {
+  KeyDef k;
+  k.path = std::move(path);
+  k.type = ValueType::Int;
+  k.def = def;
+  k.min = lo;
+  k.max = hi;
+  k.doc = std::move(doc);
+  return k;
+}
+KeyDef V3(std::string path, std::vector<double> def, Dim dim, std::string doc) {
+  KeyDef k;
+  k.path = std::move(path);
+  k.type = ValueType::Vec3;
+  k.def = std::move(def);
+  k.dim = dim;
+  k.doc = std::move(doc);
+  return k;
+}
+KeyDef L(std::string path, std::vector<std::string> def, std::vector<std::string> choices,
+         std::string doc) {
+  KeyDef k;
+  k.path = std::move(path);
+  k.type = ValueType::StringList;
+  k.def = std::move(def);
+  k.choices = std::move(choices);
+  k.doc = std::move(doc);
+  return k;
+}
+
+const std::vector<std::string> kEdges = {"x0", "x1", "y0", "y1"};
+const std::vector<std::string> kFields = {"displacement",     "velocity",        "stretching_energy",
+                                          "bending_energy",   "plastic_strain",  "bond_strain",
+                                          "broken",           "reference_position"};
+
+std::vector<KeyDef> make_keys() {
+  return {
+      E("units.system", "nondimensional", {"nondimensional", "SI"},
+        "nondimensional: lengths in h, stresses in E, densities in rho, times in h/c (c = sqrt(E/rho)); SI: m, Pa, kg/m^3, s"),
+
+      Pos("sheet.length", 1280, Dim::Length, "sheet extent along the tool path (x)"),
+      Pos("sheet.width", 320, Dim::Length, "sheet extent across the tool path (y)"),
+      Pos("sheet.thickness", 1, Dim::Length, "sheet thickness h (the lattice has mean area h^2 per site)"),
+      NonNeg("sheet.notch_length", 150, Dim::Length, "length of the notch cut in from the short edge x = 0"),
+      NonNeg("sheet.notch_width", 100, Dim::Length, "width of the notch (0: a slit)"),
+      Any("sheet.notch_y", 0, Dim::Length, "y of the notch centre line"),
+      L("sheet.clamped", {"y0", "y1"}, kEdges, "clamped edges: x0 (x = 0), x1 (x = length), y0 (y = -width/2), y1 (y = +width/2)"),
+      I("sheet.seed", 1, 0, 9.2e18, "seed of the random lattice (same seed, same lattice)"),
+      D("sheet.min_spacing", 0.7, Dim::Ratio, 0.1, 0.84, false, false,
+        "minimum distance between lattice sites, as a fraction of h"),
+      S("sheet.mesh_file", "", "optional gmsh .geo or .msh sheet replacing the rectangle (path relative to the scenario file)"),
+
+      Pos("material.E", 1, Dim::Stress, "Young's modulus E"),
+      D("material.nu", 0.3, Dim::Ratio, -1, 0.5, true, true, "Poisson ratio (FEM; the lattice reports its own)"),
+      Pos("material.density", 1, Dim::Density, "mass density rho"),
+      D("material.yield_strain", kInf, Dim::Strain, 0, kInf, true, false,
+        "yield strain sigma_y/E of the ideal elastic-plastic law; inf: elastic until fracture"),
+      Pos("material.fracture_strain", 0.4, Dim::Strain, "fracture strain gamma_s: an element breaks when its tensile or shear strain exceeds it"),
+
+      E("tool.shape", "cylinder", {"cylinder", "blade", "cone"}, "rigid tool: cylinder (axis normal to the sheet), blade (tilted rectangular plate), cone (apex down)"),
+      Pos("tool.diameter", 100, Dim::Length, "cylinder diameter D"),
+      Pos("tool.blade_width", 15, Dim::Length, "blade width b (across the path)"),
+      Pos("tool.blade_thickness", 2, Dim::Length, "blade thickness (along the path)"),
+      D("tool.tilt", 45, Dim::Angle, 0, 85, false, false, "blade tilt from the sheet normal, leaning into the motion"),
+      D("tool.half_angle", 45, Dim::Angle, 1, 89, false, false, "cone half-angle"),
+      D("tool.height", kInf, Dim::Length, 0, kInf, true, false, "tool extent along its own axis (inf: unbounded)"),
+      V3("tool.start", {100, 0, 0}, Dim::Length, "reference point of the tool at t = 0 (cylinder axis at z = 0; blade bottom-edge centre; cone apex)"),
+      V3("tool.direction", {1, 0, 0}, Dim::None, "direction of the tool path (normalised)"),
+      Pos("tool.speed", 0.01, Dim::Velocity, "tool speed (quasi-static: well below the wave speed c)"),
+      Pos("tool.travel", 1000, Dim::Length, "distance the tool travels; the run ends there"),
+      NonNeg("tool.friction", 0.25, Dim::Ratio, "Coulomb friction coefficient mu between tool and sheet (static = dynamic)"),
+      Pos("tool.stiffness", 1, Dim::Ratio, "contact penalty stiffness, in units of E h (force per length of overlap)"),
+
+      B("substrate.enabled", false, "rigid substrate (half-space) under the sheet"),
+      Any("substrate.height", -1, Dim::Length, "z of the substrate surface"),
+      Pos("substrate.stiffness", 1, Dim::Ratio, "substrate penalty stiffness, in units of E h"),
+      NonNeg("substrate.friction", 0, Dim::Ratio, "Coulomb friction coefficient between substrate and sheet"),
+
+      E("solver.kind", "lattice", {"lattice", "fem"}, "which solver runs the scenario"),
+      D("solver.lattice.dt_factor", 0.5, Dim::Ratio, 0, 1, true, false, "time step as a fraction of the Gershgorin bound 2/omega_max (measured stability limit: 1.5-2 times the bound)"),
+      NonNeg("solver.lattice.damping", 0.05, Dim::Ratio, "viscous damping rate, in units of c/h"),
+      Pos("solver.lattice.repulsion_stiffness", 1, Dim::Ratio, "self-avoidance stiffness between non-bonded sites, in units of E h"),
+      Pos("solver.lattice.skin", 0.3, Dim::Length, "Verlet skin of the self-contact neighbour list"),
+      Pos("solver.lattice.contact_radius", 0.5, Dim::Length, "radius of a site for tool and substrate contact"),
+      Pos("solver.fem.mesh_size", 4, Dim::Length, "target element size away from the crack band"),
+      Pos("solver.fem.band_size", 1, Dim::Length, "element size in the refined band along the expected crack path"),
+      NonNeg("solver.fem.band_halfwidth", 0, Dim::Length, "half-width of the refined band (0: the tool diameter)"),
+      I("solver.fem.layers", 5, 5, 99, "integration layers through the thickness"),
+      S("solver.fem.petsc_options", "", "extra PETSc options (prefix tearlab_), e.g. \"-tearlab_snes_monitor\""),
+
+      S("output.directory", "", "output directory (default: out/<scenario name>); relative to the working directory"),
+      Pos("output.frame_interval", 20, Dim::Length, "tool travel between VTK frames"),
+      Pos("output.history_interval", 1, Dim::Length, "tool travel between rows of history.csv"),
+      L("output.fields", kFields, kFields, "fields written to the VTK frames"),
+  };
+}
+
+SpecError err(const Scenario& s, const std::string& key, const std::string& why) {
+  return SpecError(s.source_file, s.resolved.line(key), key, why);
+}
+
+// Distance from the point (x, y) to the sheet material: the rectangle
+// [0, L] x [-W/2, W/2] minus the notch [0, nl] x [ny - nw/2, ny + nw/2].
+// Zero inside the material.
+double distance_to_material(const SheetParams& sh, double x, double y) {
+  const double hw = 0.5 * sh.width;
+  const double nlo = sh.notch_y - 0.5 * sh.notch_width, nhi = sh.notch_y + 0.5 * sh.notch_width;
+  const bool in_notch_band = y > nlo && y < nhi && sh.notch_length > 0 && sh.notch_width > 0;
+  const double cx = std::clamp(x, 0.0, sh.length), cy = std::clamp(y, -hw, hw);
+  double d = std::hypot(x - cx, y - cy);
+  const bool q_in_notch = cx < sh.notch_length && cy > nlo && cy < nhi && in_notch_band;
+  if (q_in_notch) d += std::min({sh.notch_length - cx, cy - nlo, nhi - cy});
+  return d;
+}
+
+// Radius of the tool's footprint in the sheet plane (z = 0) when its reference point
+// is at height z (a lower bound for the blade: half its width).
+double footprint_radius(const ToolParams& t, double z, double thickness) {
+  if (t.shape == "cylinder") return std::abs(z) <= 0.5 * t.height ? 0.5 * t.diameter : -1;
+  if (t.shape == "blade") {
+    // bottom edge at z; reaches the plane if it is at or below it and tall enough
+    const double reach = t.height * std::cos(t.tilt_deg * M_PI / 180.0);
+    return (z <= 0.5 * thickness && z + reach >= 0) ? 0.5 * t.blade_width : -1;
+  }
+  // cone: apex at z, opening upwards
+  if (z > 0) return -1;
+  const double r = -z * std::tan(t.half_angle_deg * M_PI / 180.0);
+  return (-z <= t.height) ? r : t.height * std::tan(t.half_angle_deg * M_PI / 180.0);
+}
+
+void check_physics(Scenario& s) {
+  const SheetParams& sh = s.sheet;
+  if (sh.notch_length >= sh.length)
+    throw err(s, "sheet.notch_length",
+              fmt::format("notch length {} is not shorter than the sheet length {}", sh.notch_length, sh.length));
+  if (sh.notch_width >= sh.width)
+    throw err(s, "sheet.notch_width",
+              fmt::format("notch width {} is not narrower than the sheet width {}", sh.notch_width, sh.width));
+  if (std::abs(sh.notch_y) + 0.5 * sh.notch_width >= 0.5 * sh.width)
+    throw err(s, "sheet.notch_y",
+              fmt::format("the notch (centre y = {}, width {}) reaches past the sheet edge |y| = {}",
+                          sh.notch_y, sh.notch_width, 0.5 * sh.width));
+  if (sh.notch_width > 0 && sh.notch_length == 0)
+    throw err(s, "sheet.notch_length", "a notch of nonzero width needs a nonzero length");
+
+  ToolParams& t = s.tool;
+  const double dn = std::sqrt(t.direction[0] * t.direction[0] + t.direction[1] * t.direction[1] +
+                              t.direction[2] * t.direction[2]);
+  if (!(dn > 1e-12) || !std::isfinite(dn)) throw err(s, "tool.direction", "must be a nonzero vector");
+  for (double& c : t.direction) c /= dn;
+  for (int i = 0; i < 3; ++i)
+    if (!std::isfinite(t.start[static_cast<std::size_t>(i)])) throw err(s, "tool.start", "components must be finite");
+
+  // The tool must meet the sheet somewhere along its path ...
+  const int n = 2000;
+  bool meets = false;
+  for (int i = 0; i <= n && !meets; ++i) {
+    const double sp = t.travel * i / n;
+    const double x = t.start[0] + t.direction[0] * sp, y = t.start[1] + t.direction[1] * sp,
+                 z = t.start[2] + t.direction[2] * sp;
+    const double r = footprint_radius(t, z, sh.thickness);
+    if (r > 0 && distance_to_material(sh, x, y) < r) meets = true;
+  }
+  if (!meets)
+    throw err(s, "tool.start",
+              fmt::format("the {} never meets the sheet along its path (start [{}, {}, {}], direction "
+                          "[{:.3g}, {:.3g}, {:.3g}], travel {})",
+                          t.shape, t.start[0], t.start[1], t.start[2], t.direction[0], t.direction[1],
+                          t.direction[2], t.travel));
+  // ... and must not start buried in it (an in-plane tool may touch the notch faces).
+  if (t.shape == "cylinder") {
+    const double r0 = footprint_radius(t, t.start[2], sh.thickness);
+    // depth of overlap: sample the footprint disk's boundary and centre
+    double worst = 0;
+    for (int k = 0; k < 64 && r0 > 0; ++k) {
+      for (double f : {0.25, 0.5, 0.75, 0.98}) {
+        const double a = 2 * M_PI * k / 64;
+        const double px = t.start[0] + f * r0 * std::cos(a), py = t.start[1] + f * r0 * std::sin(a);
+        if (distance_to_material(sh, px, py) == 0 && px > 0 && px < sh.length &&
+            std::abs(py) < 0.5 * sh.width)
+          worst = std::max(worst, (1 - f) * r0);
+      }
+    }
+    if (worst > sh.thickness)
+      throw err(s, "tool.start",
+                fmt::format("the cylinder starts overlapping the sheet material by about {:.3g}; start it "
+                            "in the notch or outside the sheet",
+                            worst));
+  }
+
+  if (s.substrate.enabled && s.substrate.height > -0.5 * sh.thickness + 1e-12)
+    throw err(s, "substrate.height",
+              fmt::format("the substrate surface z = {} cuts through the sheet (mid-plane z = 0, "
+                          "thickness {}): it must be below -thickness/2",
+                          s.substrate.height, sh.thickness));
+  if (s.output.frame_interval < s.output.history_interval)
+    throw err(s, "output.frame_interval",
+              fmt::format("frame interval {} is shorter than the history interval {}",
+                          s.output.frame_interval, s.output.history_interval));
+}
+
+}  // namespace
+
+const Spec& scenario_spec() {
+  static const Spec spec(make_keys());
+  return spec;
+}
+
+Scenario parse_scenario(const std::string& text, const std::string& file,
+                        const std::vector<std::string>& overrides) {
+  Scenario s;
+  s.source_file = file;
+  s.name = std::filesystem::path(file).stem().string();
+  s.resolved = scenario_spec().resolve(text, file, overrides);
+  const Resolved& r = s.resolved;
+
+  s.si_units = r.get_string("units.system") == "SI";
+  s.sheet.length = r.get_double("sheet.length");
+  s.sheet.width = r.get_double("sheet.width");
+  s.sheet.thickness = r.get_double("sheet.thickness");
+  s.sheet.notch_length = r.get_double("sheet.notch_length");
+  s.sheet.notch_width = r.get_double("sheet.notch_width");
+  s.sheet.notch_y = r.get_double("sheet.notch_y");
+  s.sheet.clamped = r.get_list("sheet.clamped");
+  s.sheet.seed = static_cast<std::uint64_t>(r.get_int("sheet.seed"));
+  s.sheet.min_spacing = r.get_double("sheet.min_spacing");
+  s.sheet.mesh_file = r.get_string("sheet.mesh_file");
+  if (!s.sheet.mesh_file.empty()) {
+    namespace fs = std::filesystem;
+    fs::path p(s.sheet.mesh_file);
+    if (p.is_relative()) p = fs::path(file).parent_path() / p;
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec))
+      throw err(s, "sheet.mesh_file", fmt::format("mesh file '{}' does not exist", p.string()));
+    std::ifstream probe(p);
+    if (!probe) throw err(s, "sheet.mesh_file", fmt::format("mesh file '{}' is not readable", p.string()));
+    const std::string ext = p.extension().string();
+    if (ext != ".geo" && ext != ".msh")
+      throw err(s, "sheet.mesh_file", fmt::format("'{}' is neither a .geo nor a .msh file", p.string()));
+    s.sheet.mesh_file = fs::absolute(p).lexically_normal().string();
+  }
+
+  s.material.E = r.get_double("material.E");
+  s.material.nu = r.get_double("material.nu");
+  s.material.density = r.get_double("material.density");
+  s.material.yield_strain = r.get_double("material.yield_strain");
+  s.material.fracture_strain = r.get_double("material.fracture_strain");
+
+  s.tool.shape = r.get_string("tool.shape");
+  s.tool.diameter = r.get_double("tool.diameter");
+  s.tool.blade_width = r.get_double("tool.blade_width");
+  s.tool.blade_thickness = r.get_double("tool.blade_thickness");
+  s.tool.tilt_deg = r.get_double("tool.tilt");
+  s.tool.half_angle_deg = r.get_double("tool.half_angle");
+  s.tool.height = r.get_double("tool.height");
+  const auto& st = r.get_vec("tool.start");
+  const auto& dir = r.get_vec("tool.direction");
+  for (std::size_t i = 0; i < 3; ++i) {
+    s.tool.start[i] = st[i];
+    s.tool.direction[i] = dir[i];
+  }
+  s.tool.speed = r.get_double("tool.speed");
+  s.tool.travel = r.get_double("tool.travel");
+  s.tool.friction = r.get_double("tool.friction");
+  s.tool.stiffness = r.get_double("tool.stiffness");
+
+  s.substrate.enabled = r.get_bool("substrate.enabled");
+  s.substrate.height = r.get_double("substrate.height");
+  s.substrate.stiffness = r.get_double("substrate.stiffness");
+  s.substrate.friction = r.get_double("substrate.friction");
+
+  s.solver_kind = r.get_string("solver.kind");
+  s.lattice.dt_factor = r.get_double("solver.lattice.dt_factor");
+  s.lattice.damping = r.get_double("solver.lattice.damping");
+  s.lattice.repulsion_stiffness = r.get_double("solver.lattice.repulsion_stiffness");
+  s.lattice.skin = r.get_double("solver.lattice.skin");
+  s.lattice.contact_radius = r.get_double("solver.lattice.contact_radius");
+  s.fem.mesh_size = r.get_double("solver.fem.mesh_size");
+  s.fem.band_size = r.get_double("solver.fem.band_size");
+  s.fem.band_halfwidth = r.get_double("solver.fem.band_halfwidth");
+  s.fem.layers = r.get_int("solver.fem.layers");
+  s.fem.petsc_options = r.get_string("solver.fem.petsc_options");
+
+  s.output.directory = r.get_string("output.directory");
+  if (s.output.directory.empty()) s.output.directory = "out/" + s.name;
+  s.output.frame_interval = r.get_double("output.frame_interval");
+  s.output.history_interval = r.get_double("output.history_interval");
+  s.output.fields = r.get_list("output.fields");
+
+  check_physics(s);
+  return s;
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw SpecError(path, 0, "", "scenario file does not exist");
+  if (fs::is_directory(path, ec)) throw SpecError(path, 0, "", "is a directory, not a scenario file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SpecError(path, 0, "", "scenario file is not readable");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_scenario(ss.str(), path, overrides);
+}
+
+std::string units_banner(const Scenario& s) {
+  return s.si_units ? "units: SI (m, Pa, kg/m^3, s)"
+                    : "units: non-dimensional (h = 1, E = 1, rho = 1; time in h/c, c = sqrt(E/rho))";
+}
+
+std::string resolved_toml(const Scenario& s) {
+  std::string header = fmt::format(
+      "# tearlab resolved scenario: every key with its value; (default) marks keys not set by the user.\n"
+      "# source: {}\n# {}\n",
+      s.source_file, units_banner(s));
+  return scenario_spec().to_toml(s.resolved, s.si_units, header);
+}
+
+std::string scenario_markdown() {
+  return scenario_spec().to_markdown(
+      "Scenario file reference",
+      "A scenario is a TOML file describing one tearing experiment. Every key is optional and has the "
+      "default shown; unknown keys are errors. Generated by `tearlab spec --markdown` from the spec in "
+      "`io/scenario.cpp`; do not edit by hand.\n\n"
+      "Units: with `units.system = \"nondimensional\"` (the default) lengths are in sheet thicknesses h, "
+      "stresses in E, densities in rho and times in h/c with c = sqrt(E/rho). With `\"SI\"` every value is "
+      "read in SI units. Angles are in degrees.\n\n"
+      "Coordinates: the sheet lies in z = 0 with x in [0, length] along the tool path and y in "
+      "[-width/2, width/2]; the notch is cut in from the edge x = 0.\n\n"
+      "Any key can be overridden from the command line: `--set section.key=value` (TOML syntax for the "
+      "value; bare words are strings).");
+}
+
+}  // namespace tearlab::io

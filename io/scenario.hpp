@@ -1,0 +1,111 @@
+#pragma once
+// A tearing experiment as plain data: the scenario.
+//
+// Read from a TOML file (see docs/scenario.md, generated from the spec in
+// scenario.cpp by `tearlab spec`), checked key by key against the spec and then as a
+// whole for physical sense (thickness > 0, a notch shorter than the sheet, a tool
+// whose path meets the sheet, ...). Each solver takes a Scenario and nothing else.
+//
+// Coordinates: the sheet lies in z = 0, x in [0, length] along the tool path,
+// y in [-width/2, width/2]; the notch is cut in from the short edge x = 0, centred
+// at y = notch_y. Edge names: "x0" (x = 0), "x1" (x = length), "y0" (y = -width/2),
+// "y1" (y = +width/2).
+//
+// Units: non-dimensional by default (lengths in h, stresses in E, densities in rho,
+// times in h/c with c = sqrt(E/rho)); with units.system = "SI" every value is read
+// in SI units (m, Pa, kg/m^3, s) and outputs say so in their headers.
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "io/spec.hpp"
+
+namespace tearlab::io {
+
+struct SheetParams {
+  double length = 0, width = 0, thickness = 0;  // [h]
+  double notch_length = 0, notch_width = 0, notch_y = 0;
+  std::vector<std::string> clamped;  // edge names
+  std::uint64_t seed = 1;
+  double min_spacing = 0.7;          // [h] minimum site distance of the random lattice
+  std::string mesh_file;             // optional user sheet (.geo/.msh), absolute path
+};
+
+struct MaterialParams {
+  double E = 1, nu = 0.3, density = 1;
+  double yield_strain = 0;     // sigma_y / E; +inf: elastic until fracture
+  double fracture_strain = 0;  // gamma_s
+};
+
+struct ToolParams {
+  std::string shape;  // cylinder | blade | cone
+  double diameter = 0;                         // cylinder D
+  double blade_width = 0, blade_thickness = 0, tilt_deg = 0;  // blade
+  double half_angle_deg = 0;                   // cone
+  double height = 0;                           // tool extent along its axis
+  std::array<double, 3> start{}, direction{};  // direction is normalised
+  double speed = 0, travel = 0, friction = 0, stiffness = 0;
+};
+
+struct SubstrateParams {
+  bool enabled = false;
+  double height = 0, stiffness = 0, friction = 0;
+};
+
+struct LatticeSolverParams {
+  double dt_factor = 0, damping = 0, repulsion_stiffness = 0, skin = 0;
+  double contact_radius = 0;
+};
+
+struct FemSolverParams {
+  double mesh_size = 0, band_size = 0, band_halfwidth = 0;
+  std::int64_t layers = 5;
+  std::string petsc_options;
+};
+
+struct OutputParams {
+  std::string directory;           // resolved against the working directory
+  double frame_interval = 0;       // [h] of tool travel between VTK frames
+  double history_interval = 0;     // [h] of tool travel between history rows
+  std::vector<std::string> fields;
+};
+
+struct Scenario {
+  std::string source_file;  // path as given
+  std::string name;         // file stem
+  bool si_units = false;
+  SheetParams sheet;
+  MaterialParams material;
+  ToolParams tool;
+  SubstrateParams substrate;
+  std::string solver_kind;  // lattice | fem
+  LatticeSolverParams lattice;
+  FemSolverParams fem;
+  OutputParams output;
+  Resolved resolved;  // every key with its value, for echoing and for solver sub-tables
+};
+
+/// The declared keys of a scenario file.
+const Spec& scenario_spec();
+
+/// Reads, validates and resolves a scenario file. Throws SpecError (one message, naming
+/// the file, the line where known, the key and the reason) for any problem, including a
+/// missing or unreadable file.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// Same from text (`file` is used in messages and to resolve relative paths).
+Scenario parse_scenario(const std::string& text, const std::string& file,
+                        const std::vector<std::string>& overrides = {});
+
+/// The resolved scenario as TOML (scenario.resolved.toml).
+std::string resolved_toml(const Scenario& s);
+
+/// docs/scenario.md
+std::string scenario_markdown();
+
+/// Header line for every output file: the units system in words.
+std::string units_banner(const Scenario& s);
+
+}  // namespace tearlab::io

@@ -1,0 +1,436 @@
+#include "io/spec.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace tearlab::io {
+
+std::string unit_of(Dim d, bool si) {
+  switch (d) {
+    case Dim::None: return "-";
+    case Dim::Length: return si ? "m" : "h";
+    case Dim::Stress: return si ? "Pa" : "E";
+    case Dim::Density: return si ? "kg/m^3" : "rho";
+    case Dim::Velocity: return si ? "m/s" : "c";
+    case Dim::Time: return si ? "s" : "h/c";
+    case Dim::Angle: return "deg";
+    case Dim::Strain: return "1";
+    case Dim::Stiffness: return si ? "Pa" : "E";
+    case Dim::Ratio: return "1";
+  }
+  return "-";
+}
+
+SpecError::SpecError(std::string file, int line, std::string key, std::string reason)
+    : std::runtime_error([&] {
+        std::string loc = file;
+        if (line > 0) loc += fmt::format(":{}", line);
+        if (key.empty()) return fmt::format("{}: {}", loc, reason);
+        return fmt::format("{}: key '{}': {}", loc, key, reason);
+      }()),
+      file_(std::move(file)),
+      line_(line),
+      key_(std::move(key)),
+      reason_(std::move(reason)) {}
+
+// ------------------------------------------------------------------ Resolved
+namespace {
+template <class T>
+const T& get_as(const std::map<std::string, Value>& m, const std::string& p) {
+  auto it = m.find(p);
+  if (it == m.end()) throw std::logic_error("scenario key not declared: " + p);
+  const T* v = std::get_if<T>(&it->second);
+  if (!v) throw std::logic_error("scenario key has another type: " + p);
+  return *v;
+}
+}  // namespace
+
+bool Resolved::get_bool(const std::string& p) const { return get_as<bool>(values, p); }
+std::int64_t Resolved::get_int(const std::string& p) const { return get_as<std::int64_t>(values, p); }
+double Resolved::get_double(const std::string& p) const { return get_as<double>(values, p); }
+const std::string& Resolved::get_string(const std::string& p) const {
+  return get_as<std::string>(values, p);
+}
+const std::vector<double>& Resolved::get_vec(const std::string& p) const {
+  return get_as<std::vector<double>>(values, p);
+}
+const std::vector<std::string>& Resolved::get_list(const std::string& p) const {
+  return get_as<std::vector<std::string>>(values, p);
+}
+int Resolved::line(const std::string& p) const {
+  auto it = lines.find(p);
+  return it == lines.end() ? 0 : it->second;
+}
+bool Resolved::from_user(const std::string& p) const {
+  auto it = user.find(p);
+  return it != user.end() && it->second;
+}
+
+// ------------------------------------------------------------------ helpers
+namespace {
+
+std::size_t levenshtein(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      std::size_t sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string last_component(const std::string& p) {
+  auto k = p.rfind('.');
+  return k == std::string::npos ? p : p.substr(k + 1);
+}
+
+std::string type_name(ValueType t) {
+  switch (t) {
+    case ValueType::Bool: return "a boolean";
+    case ValueType::Int: return "an integer";
+    case ValueType::Double: return "a number";
+    case ValueType::String: return "a string";
+    case ValueType::Enum: return "a string";
+    case ValueType::Vec3: return "an array of 3 numbers";
+    case ValueType::StringList: return "an array of strings";
+  }
+  return "?";
+}
+
+std::string node_kind(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    default: return "a date/time";
+  }
+}
+
+std::string fmt_num(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return fmt::format("{:g}", v);
+}
+
+std::string range_text(const KeyDef& k) {
+  const bool lo = k.min > -1e299, hi = k.max < 1e299;
+  if (!lo && !hi) return "";
+  std::string s;
+  if (lo && hi)
+    s = fmt::format("{}{}, {}{}", k.min_exclusive ? "(" : "[", fmt_num(k.min), fmt_num(k.max),
+                    k.max_exclusive ? ")" : "]");
+  else if (lo)
+    s = fmt::format("{} {}", k.min_exclusive ? ">" : ">=", fmt_num(k.min));
+  else
+    s = fmt::format("{} {}", k.max_exclusive ? "<" : "<=", fmt_num(k.max));
+  return s;
+}
+
+std::string join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
+  return s;
+}
+
+// Checks one number against the key's range; returns "" or the reason.
+std::string check_range(const KeyDef& k, double v) {
+  if (std::isnan(v)) return "must be a number, got nan";
+  const bool below = k.min_exclusive ? !(v > k.min) : !(v >= k.min);
+  const bool above = k.max_exclusive ? !(v < k.max) : !(v <= k.max);
+  if (below || above)
+    return fmt::format("value {} is out of range: must be {}", fmt_num(v), range_text(k));
+  return "";
+}
+
+// Converts a TOML node to the key's type; throws SpecError.
+Value convert(const KeyDef& k, const toml::node& n, const std::string& file, int line) {
+  auto fail = [&](const std::string& why) -> SpecError { return SpecError(file, line, k.path, why); };
+  auto wrong = [&]() {
+    return fail(fmt::format("expected {}, got {}", type_name(k.type), node_kind(n)));
+  };
+  auto number = [&](const toml::node& x, double& out) {
+    if (x.is_integer()) { out = static_cast<double>(*x.value<std::int64_t>()); return true; }
+    if (x.is_floating_point()) { out = *x.value<double>(); return true; }
+    return false;
+  };
+  switch (k.type) {
+    case ValueType::Bool:
+      if (!n.is_boolean()) throw wrong();
+      return *n.value<bool>();
+    case ValueType::Int: {
+      if (!n.is_integer()) throw wrong();
+      std::int64_t v = *n.value<std::int64_t>();
+      if (auto r = check_range(k, static_cast<double>(v)); !r.empty()) throw fail(r);
+      return v;
+    }
+    case ValueType::Double: {
+      double v;
+      if (!number(n, v)) throw wrong();
+      if (auto r = check_range(k, v); !r.empty()) throw fail(r);
+      return v;
+    }
+    case ValueType::String:
+      if (!n.is_string()) throw wrong();
+      return *n.value<std::string>();
+    case ValueType::Enum: {
+      if (!n.is_string()) throw wrong();
+      std::string v = *n.value<std::string>();
+      if (std::find(k.choices.begin(), k.choices.end(), v) == k.choices.end())
+        throw fail(fmt::format("'{}' is not one of: {}", v, join(k.choices, ", ")));
+      return v;
+    }
+    case ValueType::Vec3: {
+      const toml::array* a = n.as_array();
+      if (!a || a->size() != 3) throw wrong();
+      std::vector<double> v(3);
+      for (std::size_t i = 0; i < 3; ++i) {
+        if (!number(*a->get(i), v[i])) throw wrong();
+        if (auto r = check_range(k, v[i]); !r.empty()) throw fail(r);
+      }
+      return v;
+    }
+    case ValueType::StringList: {
+      const toml::array* a = n.as_array();
+      if (!a) throw wrong();
+      std::vector<std::string> v;
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        const toml::node* e = a->get(i);
+        if (!e->is_string()) throw wrong();
+        std::string s = *e->value<std::string>();
+        if (!k.choices.empty() &&
+            std::find(k.choices.begin(), k.choices.end(), s) == k.choices.end())
+          throw fail(fmt::format("'{}' is not one of: {}", s, join(k.choices, ", ")));
+        if (std::find(v.begin(), v.end(), s) != v.end())
+          throw fail(fmt::format("'{}' is listed twice", s));
+        v.push_back(std::move(s));
+      }
+      return v;
+    }
+  }
+  throw wrong();
+}
+
+}  // namespace
+
+std::string value_to_toml(const Value& v) {
+  struct V {
+    std::string operator()(bool b) const { return b ? "true" : "false"; }
+    std::string operator()(std::int64_t i) const { return std::to_string(i); }
+    std::string operator()(double d) const {
+      if (std::isinf(d)) return d > 0 ? "inf" : "-inf";
+      std::string s = fmt::format("{}", d);  // shortest round-trip
+      if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+      return s;
+    }
+    std::string operator()(const std::string& s) const {
+      std::ostringstream o;
+      o << toml::value<std::string>(s);
+      return o.str();
+    }
+    std::string operator()(const std::vector<double>& a) const {
+      std::string s = "[";
+      for (std::size_t i = 0; i < a.size(); ++i) s += (i ? ", " : "") + (*this)(a[i]);
+      return s + "]";
+    }
+    std::string operator()(const std::vector<std::string>& a) const {
+      std::string s = "[";
+      for (std::size_t i = 0; i < a.size(); ++i) s += (i ? ", " : "") + (*this)(a[i]);
+      return s + "]";
+    }
+  };
+  return std::visit(V{}, v);
+}
+
+// ------------------------------------------------------------------ Spec
+Spec::Spec(std::vector<KeyDef> keys) : keys_(std::move(keys)) {
+  for (std::size_t i = 0; i < keys_.size(); ++i) {
+    if (!index_.emplace(keys_[i].path, i).second)
+      throw std::logic_error("scenario spec declares a key twice: " + keys_[i].path);
+  }
+}
+
+const KeyDef* Spec::find(const std::string& path) const {
+  auto it = index_.find(path);
+  return it == index_.end() ? nullptr : &keys_[it->second];
+}
+
+std::string Spec::suggest(const std::string& path) const {
+  std::string best;
+  std::size_t best_d = std::numeric_limits<std::size_t>::max();
+  const std::string last = last_component(path);
+  for (const auto& k : keys_) {
+    std::size_t d = std::min(levenshtein(path, k.path), levenshtein(last, last_component(k.path)) + 1);
+    if (d < best_d) { best_d = d; best = k.path; }
+  }
+  const std::size_t tol = std::max<std::size_t>(2, last.size() / 3);
+  return best_d <= tol ? best : std::string();
+}
+
+Resolved Spec::resolve(const std::string& toml_text, const std::string& file,
+                       const std::vector<std::string>& overrides) const {
+  toml::table root;
+  try {
+    root = toml::parse(std::string_view(toml_text), std::string_view(file));
+  } catch (const toml::parse_error& e) {
+    throw SpecError(file, static_cast<int>(e.source().begin.line), "",
+                    fmt::format("TOML syntax error: {}", e.description()));
+  }
+
+  // Table paths that may legitimately appear: every proper prefix of a key path.
+  std::set<std::string> tables;
+  for (const auto& k : keys_) {
+    for (std::size_t p = k.path.find('.'); p != std::string::npos; p = k.path.find('.', p + 1))
+      tables.insert(k.path.substr(0, p));
+  }
+
+  Resolved r;
+  for (const auto& k : keys_) {
+    r.values[k.path] = k.def;
+    r.lines[k.path] = 0;
+    r.user[k.path] = false;
+  }
+
+  auto unknown = [&](const std::string& path, int line, bool is_table) {
+    std::string hint;
+    if (is_table) {
+      std::size_t best = 3;
+      for (const auto& t : tables)
+        if (std::size_t d = levenshtein(path, t); d < best) { best = d; hint = t; }
+    } else {
+      hint = suggest(path);
+    }
+    std::string why = is_table ? "unknown table" : "unknown key";
+    if (!hint.empty()) why += fmt::format(" (did you mean '{}'?)", hint);
+    return SpecError(file, line, path, why);
+  };
+
+  // Walk the document; the first problem wins (one clear message).
+  std::function<void(const toml::table&, const std::string&)> walk =
+      [&](const toml::table& t, const std::string& prefix) {
+        for (auto&& [key, node] : t) {
+          const std::string path = prefix.empty() ? std::string(key.str())
+                                                  : prefix + "." + std::string(key.str());
+          const int line = static_cast<int>(node.source().begin.line);
+          const KeyDef* def = find(path);
+          if (node.is_table()) {
+            if (def) throw SpecError(file, line, path, fmt::format("expected {}, got a table", type_name(def->type)));
+            if (!tables.count(path)) throw unknown(path, line, true);
+            walk(*node.as_table(), path);
+            continue;
+          }
+          if (!def) {
+            if (tables.count(path))
+              throw SpecError(file, line, path, "must be a table ([" + path + "])");
+            throw unknown(path, line, false);
+          }
+          r.values[path] = convert(*def, node, file, line);
+          r.lines[path] = line;
+          r.user[path] = true;
+        }
+      };
+  walk(root, "");
+
+  for (const auto& o : overrides) {
+    const auto eq = o.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw SpecError("--set", 0, o, "expected section.key=value");
+    std::string path = o.substr(0, eq), text = o.substr(eq + 1);
+    path.erase(0, path.find_first_not_of(" \t"));
+    path.erase(path.find_last_not_of(" \t") + 1);
+    const KeyDef* def = find(path);
+    if (!def) {
+      std::string hint = suggest(path);
+      throw SpecError("--set", 0, path,
+                      "unknown key" + (hint.empty() ? "" : fmt::format(" (did you mean '{}'?)", hint)));
+    }
+    toml::table t;
+    bool parsed = true;
+    try {
+      t = toml::parse(std::string_view("v = " + text), std::string_view("--set"));
+    } catch (const toml::parse_error&) {
+      parsed = false;
+    }
+    if (!parsed) {
+      if (def->type == ValueType::String || def->type == ValueType::Enum)
+        t = toml::table{{"v", text}};
+      else
+        throw SpecError("--set", 0, path,
+                        fmt::format("cannot read '{}' as {}", text, type_name(def->type)));
+    }
+    r.values[path] = convert(*def, *t.get("v"), "--set", 0);
+    r.lines[path] = 0;
+    r.user[path] = true;
+  }
+  return r;
+}
+
+std::string Spec::to_toml(const Resolved& r, bool si, const std::string& header) const {
+  std::ostringstream o;
+  o << header;
+  // Group keys by table, in declaration order of first appearance.
+  std::vector<std::string> order;
+  std::map<std::string, std::vector<const KeyDef*>> by_table;
+  for (const auto& k : keys_) {
+    auto p = k.path.rfind('.');
+    std::string table = p == std::string::npos ? "" : k.path.substr(0, p);
+    if (!by_table.count(table)) order.push_back(table);
+    by_table[table].push_back(&k);
+  }
+  for (const auto& t : order) {
+    if (!t.empty()) o << "\n[" << t << "]\n";
+    for (const KeyDef* k : by_table[t]) {
+      std::string unit = unit_of(k->dim, si);
+      o << fmt::format("{} = {}", last_component(k->path), value_to_toml(r.values.at(k->path)));
+      o << fmt::format("  # [{}]{} {}\n", unit, r.from_user(k->path) ? "" : " (default)", k->doc);
+    }
+  }
+  return o.str();
+}
+
+std::string Spec::to_markdown(const std::string& title, const std::string& intro) const {
+  std::ostringstream o;
+  o << "# " << title << "\n\n" << intro << "\n";
+  std::string current;
+  for (const auto& k : keys_) {
+    auto p = k.path.rfind('.');
+    std::string table = p == std::string::npos ? "" : k.path.substr(0, p);
+    if (table != current) {
+      current = table;
+      o << "\n## [" << table << "]\n\n";
+      o << "| key | type | default | unit (non-dim / SI) | allowed | description |\n";
+      o << "|---|---|---|---|---|---|\n";
+    }
+    std::string allowed = range_text(k);
+    if (!k.choices.empty()) allowed = join(k.choices, " \\| ");
+    std::string type;
+    switch (k.type) {
+      case ValueType::Bool: type = "bool"; break;
+      case ValueType::Int: type = "integer"; break;
+      case ValueType::Double: type = "float"; break;
+      case ValueType::String: type = "string"; break;
+      case ValueType::Enum: type = "enum"; break;
+      case ValueType::Vec3: type = "[x, y, z]"; break;
+      case ValueType::StringList: type = "list of strings"; break;
+    }
+    std::string def = value_to_toml(k.def);
+    std::string unit = unit_of(k.dim, false) + " / " + unit_of(k.dim, true);
+    o << fmt::format("| `{}` | {} | `{}` | {} | {} | {} |\n", last_component(k.path), type, def,
+                     unit, allowed, k.doc);
+  }
+  return o.str();
+}
+
+}  // namespace tearlab::io

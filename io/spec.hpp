@@ -1,0 +1,111 @@
+#pragma once
+// Declarative specification of a configuration file (the scenario).
+//
+// Every key is declared once, with its type, default, physical dimension, allowed
+// range and a one-line doc. The same table validates an input file, fills defaults,
+// prints the resolved file and generates docs/scenario.md, so the three cannot drift.
+//
+// Keys are dotted paths ("sheet.thickness", "solver.lattice.damping"); the last
+// component is the key, the rest names the (sub-)table it lives in.
+//
+// Errors are reported as a single SpecError carrying file, line (0 when unknown),
+// key and reason; `what()` is the full one-line message.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace tearlab::io {
+
+enum class ValueType { Bool, Int, Double, String, Enum, Vec3, StringList };
+
+/// Physical dimension of a value; decides the unit printed for it.
+enum class Dim { None, Length, Stress, Density, Velocity, Time, Angle, Strain, Stiffness, Ratio };
+
+/// Unit string of a dimension in the non-dimensional system (h = 1, E = 1, rho = 1)
+/// or in SI. Angles are always in degrees.
+std::string unit_of(Dim d, bool si);
+
+using Value = std::variant<bool, std::int64_t, double, std::string, std::vector<double>,
+                           std::vector<std::string>>;
+
+struct KeyDef {
+  std::string path;       ///< dotted path, e.g. "sheet.thickness"
+  ValueType type;
+  Value def;              ///< default value (type matches `type`)
+  Dim dim = Dim::None;
+  double min = -1e300;    ///< numeric range (Int, Double, each Vec3 component)
+  double max = 1e300;
+  bool min_exclusive = false;
+  bool max_exclusive = false;
+  std::vector<std::string> choices;  ///< Enum values, or allowed StringList items
+  std::string doc;
+};
+
+class SpecError : public std::runtime_error {
+ public:
+  SpecError(std::string file, int line, std::string key, std::string reason);
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+  const std::string& key() const { return key_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string file_;
+  int line_;
+  std::string key_;
+  std::string reason_;
+};
+
+/// A fully resolved configuration: one value per declared key.
+class Resolved {
+ public:
+  bool get_bool(const std::string& path) const;
+  std::int64_t get_int(const std::string& path) const;
+  double get_double(const std::string& path) const;
+  const std::string& get_string(const std::string& path) const;
+  const std::vector<double>& get_vec(const std::string& path) const;
+  const std::vector<std::string>& get_list(const std::string& path) const;
+  /// Line in the source file where the key was set (0: default or command line).
+  int line(const std::string& path) const;
+  bool from_user(const std::string& path) const;  ///< set in the file or by --set
+
+  std::map<std::string, Value> values;
+  std::map<std::string, int> lines;
+  std::map<std::string, bool> user;
+};
+
+class Spec {
+ public:
+  explicit Spec(std::vector<KeyDef> keys);
+  const std::vector<KeyDef>& keys() const { return keys_; }
+  const KeyDef* find(const std::string& path) const;
+
+  /// Parses TOML text (`file` is used in messages only), applies the overrides
+  /// ("section.key=value", value in TOML syntax; bare words are taken as strings),
+  /// checks every key against the spec, fills defaults. Throws SpecError.
+  Resolved resolve(const std::string& toml_text, const std::string& file,
+                   const std::vector<std::string>& overrides) const;
+
+  /// The resolved configuration as a commented TOML document (every key, grouped by table).
+  std::string to_toml(const Resolved& r, bool si, const std::string& header) const;
+  /// Markdown reference of every key (docs/scenario.md).
+  std::string to_markdown(const std::string& title, const std::string& intro) const;
+
+  /// Closest declared path to `path` (Levenshtein distance on the full path and on the
+  /// last component), or "" when nothing is close.
+  std::string suggest(const std::string& path) const;
+
+ private:
+  std::vector<KeyDef> keys_;
+  std::map<std::string, std::size_t> index_;
+};
+
+/// Text of a value as TOML would write it.
+std::string value_to_toml(const Value& v);
+
+}  // namespace tearlab::io

@@ -1,0 +1,15 @@
+# tearlab::lattice — the explicit discrete-element model of the paper: beam bonds, forces,
+# time integration with tools/contact, and the solver driver writing the run's outputs.
+add_library(tearlab_lattice
+  beam_bond.cpp
+  model.cpp
+  forces.cpp
+  dynamics.cpp
+  solver.cpp
+)
+add_library(tearlab::lattice ALIAS tearlab_lattice)
+target_include_directories(tearlab_lattice PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(tearlab_lattice
+  PUBLIC tearlab::contact tearlab::meshing tearlab::io Eigen3::Eigen OpenMP::OpenMP_CXX
+  PRIVATE fmt::fmt tearlab_warnings tearlab_flags)
+target_compile_options(tearlab_lattice PRIVATE -O3)

@@ -1,0 +1,157 @@
+#include "lattice/beam_bond.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tearlab::lattice {
+
+namespace {
+
+// Rotates v by angle `ang` about the unit axis u (Rodrigues).
+Vec3 rotate(const Vec3& v, const Vec3& u, double ang) {
+  const double c = std::cos(ang), s = std::sin(ang);
+  return v * c + u.cross(v) * s + u * (u.dot(v)) * (1 - c);
+}
+
+struct Kin {
+  Vec3 r, n, ai, aj, ci, cj, m, s, b, cc;
+  double L, t;
+};
+
+inline Kin kinematics(const Bond& b, const Vec3& xi, const Mat3& Ri, const Vec3& xj, const Mat3& Rj) {
+  Kin k;
+  k.r = xj - xi;
+  k.L = k.r.norm();
+  k.n = k.r / k.L;
+  k.ai = Ri * b.d_i;
+  k.aj = Rj * b.d_j;
+  k.ci = Ri * b.e_i;
+  k.cj = Rj * b.e_j;
+  k.m = 0.5 * (k.ai + k.aj);
+  k.s = k.m.cross(k.n);
+  k.b = k.ai.cross(k.aj);
+  k.cc = k.ci.cross(k.cj);
+  k.t = k.cc.dot(k.n);
+  return k;
+}
+
+inline BondEnergy energy_of(const Bond& b, const Kin& k) {
+  BondEnergy e;
+  const double dl = k.L - b.L0;
+  e.axial = 0.5 * b.k_n * dl * dl;
+  e.shear = 0.5 * b.k_s * b.L0 * b.L0 * k.s.squaredNorm();
+  e.bending = 0.5 * b.k_b * k.b.squaredNorm();
+  e.torsion = 0.5 * b.k_t * k.t * k.t;
+  return e;
+}
+
+inline BondLoad load_of(const Bond& b, const Kin& k) {
+  BondLoad l;
+  const double ks2 = b.k_s * b.L0 * b.L0;
+  // dU/dn (unprojected), then g = k_n (L - L0) n + P dU/dn / L with P = I - n n^T.
+  const Vec3 dn = ks2 * k.s.cross(k.m) + b.k_t * k.t * k.cc;
+  const Vec3 g = b.k_n * (k.L - b.L0) * k.n + (dn - k.n * k.n.dot(dn)) / k.L;
+  l.f_i = g;
+  l.f_j = -g;
+  const Vec3 ns = k.n.cross(k.s);
+  const Vec3 bb = b.k_b * k.b;
+  const double kt = b.k_t * k.t;
+  l.tau_i = -(0.5 * ks2 * k.ai.cross(ns) + k.ai.cross(k.aj.cross(bb)) + kt * k.ci.cross(k.cj.cross(k.n)));
+  l.tau_j = -(0.5 * ks2 * k.aj.cross(ns) + k.aj.cross(bb.cross(k.ai)) + kt * k.cj.cross(k.n.cross(k.ci)));
+  return l;
+}
+
+}  // namespace
+
+BondStrain bond_strain(const Bond& b, const Vec3& xi, const Mat3& Ri, const Vec3& xj, const Mat3& Rj) {
+  const Kin k = kinematics(b, xi, Ri, xj, Rj);
+  BondStrain st;
+  st.eps = (k.L - b.L0) / b.L0;
+  st.eps_total = (k.L - b.L0_ref) / b.L0_ref;
+  st.s = k.s;
+  st.b = k.b;
+  st.t = k.t;
+  const Vec3 mref = 0.5 * (Ri * b.n0 + Rj * b.n0);
+  st.shear_total = mref.cross(k.n).norm();
+  return st;
+}
+
+BondEnergy bond_energy(const Bond& b, const Vec3& xi, const Mat3& Ri, const Vec3& xj, const Mat3& Rj) {
+  return energy_of(b, kinematics(b, xi, Ri, xj, Rj));
+}
+
+BondLoad bond_load(const Bond& b, const Vec3& xi, const Mat3& Ri, const Vec3& xj, const Mat3& Rj) {
+  return load_of(b, kinematics(b, xi, Ri, xj, Rj));
+}
+
+BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const Vec3& xi, const Mat3& Ri,
+                       const Vec3& xj, const Mat3& Rj) {
+  BondUpdate u;
+  Kin k = kinematics(b, xi, Ri, xj, Rj);
+
+  // Fracture on total strains (tensile or shear), before any plastic update.
+  const double eps_total = (k.L - b.L0_ref) / b.L0_ref;
+  const Vec3 mref = 0.5 * (Ri * b.n0 + Rj * b.n0);
+  const double shear_total = mref.cross(k.n).norm();
+  if (eps_total > lim.fracture_strain || shear_total > lim.fracture_strain) {
+    u.fracture_energy = energy_of(b, k).total();
+    b.mode = eps_total > lim.fracture_strain ? 1 : 2;
+    b.break_time = time;
+    u.broke = true;
+    u.load.f_i.setZero();
+    u.load.f_j.setZero();
+    u.load.tau_i.setZero();
+    u.load.tau_j.setZero();
+    return u;
+  }
+
+  // Return mapping of the rest state (ideal elastic-plastic in each mode).
+  const double ey = lim.yield_strain;
+  if (std::isfinite(ey)) {
+    const double e_before = energy_of(b, k).total();
+    bool flowed = false;
+    const double eps = (k.L - b.L0) / b.L0;
+    if (eps > ey) { b.L0 = k.L / (1 + ey); flowed = true; }
+    else if (eps < -ey) { b.L0 = k.L / (1 - ey); flowed = true; }
+
+    const double sn = k.s.norm();
+    if (sn > ey) {
+      const Vec3 ax = k.s / sn;
+      const double mn = k.m.norm();
+      const double phi = std::atan2(sn, k.m.dot(k.n));
+      const double delta = phi - std::asin(std::min(1.0, ey / mn));
+      const Vec3 ai = rotate(k.ai, ax, delta), aj = rotate(k.aj, ax, delta);
+      b.d_i = (Ri.transpose() * ai).normalized();
+      b.d_j = (Rj.transpose() * aj).normalized();
+      flowed = true;
+    }
+    if (flowed) k = kinematics(b, xi, Ri, xj, Rj);
+
+    const double bn = k.b.norm();
+    if (b.k_b * bn > b.M_p && bn > 0) {
+      const Vec3 ax = k.b / bn;
+      const double psi = std::atan2(bn, k.ai.dot(k.aj));
+      const double delta = psi - std::asin(std::min(1.0, b.M_p / b.k_b));
+      const Vec3 ai = rotate(k.ai, ax, 0.5 * delta), aj = rotate(k.aj, ax, -0.5 * delta);
+      b.d_i = (Ri.transpose() * ai).normalized();
+      b.d_j = (Rj.transpose() * aj).normalized();
+      k = kinematics(b, xi, Ri, xj, Rj);
+      flowed = true;
+    }
+    if (b.k_t * std::abs(k.t) > b.M_p) {
+      const double sg = k.t > 0 ? 1.0 : -1.0;
+      const double delta = std::asin(std::min(1.0, std::abs(k.t))) - std::asin(std::min(1.0, b.M_p / b.k_t));
+      const Vec3 ci = rotate(k.ci, k.n, 0.5 * sg * delta), cj = rotate(k.cj, k.n, -0.5 * sg * delta);
+      b.e_i = (Ri.transpose() * ci).normalized();
+      b.e_j = (Rj.transpose() * cj).normalized();
+      k = kinematics(b, xi, Ri, xj, Rj);
+      flowed = true;
+    }
+    if (flowed) u.plastic_work = e_before - energy_of(b, k).total();
+  }
+  u.energy = energy_of(b, k);
+  u.load = load_of(b, k);
+  return u;
+}
+
+}  // namespace tearlab::lattice

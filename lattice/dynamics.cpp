@@ -1,0 +1,137 @@
+#include "lattice/dynamics.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace tearlab::lattice {
+
+namespace {
+std::vector<contact::IndexPair> intact_bond_pairs(const Model& m) {
+  std::vector<contact::IndexPair> p;
+  p.reserve(m.bonds.size());
+  for (const Bond& b : m.bonds)
+    if (!b.broken()) p.push_back({std::min(b.i, b.j), std::max(b.i, b.j)});
+  return p;
+}
+
+// Stored energy of the contact springs of all sites against one tool at time t.
+double contact_energy(const contact::Tool& tool, double t, const Eigen::Matrix3Xd& X, double radius,
+                      const contact::DemContactParams& p, const Eigen::Matrix3Xd& hist) {
+  double e = 0;
+  for (Eigen::Index k = 0; k < X.cols(); ++k) {
+    const contact::SdfEval s = tool.eval(X.col(k), t);
+    const double ov = radius - s.phi;
+    if (ov <= 0) continue;
+    e += 0.5 * p.kn * ov * ov;
+    if (hist.cols() == X.cols()) e += 0.5 * p.kt * hist.col(k).squaredNorm();
+  }
+  return e;
+}
+}  // namespace
+
+Dynamics::Dynamics(Model& m, DynamicsParams p)
+    : m_(m),
+      p_(std::move(p)),
+      F_(Eigen::Matrix3Xd::Zero(3, m.n)),
+      T_(Eigen::Matrix3Xd::Zero(3, m.n)),
+      hist_tool_(Eigen::Matrix3Xd::Zero(3, m.n)),
+      hist_sub_(Eigen::Matrix3Xd::Zero(3, m.n)),
+      excl_(contact::ExclusionList::from_pairs(m.n, intact_bond_pairs(m))),
+      verlet_(m.material.h, p_.skin) {
+  if (!(p_.dt > 0)) throw std::invalid_argument("time step must be positive");
+  update_rotation_cache(m_);
+  evaluate_forces();
+  initial_ = budget().stored();
+}
+
+void Dynamics::evaluate_forces() {
+  verlet_.update(m_.X, &excl_);
+  last_ = compute_forces(m_, t_, verlet_.pairs(), p_.k_rep, ws_, F_, T_);
+  plastic_ += last_.plastic_work;
+  fracture_ += last_.fracture_energy;
+  for (int b : last_.broken) {
+    const Bond& bd = m_.bonds[static_cast<std::size_t>(b)];
+    excl_.remove(bd.i, bd.j);
+    const double r = (m_.X.col(bd.i) - m_.X.col(bd.j)).norm();
+    if (r < std::min(m_.material.h, (m_.X_ref.col(bd.i) - m_.X_ref.col(bd.j)).norm()))
+      m_.reduced_range[Model::pair_key(bd.i, bd.j)] = r;
+    verlet_.include_pair(bd.i, bd.j);
+    breaks_.push_back({b, t_, bd.mode});
+    ++broken_total_;
+  }
+  if (p_.tool)
+    contact::apply_tool_contact(*p_.tool, t_, p_.dt, m_.X, m_.V, p_.contact_radius, p_.tool_contact, hist_tool_, F_,
+                                tool_r_);
+  if (p_.substrate)
+    contact::apply_tool_contact(*p_.substrate, t_, p_.dt, m_.X, m_.V, p_.contact_radius, p_.substrate_contact,
+                                hist_sub_, F_, sub_r_);
+}
+
+void Dynamics::step() {
+  const double dt = p_.dt;
+  const int n = m_.n;
+#pragma omp parallel for schedule(static)
+  for (int k = 0; k < n; ++k) {
+    if (m_.fixed[static_cast<std::size_t>(k)]) continue;
+    m_.V.col(k) += (0.5 * dt / m_.mass[k]) * F_.col(k);
+    m_.W.col(k) += (0.5 * dt / m_.inertia[k]) * T_.col(k);
+    m_.X.col(k) += dt * m_.V.col(k);
+    // Q <- exp(dt W / 2) (x) Q  (world-frame angular velocity: left multiplication)
+    const Vec3 w = m_.W.col(k);
+    const double a = w.norm() * dt;
+    if (a > 0) {
+      const double c = std::cos(0.5 * a), s = std::sin(0.5 * a) / (a / dt);
+      const double dw = c, dx = s * w.x(), dy = s * w.y(), dz = s * w.z();
+      const double qw = m_.Q(0, k), qx = m_.Q(1, k), qy = m_.Q(2, k), qz = m_.Q(3, k);
+      Eigen::Vector4d q(dw * qw - dx * qx - dy * qy - dz * qz, dw * qx + dx * qw + dy * qz - dz * qy,
+                        dw * qy - dx * qz + dy * qw + dz * qx, dw * qz + dx * qy - dy * qx + dz * qw);
+      m_.Q.col(k) = q / q.norm();
+    }
+  }
+  t_ += dt;
+  ++steps_;
+  update_rotation_cache(m_);
+  evaluate_forces();
+  const double decay = std::exp(-p_.damping * dt);
+  double lost = 0;
+#pragma omp parallel for schedule(static) reduction(+ : lost)
+  for (int k = 0; k < n; ++k) {
+    if (m_.fixed[static_cast<std::size_t>(k)]) continue;
+    m_.V.col(k) += (0.5 * dt / m_.mass[k]) * F_.col(k);
+    m_.W.col(k) += (0.5 * dt / m_.inertia[k]) * T_.col(k);
+    const double ke = 0.5 * (m_.mass[k] * m_.V.col(k).squaredNorm() + m_.inertia[k] * m_.W.col(k).squaredNorm());
+    m_.V.col(k) *= decay;
+    m_.W.col(k) *= decay;
+    lost += ke * (1 - decay * decay);
+  }
+  damping_ += lost;
+}
+
+EnergyBudget Dynamics::budget() const {
+  EnergyBudget b;
+  b.elastic = last_.bond_energy;
+  b.repulsion = last_.repulsion_energy;
+  double ke = 0;
+  for (int k = 0; k < m_.n; ++k)
+    ke += 0.5 * (m_.mass[k] * m_.V.col(k).squaredNorm() + m_.inertia[k] * m_.W.col(k).squaredNorm());
+  b.kinetic = ke;
+  if (p_.tool) b.contact_stored += contact_energy(*p_.tool, t_, m_.X, p_.contact_radius, p_.tool_contact, hist_tool_);
+  if (p_.substrate)
+    b.contact_stored += contact_energy(*p_.substrate, t_, m_.X, p_.contact_radius, p_.substrate_contact, hist_sub_);
+  b.plastic = plastic_;
+  b.fracture = fracture_;
+  b.damping = damping_;
+  b.friction = tool_r_.friction_loss + sub_r_.friction_loss;
+  b.contact_damping = tool_r_.damping_loss + sub_r_.damping_loss;
+  b.tool_work = tool_r_.work;
+  b.initial = initial_;
+  return b;
+}
+
+std::vector<BreakEvent> Dynamics::take_breaks() {
+  std::vector<BreakEvent> out;
+  out.swap(breaks_);
+  return out;
+}
+
+}  // namespace tearlab::lattice

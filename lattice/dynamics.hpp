@@ -1,0 +1,105 @@
+#pragma once
+// Explicit time integration of the lattice (Newton's equations for translations and rotations),
+// with the tool, the substrate, self-avoidance and the energy budget.
+//
+// One step of length dt (velocity Verlet for translations; for rotations the same kick-drift-
+// kick splitting, exact for torque-free motion of the isotropic sites):
+//   V += dt/2 F/m,   W += dt/2 T/I                               (half kick)
+//   X += dt V,       Q <- exp(dt W / 2) (x) Q, renormalised        (drift; W in the world frame)
+//   F, T <- bonds (plasticity, fracture), repulsion, tool and substrate contact at t + dt
+//   V += dt/2 F/m,   W += dt/2 T/I                               (half kick)
+//   V, W *= exp(-gamma dt)                                       (damping)
+// Clamped sites keep their reference position and rotation.
+//
+// Damping law: uniform viscous drag F_d = -gamma m V, T_d = -gamma I W on every site, applied as
+// the exact exponential decay over each step, gamma = solver.lattice.damping in units of c/h
+// (default 0.05). It removes the kinetic energy of the bursts of brittle fracture within a few
+// tens of h/c while the tool moves by < 1 h, keeping a tool at speed <= 0.02 c quasi-static.
+// The energy it removes is booked exactly (the drop of kinetic energy).
+//
+// Energy budget (all cumulative from t = 0, [E h^3]):
+//   tool work W_tool = E_elastic (bonds + repulsion + contact springs) + E_kinetic
+//                      + W_plastic + E_fracture + W_damping + W_friction (+ contact dashpots)
+// balance error = E_stored(0) + W_tool - (right-hand side), reported relative to W_tool.
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "contact/broad_phase.hpp"
+#include "contact/dem_contact.hpp"
+#include "contact/tool.hpp"
+#include "lattice/forces.hpp"
+#include "lattice/model.hpp"
+
+namespace tearlab::lattice {
+
+struct DynamicsParams {
+  double dt = 0.1;
+  double damping = 0.05;         ///< gamma [1/time]
+  double k_rep = 1.0;            ///< repulsion stiffness [force/length]
+  double skin = 0.3;             ///< Verlet skin [length]
+  double contact_radius = 0.5;   ///< site radius against tools [length]
+  std::optional<contact::Tool> tool;
+  contact::DemContactParams tool_contact;
+  std::optional<contact::Tool> substrate;
+  contact::DemContactParams substrate_contact;
+};
+
+struct EnergyBudget {
+  BondEnergy elastic;
+  double repulsion = 0, contact_stored = 0, kinetic = 0;
+  double plastic = 0, fracture = 0, damping = 0, friction = 0, contact_damping = 0;
+  double tool_work = 0;
+  double initial = 0;  ///< stored energy at t = 0 (e.g. a tool placed touching the sheet)
+  double stored() const { return elastic.total() + repulsion + contact_stored + kinetic; }
+  double dissipated() const { return plastic + fracture + damping + friction + contact_damping; }
+  double balance_error() const { return initial + tool_work - stored() - dissipated(); }
+};
+
+struct BreakEvent {
+  int bond;
+  double time;
+  int mode;  ///< 1 tensile, 2 shear
+};
+
+class Dynamics {
+ public:
+  Dynamics(Model& m, DynamicsParams p);
+
+  void step();
+  double time() const { return t_; }
+  std::int64_t steps() const { return steps_; }
+  const DynamicsParams& params() const { return p_; }
+  Model& model() { return m_; }
+  const Model& model() const { return m_; }
+
+  /// Tool reaction (force on the tool) of the last step and cumulative work.
+  const contact::ToolReaction& tool_reaction() const { return tool_r_; }
+  /// Energy budget at the current state (recomputes the stored energies).
+  EnergyBudget budget() const;
+  /// Bonds broken since the last call.
+  std::vector<BreakEvent> take_breaks();
+  std::int64_t broken_count() const { return broken_total_; }
+  std::int64_t neighbour_rebuilds() const { return verlet_.rebuilds(); }
+  const Eigen::Matrix3Xd& forces() const { return F_; }
+
+ private:
+  void evaluate_forces();
+
+  Model& m_;
+  DynamicsParams p_;
+  double t_ = 0;
+  std::int64_t steps_ = 0;
+  Eigen::Matrix3Xd F_, T_, hist_tool_, hist_sub_;
+  ForceWorkspace ws_;
+  contact::ExclusionList excl_;
+  contact::VerletList verlet_;
+  contact::ToolReaction tool_r_, sub_r_;
+  ForceSummary last_;
+  double plastic_ = 0, fracture_ = 0, damping_ = 0, initial_ = 0;
+  std::vector<BreakEvent> breaks_;
+  std::int64_t broken_total_ = 0;
+};
+
+}  // namespace tearlab::lattice

@@ -1,0 +1,260 @@
+#include "lattice/solver.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "io/csv_writer.hpp"
+#include "io/vtk_writer.hpp"
+#include "meshing/types.hpp"
+
+namespace tearlab::lattice {
+
+namespace fs = std::filesystem;
+
+Model model_from_scenario(const io::Scenario& s, const meshing::Lattice& lat) {
+  SheetMaterial mat;
+  mat.E = s.material.E;
+  mat.nu = s.material.nu;
+  mat.rho = s.material.density;
+  mat.h = s.sheet.thickness;
+  mat.yield_strain = s.material.yield_strain;
+  mat.fracture_strain = s.material.fracture_strain;
+  std::uint8_t mask = 0;
+  for (const auto& e : s.sheet.clamped) mask |= meshing::edge_bit_from_name(e);
+  return build_model(lat, mat, mask);
+}
+
+DynamicsParams dynamics_from_scenario(const io::Scenario& s, const Model& m) {
+  DynamicsParams p;
+  const double Eh = s.material.E * s.sheet.thickness;
+  const double h = s.sheet.thickness;
+  const double c = std::sqrt(s.material.E / s.material.density);
+  p.k_rep = s.lattice.repulsion_stiffness * Eh;
+  p.skin = s.lattice.skin;
+  p.contact_radius = s.lattice.contact_radius;
+  p.damping = s.lattice.damping * c / h;
+
+  contact::ToolSpec ts;
+  ts.shape = s.tool.shape;
+  ts.diameter = s.tool.diameter;
+  ts.blade_width = s.tool.blade_width;
+  ts.blade_thickness = s.tool.blade_thickness;
+  ts.tilt_rad = s.tool.tilt_deg * M_PI / 180.0;
+  ts.half_angle_rad = s.tool.half_angle_deg * M_PI / 180.0;
+  ts.height = s.tool.height;
+  ts.start = Eigen::Vector3d(s.tool.start[0], s.tool.start[1], s.tool.start[2]);
+  ts.direction = Eigen::Vector3d(s.tool.direction[0], s.tool.direction[1], s.tool.direction[2]);
+  ts.speed = s.tool.speed;
+  ts.travel = s.tool.travel;
+  p.tool = contact::make_tool(ts);
+  const double m_mean = s.material.density * h * h * h;
+  // Contact law: normal spring k_n = tool.stiffness E h, tangential spring k_t = k_n / 2, and a
+  // normal dashpot at 20 % of critical damping of a site of mean mass.
+  p.tool_contact.kn = s.tool.stiffness * Eh;
+  p.tool_contact.kt = 0.5 * p.tool_contact.kn;
+  p.tool_contact.mu = s.tool.friction;
+  p.tool_contact.gamma_n = 0.4 * std::sqrt(p.tool_contact.kn * m_mean);
+  if (s.substrate.enabled) {
+    p.substrate = contact::make_substrate(s.substrate.height);
+    p.substrate_contact.kn = s.substrate.stiffness * Eh;
+    p.substrate_contact.kt = 0.5 * p.substrate_contact.kn;
+    p.substrate_contact.mu = s.substrate.friction;
+    p.substrate_contact.gamma_n = 0.4 * std::sqrt(p.substrate_contact.kn * m_mean);
+  }
+  const double extra = 6 * p.k_rep + p.tool_contact.kn + p.substrate_contact.kn;
+  p.dt = s.lattice.dt_factor * critical_time_step(m, extra);
+  return p;
+}
+
+namespace {
+
+std::string u_len(const io::Scenario& s) { return s.si_units ? "m" : "h"; }
+std::string u_time(const io::Scenario& s) { return s.si_units ? "s" : "h/c"; }
+std::string u_force(const io::Scenario& s) { return s.si_units ? "N" : "E h^2"; }
+std::string u_energy(const io::Scenario& s) { return s.si_units ? "J" : "E h^3"; }
+
+io::Frame make_frame(const io::Scenario& s, const Model& m, double time) {
+  Eigen::Matrix2Xi B(2, static_cast<Eigen::Index>(m.bonds.size()));
+  for (std::size_t b = 0; b < m.bonds.size(); ++b) {
+    B(0, static_cast<Eigen::Index>(b)) = m.bonds[b].i;
+    B(1, static_cast<Eigen::Index>(b)) = m.bonds[b].j;
+  }
+  io::Frame f = io::points_and_lines(m.X, B);
+  f.time = time;
+  auto want = [&](const char* name) {
+    return std::find(s.output.fields.begin(), s.output.fields.end(), name) != s.output.fields.end();
+  };
+  const double h = m.material.h;
+  if (want("displacement")) f.add_point_vector("displacement", m.X - m.X_ref);
+  if (want("velocity")) f.add_point_vector("velocity", m.V);
+  if (want("reference_position")) f.add_point_vector("reference_position", m.X_ref);
+  const bool se = want("stretching_energy"), be = want("bending_energy"), ps = want("plastic_strain"),
+             bs = want("bond_strain"), br = want("broken");
+  Eigen::VectorXd e_s = Eigen::VectorXd::Zero(m.n), e_b = Eigen::VectorXd::Zero(m.n), wp = Eigen::VectorXd::Zero(m.n);
+  Eigen::VectorXd strain(static_cast<Eigen::Index>(m.bonds.size()));
+  std::vector<int> broken(m.bonds.size());
+  Eigen::VectorXd btime(static_cast<Eigen::Index>(m.bonds.size()));
+  const Eigen::VectorXd& area = m.area;
+  for (std::size_t bi = 0; bi < m.bonds.size(); ++bi) {
+    const Bond& b = m.bonds[bi];
+    const Eigen::Map<const Mat3> Ri(m.R.col(b.i).data()), Rj(m.R.col(b.j).data());
+    const BondStrain st = bond_strain(b, m.X.col(b.i), Ri, m.X.col(b.j), Rj);
+    strain[static_cast<Eigen::Index>(bi)] = st.eps_total;
+    broken[bi] = b.broken() ? b.mode : 0;
+    btime[static_cast<Eigen::Index>(bi)] = b.break_time;
+    wp[b.i] += 0.5 * b.plastic_work;
+    wp[b.j] += 0.5 * b.plastic_work;
+    if (b.broken()) continue;
+    const BondEnergy e = bond_energy(b, m.X.col(b.i), Ri, m.X.col(b.j), Rj);
+    e_s[b.i] += 0.5 * (e.axial + e.shear);
+    e_s[b.j] += 0.5 * (e.axial + e.shear);
+    e_b[b.i] += 0.5 * (e.bending + e.torsion);
+    e_b[b.j] += 0.5 * (e.bending + e.torsion);
+  }
+  if (se) f.add_point_scalar("stretching_energy_density", e_s.cwiseQuotient(area));
+  if (be) f.add_point_scalar("bending_energy_density", e_b.cwiseQuotient(area));
+  if (ps) {
+    // equivalent plastic strain: plastic work per volume over sigma_y
+    const double sy = m.material.yield_strain * m.material.E;
+    Eigen::VectorXd ep = std::isfinite(sy) ? Eigen::VectorXd(wp.cwiseQuotient(area) / (sy * h))
+                                           : Eigen::VectorXd::Zero(m.n);
+    f.add_point_scalar("plastic_strain", ep);
+  }
+  if (bs) f.add_cell_scalar("bond_strain", strain);
+  if (br) {
+    f.add_cell_int("broken", broken);
+    f.add_cell_scalar("break_time", btime);
+  }
+  std::vector<int> fixed(m.fixed.begin(), m.fixed.end());
+  f.add_point_int("clamped", fixed);
+  f.add_string("units", io::units_banner(s));
+  f.add_string("solver", "lattice");
+  return f;
+}
+
+}  // namespace
+
+LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat, const fs::path& out_dir,
+                             io::RunLog& log) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Model m = model_from_scenario(s, lat);
+  Dynamics dyn(m, dynamics_from_scenario(s, m));
+  const DynamicsParams& p = dyn.params();
+  const double c = std::sqrt(s.material.E / s.material.density);
+  const double h = s.sheet.thickness;
+  const std::int64_t total_steps =
+      static_cast<std::int64_t>(std::ceil(s.tool.travel / s.tool.speed / p.dt));
+
+  log.info(fmt::format("lattice: {} sites, {} bonds, {} clamped; nu = {:.3f} (k_s/k_n = k_t/k_b = {:.4f})", m.n,
+                       m.bonds.size(), std::count(m.fixed.begin(), m.fixed.end(), 1), s.material.nu, m.r_ratio));
+  log.info(fmt::format("time step dt = {:.4g} {} ({} x the stability limit), damping {:.3g} c/h, {} steps for a "
+                       "tool travel of {} at {} c",
+                       p.dt * c / h, u_time(s), s.lattice.dt_factor, s.lattice.damping, total_steps, s.tool.travel,
+                       s.tool.speed / c));
+  log.info(fmt::format("OpenMP threads: {}", omp_get_max_threads()));
+
+  const std::string ul = u_len(s), ut = u_time(s), uf = u_force(s), ue = u_energy(s);
+  const std::vector<std::string> comments = {io::units_banner(s), "tearlab lattice solver: " + s.source_file};
+  io::CsvWriter hist(out_dir / "history.csv",
+                     {{"time", ut},           {"tool_displacement", ul}, {"force_x", uf},
+                      {"force_y", uf},        {"force_z", uf},           {"E_axial", ue},
+                      {"E_shear", ue},        {"E_bending", ue},         {"E_torsion", ue},
+                      {"E_repulsion", ue},    {"E_contact", ue},         {"E_kinetic", ue},
+                      {"W_plastic", ue},      {"E_fracture", ue},        {"W_damping", ue},
+                      {"W_friction", ue},     {"W_tool", ue},            {"balance_error", ue},
+                      {"broken_bonds", "-"}},
+                     comments);
+  std::vector<std::string> crack_comments = comments;
+  crack_comments.push_back("one row per broken bond: reference midpoint, time, tool travel, mode (1 tensile, 2 shear)");
+  io::CsvWriter crack(out_dir / "crack_path.csv",
+                      {{"x", ul}, {"y", ul}, {"z", ul}, {"time", ut}, {"tool_displacement", ul}, {"mode", "-"}},
+                      crack_comments);
+  io::PvdSeries series(out_dir, "series");
+
+  auto write_history = [&]() {
+    const EnergyBudget b = dyn.budget();
+    const Eigen::Vector3d F = dyn.tool_reaction().force;
+    hist.write_row({dyn.time(), p.tool->travelled(dyn.time()), F.x(), F.y(), F.z(), b.elastic.axial, b.elastic.shear,
+                    b.elastic.bending, b.elastic.torsion, b.repulsion, b.contact_stored, b.kinetic, b.plastic,
+                    b.fracture, b.damping, b.friction + b.contact_damping, b.tool_work, b.balance_error(),
+                    static_cast<double>(dyn.broken_count())});
+  };
+  auto write_breaks = [&]() {
+    for (const BreakEvent& e : dyn.take_breaks()) {
+      const Bond& b = m.bonds[static_cast<std::size_t>(e.bond)];
+      const Vec3 mid = 0.5 * (m.X_ref.col(b.i) + m.X_ref.col(b.j));
+      crack.write_row({mid.x(), mid.y(), mid.z(), e.time, p.tool->travelled(e.time), static_cast<double>(e.mode)});
+    }
+  };
+  auto check_state = [&]() {
+    for (int k = 0; k < m.n; ++k) {
+      if (!m.X.col(k).allFinite() || !m.V.col(k).allFinite())
+        throw std::runtime_error(fmt::format("blow-up at step {} (t = {:.6g}): site {} has a non-finite {}",
+                                             dyn.steps(), dyn.time(), k,
+                                             m.X.col(k).allFinite() ? "velocity" : "position"));
+      if ((m.X.col(k) - m.X_ref.col(k)).norm() > 10 * (s.sheet.length + s.sheet.width))
+        throw std::runtime_error(fmt::format("blow-up at step {} (t = {:.6g}): site {} moved {:.3g} from its reference",
+                                             dyn.steps(), dyn.time(), k, (m.X.col(k) - m.X_ref.col(k)).norm()));
+    }
+  };
+
+  series.add(make_frame(s, m, 0));
+  write_history();
+  double next_hist = s.output.history_interval, next_frame = s.output.frame_interval;
+  const auto loop0 = std::chrono::steady_clock::now();
+  std::int64_t intact_updates = 0;
+  while (dyn.steps() < total_steps) {
+    dyn.step();
+    intact_updates += static_cast<std::int64_t>(m.bonds.size()) - dyn.broken_count();
+    write_breaks();
+    const double trav = p.tool->travelled(dyn.time());
+    const bool last = dyn.steps() >= total_steps;
+    if (trav >= next_hist - 1e-12 || last) {
+      check_state();
+      write_history();
+      next_hist += s.output.history_interval;
+      const Eigen::Vector3d F = dyn.tool_reaction().force;
+      log.progress(static_cast<std::uint64_t>(dyn.steps()), static_cast<std::uint64_t>(total_steps),
+                   fmt::format("travel {:.1f} F = ({:.3g}, {:.3g}, {:.3g}) broken {}", trav, F.x(), F.y(), F.z(),
+                               dyn.broken_count()));
+    }
+    if (trav >= next_frame - 1e-12 || last) {
+      series.add(make_frame(s, m, dyn.time()));
+      next_frame += s.output.frame_interval;
+    }
+  }
+  log.end_progress();
+  const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop0).count();
+
+  LatticeRunResult r;
+  r.steps = dyn.steps();
+  r.dt = p.dt;
+  r.time = dyn.time();
+  r.tool_travel = p.tool->travelled(dyn.time());
+  r.sites = m.n;
+  r.bonds = static_cast<std::int64_t>(m.bonds.size());
+  r.broken = dyn.broken_count();
+  r.frames = static_cast<std::int64_t>(series.size());
+  r.neighbour_rebuilds = dyn.neighbour_rebuilds();
+  r.bond_updates_per_s = loop_s > 0 ? static_cast<double>(intact_updates) / loop_s : 0;
+  r.budget = dyn.budget();
+  r.balance_error_relative =
+      r.budget.tool_work != 0 ? std::abs(r.budget.balance_error()) / std::abs(r.budget.tool_work) : 0;
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const EnergyBudget& b = r.budget;
+  log.info(fmt::format("done: {} steps in {:.1f} s ({:.3g} bond updates/s), {} bonds broken, {} neighbour rebuilds",
+                       r.steps, r.wall_s, r.bond_updates_per_s, r.broken, r.neighbour_rebuilds));
+  log.info(fmt::format(
+      "energy balance [{}]: tool work {:.6g} = elastic {:.6g} + repulsion {:.6g} + contact {:.6g} + kinetic {:.6g} + "
+      "plastic {:.6g} + fracture {:.6g} + damping {:.6g} + friction {:.6g}; error {:.3g} ({:.2f} % of the tool work)",
+      ue, b.tool_work, b.elastic.total(), b.repulsion, b.contact_stored, b.kinetic, b.plastic, b.fracture, b.damping,
+      b.friction + b.contact_damping, b.balance_error(), 100 * r.balance_error_relative));
+  if (r.balance_error_relative > 0.01)
+    log.warn(fmt::format("energy balance error {:.2f} % exceeds 1 % of the tool work", 100 * r.balance_error_relative));
+  return r;
+}
+
+}  // namespace tearlab::lattice

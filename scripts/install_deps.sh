@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs the Debian packages tearlab needs, idempotently.
+# Checks each package with dpkg-query first; runs `apt-get update` only when
+# the package lists are missing, a package is unknown, or the first install fails.
+set -euo pipefail
+
+PKGS=(
+  cmake g++ pkg-config ninja-build
+  libpetsc-real-dev openmpi-bin libopenmpi-dev
+  libeigen3-dev libgmsh-dev libvtk9-dev
+  libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
+  libgtest-dev libbenchmark-dev
+  python3-numpy python3-matplotlib python3-vtk9
+)
+
+missing=()
+for p in "${PKGS[@]}"; do
+  st=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+  [ "$st" = "install ok installed" ] || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+echo "[tearlab] installing ${#missing[@]} Debian package(s): ${missing[*]}"
+
+lists_present() { compgen -G "/var/lib/apt/lists/*_Packages*" >/dev/null; }
+all_known() { for p in "${missing[@]}"; do apt-cache show "$p" >/dev/null 2>&1 || return 1; done; }
+
+if ! lists_present || ! all_known; then
+  $SUDO apt-get update -q
+fi
+if ! $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"; then
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi

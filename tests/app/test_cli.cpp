@@ -1,0 +1,144 @@
+// tearlab as a user runs it: every bad scenario gives one clear line on stderr, exit code 2 and
+// no output directory; `mesh` and `spec` write what they promise.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/csv_writer.hpp"
+#include "io/json_summary.hpp"
+#include "io/vtk_writer.hpp"
+
+#include <vtkCellData.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLUnstructuredGridReader.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+// Runs `tearlab ARGS` with stdout and stderr captured to files.
+Result run_cli(const std::string& args, const fs::path& scratch) {
+  fs::create_directories(scratch);
+  const fs::path o = scratch / "stdout.txt", e = scratch / "stderr.txt";
+  const std::string cmd = std::string(TEARLAB_BIN) + " " + args + " > " + o.string() + " 2> " + e.string();
+  const int st = std::system(cmd.c_str());
+  Result r;
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  };
+  r.out = slurp(o);
+  r.err = slurp(e);
+  return r;
+}
+
+fs::path scratch_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("tearlab_test_app_" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(Cli, EveryBadScenarioGivesOneLineAndExitCode2) {
+  const fs::path scratch = scratch_dir("bad");
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(TEARLAB_TEST_DATA) / "bad")) {
+    if (e.path().extension() != ".toml") continue;
+    ++n;
+    SCOPED_TRACE(e.path().filename().string());
+    const fs::path out = scratch / ("out_" + e.path().stem().string());
+    for (const char* cmd : {"run", "mesh"}) {
+      const Result r = run_cli(std::string(cmd) + " " + e.path().string() + " --out " + out.string(), scratch);
+      EXPECT_EQ(r.code, 2) << r.err;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+      EXPECT_EQ(r.err.rfind("tearlab: error: ", 0), 0u) << r.err;
+      EXPECT_NE(r.err.find(e.path().filename().string()), std::string::npos) << r.err;
+      EXPECT_FALSE(fs::exists(out)) << "a half-made output directory was left behind";
+    }
+  }
+  EXPECT_GE(n, 50);
+}
+
+TEST(Cli, MissingFileUnknownOptionAndUnwritableOutput) {
+  const fs::path scratch = scratch_dir("misc");
+  Result r = run_cli("run /no/such/file.toml", scratch);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+  r = run_cli("run --frobnicate x", scratch);
+  EXPECT_EQ(r.code, 2);
+  // the output directory's parent is a regular file: cannot be created, even as root
+  const fs::path blocker = scratch / "file";
+  std::ofstream(blocker) << "x";
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/brittle_cylinder_small.toml";
+  r = run_cli("mesh " + sc + " --out " + (blocker / "out").string(), scratch);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("output.directory"), std::string::npos) << r.err;
+  // --set errors name the key
+  r = run_cli("mesh " + sc + " --set sheet.thickness=-1 --out " + (scratch / "o2").string(), scratch);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("sheet.thickness"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(scratch / "o2"));
+}
+
+TEST(Cli, SpecPrintsEveryKeyAndAValidTemplate) {
+  const fs::path scratch = scratch_dir("spec");
+  Result r = run_cli("spec --markdown", scratch);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("| `thickness` |"), std::string::npos);
+  r = run_cli("spec", scratch);
+  ASSERT_EQ(r.code, 0);
+  std::ofstream(scratch / "template.toml") << r.out;
+  r = run_cli("check " + (scratch / "template.toml").string(), scratch);
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
+TEST(Cli, MeshWritesTheLayoutAndParaViewFiles) {
+  const fs::path scratch = scratch_dir("mesh");
+  const fs::path out = scratch / "out";
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/brittle_cylinder_small.toml";
+  Result r = run_cli("mesh " + sc + " --quiet --out " + out.string(), scratch);
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"scenario.resolved.toml", "log.txt", "series.pvd", "lattice.vtu", "fem_mesh.vtu", "summary.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const auto j = tearlab::io::read_json_file(out / "summary.json");
+  EXPECT_EQ(j["exit_status"], "ok");
+  const double coord = j["lattice"]["coordination_mean_interior"];
+  EXPECT_GT(coord, 5.8);
+  EXPECT_LT(coord, 6.2);
+  const auto pvd = tearlab::io::read_pvd(out / "series.pvd");
+  ASSERT_EQ(pvd.size(), 1u);
+  vtkNew<vtkXMLUnstructuredGridReader> rd;
+  rd->SetFileName((out / pvd[0].file).c_str());
+  rd->Update();
+  EXPECT_EQ(rd->GetOutput()->GetNumberOfPoints(), static_cast<vtkIdType>(j["lattice"]["sites"]));
+  EXPECT_EQ(rd->GetOutput()->GetNumberOfCells(), static_cast<vtkIdType>(j["lattice"]["bonds"]));
+  EXPECT_NE(rd->GetOutput()->GetPointData()->GetArray("clamped"), nullptr);
+  // a second call into the same directory needs --overwrite
+  r = run_cli("mesh " + sc + " --quiet --out " + out.string(), scratch);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--overwrite"), std::string::npos) << r.err;
+  r = run_cli("mesh " + sc + " --quiet --overwrite --out " + out.string(), scratch);
+  EXPECT_EQ(r.code, 0) << r.err;
+  // the resolved scenario reproduces the run
+  r = run_cli("check " + (out / "scenario.resolved.toml").string(), scratch);
+  EXPECT_EQ(r.code, 0) << r.err;
+}

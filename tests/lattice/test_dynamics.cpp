@@ -1,0 +1,130 @@
+// Time integration: energy conservation without damping, the energy budget with a tool,
+// the bulk kernel against single-bond evaluation, determinism.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "lattice/dynamics.hpp"
+#include "lattice/forces.hpp"
+#include "meshing/random_lattice.hpp"
+
+using namespace tearlab;
+using namespace tearlab::lattice;
+
+namespace {
+
+Model small_model(double L, double W, std::uint64_t seed, double yield = std::numeric_limits<double>::infinity()) {
+  meshing::SheetGeometry g;
+  g.length = L;
+  g.width = W;
+  const meshing::Lattice lat = meshing::make_random_lattice(g, 1.0, seed);
+  SheetMaterial mat;
+  mat.yield_strain = yield;
+  mat.fracture_strain = 10;  // no fracture
+  return build_model(lat, mat, 0);
+}
+
+void perturb(Model& m, std::uint64_t seed, double v, double w) {
+  std::mt19937_64 g(seed);
+  std::normal_distribution<double> N(0, 1);
+  for (int k = 0; k < m.n; ++k) {
+    m.V.col(k) = v * Vec3(N(g), N(g), N(g));
+    m.W.col(k) = w * Vec3(N(g), N(g), N(g));
+  }
+}
+
+// max |a_ij| with a plain loop (Eigen's vectorised maxCoeff trips a GCC 12 AVX-512
+// -Wmaybe-uninitialized false positive)
+double max_abs(const Eigen::Matrix3Xd& a) {
+  double m = 0;
+  for (Eigen::Index k = 0; k < a.size(); ++k) m = std::max(m, std::abs(a.data()[k]));
+  return m;
+}
+
+double total_energy(const Dynamics& d) {
+  const EnergyBudget b = d.budget();
+  return b.elastic.total() + b.repulsion + b.kinetic;
+}
+
+}  // namespace
+
+// A smooth initial state (a 1 % stretch and an out-of-plane bump), released from rest without
+// damping. critical_time_step() is a Gershgorin bound: the measured stability limit is
+// 1.5-2 times it, so the factors below are fractions of a conservative limit.
+double max_energy_error(double dt_factor, int steps) {
+  Model m = small_model(20, 20, 3);
+  for (int k = 0; k < m.n; ++k) {
+    const double x = m.X(0, k), y = m.X(1, k);
+    m.X(2, k) = 0.2 * std::sin(M_PI * x / 20) * std::sin(M_PI * y / 20);
+    m.X(0, k) *= 1.01;
+  }
+  DynamicsParams p;
+  p.damping = 0;
+  p.k_rep = 1;
+  p.dt = dt_factor * critical_time_step(m, 6 * p.k_rep);
+  Dynamics d(m, p);
+  const double E0 = total_energy(d);
+  double worst = 0;
+  for (int s = 0; s < steps; ++s) {
+    d.step();
+    if (s % 50 == 49) worst = std::max(worst, std::abs(total_energy(d) - E0) / E0);
+  }
+  return worst;
+}
+
+TEST(Dynamics, EnergyIsConservedWithoutDamping) {
+  const double e = max_energy_error(0.08, 10000);
+  RecordProperty("relative_energy_error", std::to_string(e));
+  EXPECT_LT(e, 1e-4);
+}
+
+TEST(Dynamics, IntegratorIsSecondOrder) {
+  // bounded energy error of velocity Verlet scales as dt^2
+  const double e1 = max_energy_error(0.4, 2000), e2 = max_energy_error(0.2, 4000);
+  EXPECT_GT(e1 / e2, 3.0) << e1 << " " << e2;
+  EXPECT_LT(e1 / e2, 5.5) << e1 << " " << e2;
+}
+
+TEST(Dynamics, BulkKernelEqualsSingleBondEvaluation) {
+  Model m = small_model(12, 10, 5);
+  perturb(m, 2, 0.0, 0.0);
+  std::mt19937_64 g(9);
+  std::normal_distribution<double> N(0, 1);
+  for (int k = 0; k < m.n; ++k) {
+    m.X.col(k) += 0.05 * Vec3(N(g), N(g), N(g));
+    const Vec3 phi = 0.3 * Vec3(N(g), N(g), N(g));
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(phi.norm(), phi.normalized()));
+    m.Q.col(k) << q.w(), q.x(), q.y(), q.z();
+  }
+  update_rotation_cache(m);
+  Eigen::Matrix3Xd F(3, m.n), T(3, m.n);
+  ForceWorkspace ws;
+  Model copy = m;
+  compute_forces(m, 0, {}, 1.0, ws, F, T);
+  Eigen::Matrix3Xd F1 = Eigen::Matrix3Xd::Zero(3, m.n), T1 = Eigen::Matrix3Xd::Zero(3, m.n);
+  for (Bond& b : copy.bonds) {
+    const Eigen::Map<const Mat3> Ri(copy.R.col(b.i).data()), Rj(copy.R.col(b.j).data());
+    const BondUpdate u = bond_update(b, copy.limits, 0, copy.X.col(b.i), Ri, copy.X.col(b.j), Rj);
+    F1.col(b.i) += u.load.f_i;
+    F1.col(b.j) += u.load.f_j;
+    T1.col(b.i) += u.load.tau_i;
+    T1.col(b.j) += u.load.tau_j;
+  }
+  EXPECT_LT(max_abs(F - F1), 1e-12);
+  EXPECT_LT(max_abs(T - T1), 1e-12);
+  EXPECT_GT(max_abs(F), 1e-3);  // the state is really deformed
+}
+
+TEST(Dynamics, SameInputSameTrajectory) {
+  auto run = [] {
+    Model m = small_model(15, 15, 4);
+    perturb(m, 3, 0.05, 0.05);
+    DynamicsParams p;
+    p.dt = 0.5 * critical_time_step(m, 6.0);
+    Dynamics d(m, p);
+    for (int s = 0; s < 300; ++s) d.step();
+    return Eigen::Matrix3Xd(m.X);
+  };
+  const Eigen::Matrix3Xd a = run(), b = run();
+  EXPECT_EQ(max_abs(a - b), 0.0);
+}
