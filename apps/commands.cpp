@@ -3,11 +3,17 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <signal.h>
+
+#include <algorithm>
 #include <chrono>
+#include <csignal>
+#include <filesystem>
 
 #include "apps/sheet_setup.hpp"
 #include "io/json_summary.hpp"
 #include "io/vtk_writer.hpp"
+#include "lattice/checkpoint.hpp"
 #include "lattice/solver.hpp"
 #include "meshing/stats.hpp"
 
@@ -17,6 +23,114 @@ namespace {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+
+// The number of the SIGINT/SIGTERM received (0: none); polled by the lattice solver.
+volatile std::sig_atomic_t g_stop_signal = 0;
+void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+// Routes SIGINT and SIGTERM to on_stop_signal while it lives (and restores the previous
+// handlers after). SA_RESETHAND: a second signal of the same kind takes the default action
+// (terminates at once); SA_RESTART: interrupted system calls are restarted.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND | SA_RESTART;
+    ::sigaction(SIGINT, &sa, &old_int_);
+    ::sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    ::sigaction(SIGINT, &old_int_, nullptr);
+    ::sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+// What the lattice solver cannot run: bad input (exit code 2) naming the key.
+void check_lattice_scenario(const io::Scenario& s) {
+  if (s.solver_kind != "lattice")
+    throw io::SpecError(s.source_file, s.resolved.line("solver.kind"), "solver.kind",
+                        fmt::format("the \"{}\" solver is not part of this build of tearlab (available: lattice)",
+                                    s.solver_kind));
+  if (s.material.nu < 0.227 || s.material.nu > 0.415)
+    throw io::SpecError(s.source_file, s.resolved.line("material.nu"), "material.nu",
+                        fmt::format("the random beam lattice represents Poisson ratios in [0.227, 0.415] "
+                                    "(measured), got {}",
+                                    s.material.nu));
+}
+
+// Runs (or, with `resume`, continues) the lattice solver in `dir` and writes dir/summary.json
+// with exit_status "ok", "interrupted" (a stop signal; returns 128 + its number) or "failed"
+// (rethrows). A checkpoint that cannot be resumed is bad input: io::SpecError naming the file,
+// summary.json left as it was.
+int run_lattice_in(const io::Scenario& s, const std::filesystem::path& dir, io::RunLog& log, const char* command,
+                   bool resume, std::chrono::steady_clock::time_point t0) {
+  nlohmann::json j;
+  j["command"] = command;
+  j["solver"] = "lattice";
+  j["scenario"] = s.source_file;
+  j["units"] = io::units_banner(s);
+  j["threads"] = omp_get_max_threads();
+  lattice::LatticeRunOptions o;
+  o.checkpoint_file = dir / "checkpoint.bin";
+  o.scenario_hash = lattice::checkpoint_hash(io::read_file_bytes(dir / "scenario.resolved.toml"));
+  o.resume = resume;
+  o.stop_flag = &g_stop_signal;
+  const StopSignals stop;
+  try {
+    const meshing::Lattice lat = build_lattice(s, log);
+    const lattice::LatticeRunResult r = lattice::run_lattice(s, lat, dir, log, o);
+    const auto& b = r.budget;
+    j["sites"] = r.sites;
+    j["bonds"] = r.bonds;
+    j["broken_bonds"] = r.broken;
+    j["steps"] = r.steps;
+    j["dt"] = r.dt;
+    j["time"] = r.time;
+    j["tool_travel"] = r.tool_travel;
+    j["frames"] = r.frames;
+    j["neighbour_rebuilds"] = r.neighbour_rebuilds;
+    j["bond_updates_per_second"] = r.bond_updates_per_s;
+    j["checkpoints_written"] = r.checkpoints;
+    if (r.resumed_from_step >= 0) j["resumed_from_step"] = r.resumed_from_step;
+    j["energy"] = {{"tool_work", b.tool_work},       {"elastic", b.elastic.total()}, {"repulsion", b.repulsion},
+                   {"contact", b.contact_stored},    {"kinetic", b.kinetic},         {"plastic", b.plastic},
+                   {"fracture", b.fracture},         {"damping", b.damping},
+                   {"friction", b.friction + b.contact_damping}, {"balance_error", b.balance_error()},
+                   {"balance_error_relative", r.balance_error_relative}};
+    j["energy_balance_ok"] = r.balance_error_relative <= 0.01;
+    j["wall_time_s"] = seconds_since(t0);
+    if (r.interrupted) {
+      j["exit_status"] = "interrupted";
+      j["stop_signal"] = r.stop_signal;
+      j["checkpoint"] = o.checkpoint_file.string();
+      io::write_json_summary(dir / "summary.json", j);
+      return 128 + r.stop_signal;
+    }
+    j["exit_status"] = "ok";
+    io::write_json_summary(dir / "summary.json", j);
+    log.info(fmt::format("wrote {}", dir.string()));
+    return 0;
+  } catch (const lattice::CheckpointError& e) {
+    log.error(e.what());
+    throw io::SpecError(e.path().string(), 0, "", e.reason());
+  } catch (const std::exception& e) {
+    log.error(e.what());
+    j["wall_time_s"] = seconds_since(t0);
+    j["exit_status"] = "failed";
+    j["error"] = e.what();
+    io::write_json_summary(dir / "summary.json", j);
+    throw;
+  }
+}
+
 }  // namespace
 
 int cmd_mesh(const io::Scenario& s, const RunDirOptions& opt) {
@@ -66,55 +180,55 @@ int cmd_mesh(const io::Scenario& s, const RunDirOptions& opt) {
 }
 
 int cmd_run(const io::Scenario& s, const RunDirOptions& opt) {
-  if (s.solver_kind != "lattice")
-    throw io::SpecError(s.source_file, s.resolved.line("solver.kind"), "solver.kind",
-                        fmt::format("the \"{}\" solver is not part of this build of tearlab (available: lattice)",
-                                    s.solver_kind));
-  if (s.material.nu > 1.0 / 3.0)
-    throw io::SpecError(s.source_file, s.resolved.line("material.nu"), "material.nu",
-                        fmt::format("the beam lattice represents Poisson ratios up to 1/3, got {}", s.material.nu));
+  check_lattice_scenario(s);
   const auto t0 = std::chrono::steady_clock::now();
   RunDir dir(s, opt, "run");
-  auto& log = dir.log();
-  nlohmann::json j;
-  j["command"] = "run";
-  j["solver"] = "lattice";
-  j["scenario"] = s.source_file;
-  j["units"] = io::units_banner(s);
-  j["threads"] = omp_get_max_threads();
-  try {
-    const meshing::Lattice lat = build_lattice(s, log);
-    const lattice::LatticeRunResult r = lattice::run_lattice(s, lat, dir.path(), log);
-    const auto& b = r.budget;
-    j["sites"] = r.sites;
-    j["bonds"] = r.bonds;
-    j["broken_bonds"] = r.broken;
-    j["steps"] = r.steps;
-    j["dt"] = r.dt;
-    j["time"] = r.time;
-    j["tool_travel"] = r.tool_travel;
-    j["frames"] = r.frames;
-    j["neighbour_rebuilds"] = r.neighbour_rebuilds;
-    j["bond_updates_per_second"] = r.bond_updates_per_s;
-    j["energy"] = {{"tool_work", b.tool_work},       {"elastic", b.elastic.total()}, {"repulsion", b.repulsion},
-                   {"contact", b.contact_stored},    {"kinetic", b.kinetic},         {"plastic", b.plastic},
-                   {"fracture", b.fracture},         {"damping", b.damping},
-                   {"friction", b.friction + b.contact_damping}, {"balance_error", b.balance_error()},
-                   {"balance_error_relative", r.balance_error_relative}};
-    j["energy_balance_ok"] = r.balance_error_relative <= 0.01;
-    j["wall_time_s"] = seconds_since(t0);
-    j["exit_status"] = "ok";
-    io::write_json_summary(dir.file("summary.json"), j);
-    log.info(fmt::format("wrote {}", dir.path().string()));
-    return 0;
-  } catch (const std::exception& e) {
-    log.error(e.what());
-    j["wall_time_s"] = seconds_since(t0);
-    j["exit_status"] = "failed";
-    j["error"] = e.what();
-    io::write_json_summary(dir.file("summary.json"), j);
-    throw;
+  return run_lattice_in(s, dir.path(), dir.log(), "run", false, t0);
+}
+
+int cmd_resume(const std::string& out_dir, int threads, bool quiet) {
+  namespace fs = std::filesystem;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::error_code ec;
+  const fs::path dir = fs::absolute(out_dir).lexically_normal();
+  if (!fs::is_directory(dir, ec)) throw io::SpecError(out_dir, 0, "", "no such run directory");
+  const fs::path toml = dir / "scenario.resolved.toml", ckpt = dir / "checkpoint.bin",
+                 summary = dir / "summary.json";
+  if (!fs::exists(toml, ec))
+    throw io::SpecError(toml.string(), 0, "", "missing: the directory holds no tearlab run to resume");
+  if (fs::exists(summary, ec)) {
+    std::string status;
+    try {
+      status = io::read_json_file(summary).value("exit_status", "");
+    } catch (const std::exception&) {
+      // an unreadable summary says nothing about completion; the checkpoint decides
+    }
+    if (status == "ok")
+      throw io::SpecError(summary.string(), 0, "", "the run is complete (exit_status \"ok\"): nothing to resume");
   }
+  if (!fs::exists(ckpt, ec))
+    throw io::SpecError(ckpt.string(), 0, "",
+                        "no checkpoint to resume from (the run stopped before it wrote its first one)");
+  const io::Scenario s = io::load_scenario(toml.string());
+  check_lattice_scenario(s);
+  lattice::CheckpointInfo info;
+  try {
+    info = lattice::verify_checkpoint(ckpt);
+  } catch (const lattice::CheckpointError& e) {
+    throw io::SpecError(ckpt.string(), 0, "", e.reason());
+  }
+  if (info.scenario_hash != lattice::checkpoint_hash(io::read_file_bytes(toml)))
+    throw io::SpecError(ckpt.string(), 0, "",
+                        "written for another scenario than " + toml.string() + " (was that file edited?)");
+  omp_set_num_threads(threads > 0 ? threads : std::max(1, info.threads));
+  io::remove_atomic_temp_files(dir, "checkpoint.bin");  // leftovers of a kill during a checkpoint
+  io::RunLogOptions lo;
+  lo.quiet = quiet;
+  lo.append = true;
+  io::RunLog log(dir / "log.txt", lo);
+  log.info(fmt::format("tearlab resume {}", dir.string()));
+  log.info(io::units_banner(s));
+  return run_lattice_in(s, dir, log, "resume", true, t0);
 }
 
 }  // namespace tearlab::app

@@ -2,6 +2,8 @@
 // Subcommands of the tearlab front end. Each takes the validated scenario and returns the
 // process exit code; bad input is thrown as io::SpecError (exit code 2).
 
+#include <string>
+
 #include "apps/run_dir.hpp"
 #include "io/scenario.hpp"
 
@@ -12,7 +14,19 @@ namespace tearlab::app {
 /// and prints their statistics.
 int cmd_mesh(const io::Scenario& s, const RunDirOptions& opt);
 
-/// `tearlab run`: runs the solver named by solver.kind.
+/// `tearlab run`: runs the solver named by solver.kind. The lattice solver checkpoints to
+/// OUT/checkpoint.bin (output.checkpoint_interval / checkpoint_minutes); SIGINT or SIGTERM make
+/// it write a checkpoint at the next step boundary and summary.json with exit_status
+/// "interrupted", and return 128 + the signal number (130, 143). A second signal of the same
+/// kind kills the process at once (the last complete checkpoint stays valid).
 int cmd_run(const io::Scenario& s, const RunDirOptions& opt);
+
+/// `tearlab resume OUT`: continues the interrupted lattice run in `out_dir` from
+/// OUT/checkpoint.bin with OUT/scenario.resolved.toml, appending to its outputs and log; the
+/// finished directory equals that of an uninterrupted run (bitwise, with the same thread count).
+/// `threads` > 0 sets the OpenMP threads, 0 takes the thread count the checkpoint was written
+/// with. Exit codes as cmd_run. Throws io::SpecError (exit code 2) naming the file for a
+/// directory without a run, a finished run, a missing, corrupt or mismatching checkpoint.
+int cmd_resume(const std::string& out_dir, int threads, bool quiet);
 
 }  // namespace tearlab::app

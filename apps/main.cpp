@@ -1,11 +1,13 @@
 // tearlab — command-line front end.
 //
 //   tearlab run SCENARIO [--set k=v]... [--out DIR] [--threads N] [--quiet] [--overwrite]
+//   tearlab resume OUTDIR [--threads N] [--quiet]   continue an interrupted run (checkpoint.bin)
 //   tearlab mesh SCENARIO [...]     write the lattice and the FEM mesh to VTK, print statistics
 //   tearlab check SCENARIO [...]    validate a scenario and print it resolved
 //   tearlab spec [--markdown]       every scenario key with type, default, unit, range, doc
 //
-// Exit codes: 0 success, 1 runtime failure, 2 bad input (scenario, options, files).
+// Exit codes: 0 success, 1 runtime failure, 2 bad input (scenario, options, files, an unusable
+// checkpoint), 130 / 143 stopped by SIGINT / SIGTERM after writing a checkpoint (`resume` goes on).
 // Bad input is reported as ONE line: "tearlab: error: FILE:LINE: key 'K': reason".
 
 #include <CLI/CLI.hpp>
@@ -52,6 +54,15 @@ int main(int argc, char** argv) {
   CLI::App* check = app.add_subcommand("check", "validate a scenario and print it with every default filled in");
   check->add_option("scenario", check_o.scenario, "scenario file (TOML)")->required();
   check->add_option("--set", check_o.sets, "override a key: section.key=value (repeatable)");
+  std::string resume_dir;
+  int resume_threads = 0;
+  bool resume_quiet = false;
+  CLI::App* resume = app.add_subcommand("resume", "continue an interrupted run from OUTDIR/checkpoint.bin");
+  resume->add_option("outdir", resume_dir, "output directory of the interrupted run")->required();
+  resume->add_option("--threads,-t", resume_threads,
+                     "OpenMP threads (default: those of the interrupted run, which continues it bitwise)")
+      ->check(CLI::Range(1, 1024));
+  resume->add_flag("--quiet,-q", resume_quiet, "no progress or log lines on stdout");
   bool markdown = false;
   CLI::App* spec = app.add_subcommand("spec", "print the reference of every scenario key");
   spec->add_flag("--markdown", markdown, "Markdown (docs/scenario.md) instead of a TOML template");
@@ -80,6 +91,7 @@ int main(int argc, char** argv) {
       std::cout << tearlab::io::resolved_toml(s);
       return 0;
     }
+    if (resume->parsed()) return tearlab::app::cmd_resume(resume_dir, resume_threads, resume_quiet);
     Common& o = run->parsed() ? run_o : mesh_o;
     if (o.threads > 0) omp_set_num_threads(o.threads);
     const auto s = tearlab::io::load_scenario(o.scenario, o.sets);

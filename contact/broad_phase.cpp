@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace tearlab::contact {
 
@@ -67,6 +68,17 @@ bool ExclusionList::remove(int i, int j) {
   }
   --m_num_pairs;
   return true;
+}
+
+std::vector<IndexPair> ExclusionList::to_pairs() const {
+  std::vector<IndexPair> out;
+  out.reserve(static_cast<std::size_t>(m_num_pairs));
+  for (int i = 0; i < num_points(); ++i) {
+    const int* b = partners(i);
+    for (const int* p = b; p != b + degree(i); ++p)
+      if (*p > i) out.push_back({i, *p});  // rows are sorted: pairs come out sorted by (i, j)
+  }
+  return out;
 }
 
 // ------------------------------------------------------------------ PairFinder
@@ -314,6 +326,29 @@ bool VerletList::update(const Eigen::Matrix3Xd& X, const ExclusionList* exclusio
 void VerletList::include_pair(int i, int j) {
   if (i == j) throw std::invalid_argument("VerletList::include_pair: i == j");
   m_pairs.push_back({std::min(i, j), std::max(i, j)});
+}
+
+VerletList::State VerletList::state() const {
+  State s;
+  s.valid = m_valid;
+  s.rebuilds = m_rebuilds;
+  s.reference = m_reference;
+  s.pairs = m_pairs;
+  return s;
+}
+
+void VerletList::restore(State s) {
+  if (s.rebuilds < 0) throw std::invalid_argument("VerletList::restore: negative rebuild count");
+  const Eigen::Index n = s.reference.cols();
+  for (const IndexPair& p : s.pairs)
+    if (p.i < 0 || p.i >= p.j || p.j >= n)
+      throw std::invalid_argument("VerletList::restore: pair (" + std::to_string(p.i) + ", " +
+                                  std::to_string(p.j) + ") is not i < j within " + std::to_string(n) +
+                                  " points");
+  m_valid = s.valid;
+  m_rebuilds = s.rebuilds;
+  m_reference = std::move(s.reference);
+  m_pairs = std::move(s.pairs);
 }
 
 }  // namespace tearlab::contact

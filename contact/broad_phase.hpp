@@ -64,6 +64,9 @@ class ExclusionList {
   /// Excluded partners of i: pointer to the first, and their number.
   const int* partners(int i) const { return m_adj.data() + m_offsets[static_cast<std::size_t>(i)]; }
   int degree(int i) const { return m_count[static_cast<std::size_t>(i)]; }
+  /// Every excluded pair once, as (i, j) with i < j, sorted by (i, j). from_pairs() of this
+  /// list gives an ExclusionList with the same excluded() answers (checkpoint/restart).
+  std::vector<IndexPair> to_pairs() const;
 
  private:
   std::vector<std::int64_t> m_offsets;  // size num_points + 1 (row capacities)
@@ -132,6 +135,20 @@ class VerletList {
   double list_radius() const { return m_cutoff + m_skin; }
   /// Number of rebuilds so far.
   std::int64_t rebuilds() const { return m_rebuilds; }
+
+  /// The complete mutable state of the list (checkpoint/restart). A VerletList with the same
+  /// cutoff and skin that restore()s it lists the same pairs in the same order and takes the
+  /// same rebuild decisions as the original from then on.
+  struct State {
+    bool valid = false;            ///< built and not invalidated
+    std::int64_t rebuilds = 0;     ///< rebuild count
+    Eigen::Matrix3Xd reference;    ///< 3 x N positions at the last build
+    std::vector<IndexPair> pairs;  ///< the listed pairs in list order (sorted ones, then included ones)
+  };
+  State state() const;
+  /// Replaces the state by `s`. Throws std::invalid_argument (and keeps the old state) when a
+  /// pair has i >= j or an index outside [0, reference.cols()), or rebuilds < 0.
+  void restore(State s);
 
  private:
   double m_cutoff, m_skin;

@@ -106,12 +106,14 @@ std::vector<KeyDef> make_keys() {
       Pos("sheet.width", 320, Dim::Length, "sheet extent across the tool path (y)"),
       Pos("sheet.thickness", 1, Dim::Length, "sheet thickness h (the lattice has mean area h^2 per site)"),
       NonNeg("sheet.notch_length", 150, Dim::Length, "length of the notch cut in from the short edge x = 0"),
-      NonNeg("sheet.notch_width", 100, Dim::Length, "width of the notch (0: a slit)"),
+      NonNeg("sheet.notch_width", 0, Dim::Length, "width of the notch (0: a slit)"),
       Any("sheet.notch_y", 0, Dim::Length, "y of the notch centre line"),
       L("sheet.clamped", {"y0", "y1"}, kEdges, "clamped edges: x0 (x = 0), x1 (x = length), y0 (y = -width/2), y1 (y = +width/2)"),
       I("sheet.seed", 1, 0, 9.2e18, "seed of the random lattice (same seed, same lattice)"),
       D("sheet.min_spacing", 0.7, Dim::Ratio, 0.1, 0.84, false, false,
         "minimum distance between lattice sites, as a fraction of h"),
+      NonNeg("sheet.imperfection", 0.02, Dim::Length,
+             "amplitude of a seeded random out-of-plane offset of each lattice site (stress-free); breaks the up-down symmetry so that compressed regions can buckle"),
       S("sheet.mesh_file", "", "optional gmsh .geo or .msh sheet replacing the rectangle (path relative to the scenario file)"),
 
       Pos("material.E", 1, Dim::Stress, "Young's modulus E"),
@@ -128,7 +130,7 @@ std::vector<KeyDef> make_keys() {
       D("tool.tilt", 45, Dim::Angle, 0, 85, false, false, "blade tilt from the sheet normal, leaning into the motion"),
       D("tool.half_angle", 45, Dim::Angle, 1, 89, false, false, "cone half-angle"),
       D("tool.height", kInf, Dim::Length, 0, kInf, true, false, "tool extent along its own axis (inf: unbounded)"),
-      V3("tool.start", {100, 0, 0}, Dim::Length, "reference point of the tool at t = 0 (cylinder axis at z = 0; blade bottom-edge centre; cone apex)"),
+      V3("tool.start", {-51, 0, 0}, Dim::Length, "reference point of the tool at t = 0 (cylinder axis at z = 0; blade bottom-edge centre; cone apex)"),
       V3("tool.direction", {1, 0, 0}, Dim::None, "direction of the tool path (normalised)"),
       Pos("tool.speed", 0.01, Dim::Velocity, "tool speed (quasi-static: well below the wave speed c)"),
       Pos("tool.travel", 1000, Dim::Length, "distance the tool travels; the run ends there"),
@@ -142,7 +144,7 @@ std::vector<KeyDef> make_keys() {
 
       E("solver.kind", "lattice", {"lattice", "fem"}, "which solver runs the scenario"),
       D("solver.lattice.dt_factor", 0.5, Dim::Ratio, 0, 1, true, false, "time step as a fraction of the Gershgorin bound 2/omega_max (measured stability limit: 1.5-2 times the bound)"),
-      NonNeg("solver.lattice.damping", 0.05, Dim::Ratio, "viscous damping rate, in units of c/h"),
+      NonNeg("solver.lattice.damping", 0.01, Dim::Ratio, "viscous damping rate gamma, in units of c/h (about twice the frequency of the slowest flexural mode that matters, a wave of length ~2D: critical damping of the sheet's response to the tool)"),
       Pos("solver.lattice.repulsion_stiffness", 1, Dim::Ratio, "self-avoidance stiffness between non-bonded sites, in units of E h"),
       Pos("solver.lattice.skin", 0.3, Dim::Length, "Verlet skin of the self-contact neighbour list"),
       Pos("solver.lattice.contact_radius", 0.5, Dim::Length, "radius of a site for tool and substrate contact"),
@@ -155,6 +157,10 @@ std::vector<KeyDef> make_keys() {
       S("output.directory", "", "output directory (default: out/<scenario name>); relative to the working directory"),
       Pos("output.frame_interval", 20, Dim::Length, "tool travel between VTK frames"),
       Pos("output.history_interval", 1, Dim::Length, "tool travel between rows of history.csv"),
+      NonNeg("output.checkpoint_interval", 50, Dim::Length,
+             "tool travel between checkpoints (OUT/checkpoint.bin, continued by `tearlab resume OUT`); 0: none by travel. A checkpoint is also written on SIGINT/SIGTERM"),
+      NonNeg("output.checkpoint_minutes", 10, Dim::None,
+             "wall-clock minutes between checkpoints, whichever of this and checkpoint_interval comes first; 0: none by wall-clock time"),
       L("output.fields", kFields, kFields, "fields written to the VTK frames"),
   };
 }
@@ -288,6 +294,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.sheet.clamped = r.get_list("sheet.clamped");
   s.sheet.seed = static_cast<std::uint64_t>(r.get_int("sheet.seed"));
   s.sheet.min_spacing = r.get_double("sheet.min_spacing");
+  s.sheet.imperfection = r.get_double("sheet.imperfection");
   s.sheet.mesh_file = r.get_string("sheet.mesh_file");
   if (!s.sheet.mesh_file.empty()) {
     namespace fs = std::filesystem;
@@ -349,6 +356,8 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   if (s.output.directory.empty()) s.output.directory = "out/" + s.name;
   s.output.frame_interval = r.get_double("output.frame_interval");
   s.output.history_interval = r.get_double("output.history_interval");
+  s.output.checkpoint_interval = r.get_double("output.checkpoint_interval");
+  s.output.checkpoint_minutes = r.get_double("output.checkpoint_minutes");
   s.output.fields = r.get_list("output.fields");
 
   check_physics(s);

@@ -30,6 +30,7 @@ struct SheetParams {
   std::vector<std::string> clamped;  // edge names
   std::uint64_t seed = 1;
   double min_spacing = 0.7;          // [h] minimum site distance of the random lattice
+  double imperfection = 0.02;        // [h] random out-of-plane offset amplitude of the lattice
   std::string mesh_file;             // optional user sheet (.geo/.msh), absolute path
 };
 
@@ -69,6 +70,8 @@ struct OutputParams {
   std::string directory;           // resolved against the working directory
   double frame_interval = 0;       // [h] of tool travel between VTK frames
   double history_interval = 0;     // [h] of tool travel between history rows
+  double checkpoint_interval = 0;  // [h] of tool travel between checkpoints (0: none)
+  double checkpoint_minutes = 0;   // wall-clock minutes between checkpoints (0: none)
   std::vector<std::string> fields;
 };
 

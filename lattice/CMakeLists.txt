@@ -1,11 +1,11 @@
 # tearlab::lattice — the explicit discrete-element model of the paper: beam bonds, forces,
 # time integration with tools/contact, and the solver driver writing the run's outputs.
 add_library(tearlab_lattice
-  beam_bond.cpp
   model.cpp
   forces.cpp
   dynamics.cpp
   solver.cpp
+  checkpoint.cpp
 )
 add_library(tearlab::lattice ALIAS tearlab_lattice)
 target_include_directories(tearlab_lattice PUBLIC ${PROJECT_SOURCE_DIR})

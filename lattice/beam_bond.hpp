@@ -70,6 +70,7 @@ struct Bond {
   double plastic_work = 0; ///< accumulated plastic dissipation of this bond [E h^3]
   double break_time = -1;  ///< < 0 while intact
   std::int8_t mode = 0;    ///< 0 intact, 1 tensile, 2 shear (when broken)
+  bool rotated = false;    ///< chord directors moved by plastic flow (else d_i = d_j = n0)
   bool broken() const { return mode != 0; }
 };
 
@@ -100,13 +101,13 @@ struct BondLimits {
 };
 
 /// Strains of bond `b` for ends at (x_i, R_i), (x_j, R_j).
-BondStrain bond_strain(const Bond& b, const Vec3& x_i, const Mat3& R_i, const Vec3& x_j, const Mat3& R_j);
+inline BondStrain bond_strain(const Bond& b, const Vec3& x_i, const Mat3& R_i, const Vec3& x_j, const Mat3& R_j);
 
 /// Energy of bond `b` (elastic only, no state change).
-BondEnergy bond_energy(const Bond& b, const Vec3& x_i, const Mat3& R_i, const Vec3& x_j, const Mat3& R_j);
+inline BondEnergy bond_energy(const Bond& b, const Vec3& x_i, const Mat3& R_i, const Vec3& x_j, const Mat3& R_j);
 
 /// Loads (exact negative gradient of bond_energy), no state change.
-BondLoad bond_load(const Bond& b, const Vec3& x_i, const Mat3& R_i, const Vec3& x_j, const Mat3& R_j);
+inline BondLoad bond_load(const Bond& b, const Vec3& x_i, const Mat3& R_i, const Vec3& x_j, const Mat3& R_j);
 
 /// Outcome of a full update of one bond.
 struct BondUpdate {
@@ -120,7 +121,9 @@ struct BondUpdate {
 /// The bond law as used by the solver, for one bond (LAMMPS-style `single`): fracture check,
 /// return mapping (updates the rest state of `b`), then loads and energy. A bond that breaks
 /// is marked (mode, break_time) and carries no load.
-BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const Vec3& x_i, const Mat3& R_i,
+inline BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const Vec3& x_i, const Mat3& R_i,
                        const Vec3& x_j, const Mat3& R_j);
 
 }  // namespace tearlab::lattice
+
+#include "lattice/beam_bond_inl.hpp"

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace tearlab::lattice {
 
@@ -126,6 +127,68 @@ EnergyBudget Dynamics::budget() const {
   b.tool_work = tool_r_.work;
   b.initial = initial_;
   return b;
+}
+
+DynamicsState Dynamics::state() const {
+  DynamicsState s;
+  s.time = t_;
+  s.steps = steps_;
+  s.F = F_;
+  s.T = T_;
+  s.hist_tool = hist_tool_;
+  s.hist_sub = hist_sub_;
+  s.excluded = excl_.to_pairs();
+  s.verlet = verlet_.state();
+  s.tool_reaction = tool_r_;
+  s.substrate_reaction = sub_r_;
+  s.last = last_;
+  s.plastic = plastic_;
+  s.fracture = fracture_;
+  s.damping = damping_;
+  s.initial = initial_;
+  s.pending_breaks = breaks_;
+  s.broken_total = broken_total_;
+  return s;
+}
+
+void Dynamics::restore(DynamicsState s) {
+  const Eigen::Index n = m_.n;
+  auto check_3n = [n](const Eigen::Matrix3Xd& a, const char* what) {
+    if (a.cols() != n)
+      throw std::invalid_argument(std::string("Dynamics::restore: ") + what + " has " + std::to_string(a.cols()) +
+                                  " columns, the model has " + std::to_string(n) + " sites");
+  };
+  check_3n(s.F, "F");
+  check_3n(s.T, "T");
+  check_3n(s.hist_tool, "the tool contact history");
+  check_3n(s.hist_sub, "the substrate contact history");
+  if (s.verlet.valid) check_3n(s.verlet.reference, "the neighbour list reference");
+  const auto nb = static_cast<std::int64_t>(m_.bonds.size());
+  for (const BreakEvent& e : s.pending_breaks)
+    if (e.bond < 0 || e.bond >= nb) throw std::invalid_argument("Dynamics::restore: break of an unknown bond");
+  for (int b : s.last.broken)
+    if (b < 0 || b >= nb) throw std::invalid_argument("Dynamics::restore: break of an unknown bond");
+  // from_pairs (std::out_of_range) and VerletList::restore (std::invalid_argument) check indices.
+  contact::ExclusionList excl = contact::ExclusionList::from_pairs(m_.n, s.excluded);
+  verlet_.restore(std::move(s.verlet));  // validates before it changes anything
+
+  t_ = s.time;
+  steps_ = s.steps;
+  F_ = std::move(s.F);
+  T_ = std::move(s.T);
+  hist_tool_ = std::move(s.hist_tool);
+  hist_sub_ = std::move(s.hist_sub);
+  excl_ = std::move(excl);
+  tool_r_ = s.tool_reaction;
+  sub_r_ = s.substrate_reaction;
+  last_ = std::move(s.last);
+  plastic_ = s.plastic;
+  fracture_ = s.fracture;
+  damping_ = s.damping;
+  initial_ = s.initial;
+  breaks_ = std::move(s.pending_breaks);
+  broken_total_ = s.broken_total;
+  update_rotation_cache(m_);
 }
 
 std::vector<BreakEvent> Dynamics::take_breaks() {

@@ -63,6 +63,26 @@ struct BreakEvent {
   int mode;  ///< 1 tensile, 2 shear
 };
 
+/// Everything of a Dynamics, beyond its Model and its parameters, that the rest of the
+/// trajectory depends on (checkpoint/restart: lattice/checkpoint.hpp). A Dynamics built from the
+/// same Model and DynamicsParams that restore()s it continues bitwise identically to the one
+/// that gave it (with the same number of OpenMP threads). A member added to Dynamics that the
+/// trajectory depends on belongs here, in state()/restore() and in the checkpoint format
+/// (lattice/checkpoint.cpp, with a new kCheckpointVersion).
+struct DynamicsState {
+  double time = 0;
+  std::int64_t steps = 0;
+  Eigen::Matrix3Xd F, T;                     ///< forces and torques of the last evaluation, 3 x N
+  Eigen::Matrix3Xd hist_tool, hist_sub;      ///< tangential contact histories, 3 x N
+  std::vector<contact::IndexPair> excluded;  ///< the exclusion list (intact bonds), i < j, sorted
+  contact::VerletList::State verlet;         ///< the self-avoidance neighbour list
+  contact::ToolReaction tool_reaction, substrate_reaction;
+  ForceSummary last;                         ///< summary of the last force evaluation
+  double plastic = 0, fracture = 0, damping = 0, initial = 0;  ///< energy accumulators [E h^3]
+  std::vector<BreakEvent> pending_breaks;    ///< breaks not yet taken by take_breaks()
+  std::int64_t broken_total = 0;
+};
+
 class Dynamics {
  public:
   Dynamics(Model& m, DynamicsParams p);
@@ -83,6 +103,15 @@ class Dynamics {
   std::int64_t broken_count() const { return broken_total_; }
   std::int64_t neighbour_rebuilds() const { return verlet_.rebuilds(); }
   const Eigen::Matrix3Xd& forces() const { return F_; }
+
+  /// The state at the current step boundary (a copy; see DynamicsState).
+  DynamicsState state() const;
+  /// Continues from `s`. The Model's own state (X, V, W, Q, fixed, bonds, reduced_range) is not
+  /// part of it: restore that too (lattice/checkpoint.cpp), then call update_rotation_cache() if Q
+  /// changed after this call (restore() recomputes R from the current Q). Throws std::invalid_argument
+  /// or std::out_of_range (state unchanged) when `s` does not fit the model (3 x N matrices,
+  /// pair and bond indices in range).
+  void restore(DynamicsState s);
 
  private:
   void evaluate_forces();

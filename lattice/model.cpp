@@ -10,20 +10,40 @@
 namespace tearlab::lattice {
 
 Calibration default_calibration() {
-  // Measured on 160h x 160h periodic-free sheets, seeds 1 and 2 (tests/lattice/test_calibration.cpp);
-  // see docs/lattice.md for the figures.
+  // Measured by tests/lattice/test_calibration.cpp (lattice seeds 1 and 2, E = h = 1, nu = 0.3)
+  // with k_n = E h w / (1 - nu), k_b = E h^3 w / (12 (1 - nu)) and r from random_lattice_shear_ratio():
+  // E h 1.0053 / 0.9999, nu 0.2999 / 0.3032, D 1.016 / 1.019 (energy) and 1.006 / 1.006 (section
+  // moment), all without correction (C_n = C_b = 1). C_p = 1.083 brings the moment of a strip bent
+  // to kappa h = 0.3 (16 times first yield, sigma_y / E = 0.01) to sigma_y h^2 / 4.
   Calibration c;
   c.C_n = 1.0;
   c.C_b = 1.0;
-  c.C_p = 1.0;
+  c.C_p = 1.083;
   return c;
+}
+
+double random_lattice_shear_ratio(double nu) {
+  // Measured Poisson ratio of the random lattice (dual-length weights, C_n = 1) against
+  // r = k_s/k_n = k_t/k_b (tests/lattice/test_calibration.cpp, 60h x 30h and 40h x 20h sheets,
+  // seeds 1 and 2). The regular-lattice rule nu = (1 - r)/(3 + r) does not hold: the random
+  // network's shear modulus relaxes non-affinely (by 22 % at r = 1/13) while its bulk modulus is
+  // exact, so a larger r is needed for the same nu.
+  static const double tab_r[] = {0.35, 0.25, 0.24, 0.22, 0.20, 0.15, 1.0 / 13.0};
+  static const double tab_nu[] = {0.227, 0.282, 0.289, 0.3015, 0.315, 0.351, 0.415};
+  const int n = 7;
+  if (!(nu >= tab_nu[0] && nu <= tab_nu[n - 1]))
+    throw std::invalid_argument("the random beam lattice represents Poisson ratios in [0.227, 0.415] only "
+                                "(measured range); material.nu = " + std::to_string(nu));
+  for (int k = 0; k + 1 < n; ++k)
+    if (nu <= tab_nu[k + 1]) {
+      const double f = (nu - tab_nu[k]) / (tab_nu[k + 1] - tab_nu[k]);
+      return tab_r[k] + f * (tab_r[k + 1] - tab_r[k]);
+    }
+  return tab_r[n - 1];
 }
 
 Model build_model(const meshing::Lattice& lat, const SheetMaterial& mat, std::uint8_t clamp_mask,
                   const Calibration& cal) {
-  if (!(mat.nu > -1.0 && mat.nu <= 1.0 / 3.0 + 1e-12))
-    throw std::invalid_argument("the beam lattice represents Poisson ratios in (-1, 1/3] only; material.nu = " +
-                                std::to_string(mat.nu));
   Model m;
   m.n = lat.num_sites();
   m.material = mat;
@@ -50,10 +70,12 @@ Model build_model(const meshing::Lattice& lat, const SheetMaterial& mat, std::ui
   for (int k = 0; k < m.n; ++k)
     if (lat.edge_flags[static_cast<std::size_t>(k)] & clamp_mask) m.fixed[static_cast<std::size_t>(k)] = 1;
 
-  const double r = (1 - 3 * mat.nu) / (1 + mat.nu);
+  const double r = random_lattice_shear_ratio(mat.nu);
   m.r_ratio = r;
-  const double alpha = (3 + r) / (2 * (1 + r));
-  const double beta = 1.0 / (3 * (1 - mat.nu * mat.nu) * (3 + r));
+  // = (3 + r)/(2 (1 + r)) and 1/(3 (1 - nu^2)(3 + r)) of the regular lattice written with nu: exact
+  // for uniform dilation and spherical bending of the Voronoi-weighted network, independent of r.
+  const double alpha = 1.0 / (1 - mat.nu);
+  const double beta = 1.0 / (12 * (1 - mat.nu));
   const double sigma_y = mat.yield_strain * mat.E;
   const double mp_coef = cal.C_p / (4 * (1 + 2 / M_PI));
   m.bonds.resize(lat.bonds.size());
@@ -77,6 +99,32 @@ Model build_model(const meshing::Lattice& lat, const SheetMaterial& mat, std::ui
   }
   update_rotation_cache(m);
   return m;
+}
+
+namespace {
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+}  // namespace
+
+void apply_imperfection(Model& m, double amplitude, std::uint64_t seed) {
+  if (amplitude <= 0) return;
+  const std::uint64_t base = splitmix64(seed ^ 0x696D70657266ull);
+  for (int k = 0; k < m.n; ++k) {
+    const double u = static_cast<double>(splitmix64(base + static_cast<std::uint64_t>(k)) >> 11) * 0x1.0p-53;
+    m.X(2, k) += amplitude * (2 * u - 1);
+  }
+  m.X_ref = m.X;
+  for (Bond& b : m.bonds) {
+    const Vec3 d = m.X.col(b.j) - m.X.col(b.i);
+    b.L0 = b.L0_ref = d.norm();
+    b.n0 = d / b.L0;
+    b.d_i = b.d_j = b.n0;
+    b.rotated = false;
+  }
 }
 
 void update_rotation_cache(Model& m) {

@@ -14,19 +14,18 @@
 //
 // Calibration (docs/lattice.md). For a regular triangular lattice of spacing a with axial and
 // sway stiffnesses k_n, k_s = r k_n and bending/torsion stiffnesses k_b, k_t = r k_b:
-//   nu = (1 - r) / (3 + r),  E h = 2 sqrt3 k_n (1 + r) / (3 + r),  D = sqrt3 k_b (3 + r) / 4
-// (k_b = EI/a, D of the plate). The lattice takes r from the scenario's nu,
-// r = (1 - 3 nu) / (1 + nu) (nu = 0.3 -> r = 1/13), which needs -1 < nu <= 1/3. For the random
-// lattice each bond is weighted by w = l / L0, l its Voronoi facet (dual) length, which is
-// 1/sqrt3 on the regular lattice and makes a uniform strain cost the same energy per area on
-// average:
-//   k_n = C_n alpha E h w,  alpha = (3 + r) / (2 (1 + r));
-//   k_b = C_b beta E h^3 w, beta = 1 / (3 (1 - nu^2) (3 + r));
+//   nu = (1 - r) / (3 + r),  E h = 2 sqrt3 k_n (1 + r) / (3 + r),  D = sqrt3 k_b (3 + r) / 4.
+// For the random lattice each bond is weighted by w = l / L0, l its Voronoi facet (dual) length
+// (1/sqrt3 on the regular lattice), which makes uniform dilation and spherical bending exact:
+//   k_n = C_n E h w / (1 - nu),       k_b = C_b E h^3 w / (12 (1 - nu)),
+//   k_s = r k_n,  k_t = r k_b,  r = random_lattice_shear_ratio(nu)   (0.222 for nu = 0.3),
+// where r comes from the MEASURED Poisson ratio of the random lattice (its shear modulus relaxes
+// non-affinely, so the regular-lattice rule r = (1 - 3 nu)/(1 + nu) would give nu = 0.415).
 //   M_p = C_p sigma_y h^2 l / (4 (1 + 2/pi))   (bending and torsion cap: an isotropic network of
 //         hinges that all carry M_p gives the plate's fully plastic moment sigma_y h^2 / 4 per
 //         unit width; the 1 + 2/pi is the orientation average of cos^2 + |sin cos|).
-// C_n, C_b, C_p: corrections for the non-affine relaxation of the random lattice, measured by
-// the calibration tests (tests/lattice/test_calibration.cpp) and fixed here.
+// C_n, C_b, C_p: corrections measured by tests/lattice/test_calibration.cpp and fixed in
+// default_calibration().
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -47,6 +46,10 @@ struct Calibration {
   double C_n = 1.0, C_b = 1.0, C_p = 1.0;
 };
 Calibration default_calibration();
+
+/// r = k_s/k_n = k_t/k_b giving Poisson ratio nu on the random lattice (measured table,
+/// linear interpolation). Throws std::invalid_argument outside the measured range [0.227, 0.415].
+double random_lattice_shear_ratio(double nu);
 
 /// Material and geometry that set the bond constants.
 struct SheetMaterial {
@@ -79,9 +82,15 @@ struct Model {
 
 /// Builds the model of a flat reference sheet from a random lattice. `clamp_mask`: edge bits
 /// (meshing edge flags) whose sites are clamped. Throws std::invalid_argument for nu outside
-/// (-1, 1/3].
+/// the range of random_lattice_shear_ratio().
 Model build_model(const meshing::Lattice& lat, const SheetMaterial& mat, std::uint8_t clamp_mask,
                   const Calibration& cal = default_calibration());
+
+/// Geometric imperfection: every site gets a reference offset z_k = a * u_k, u_k uniform in
+/// [-1, 1] from a counter-based generator (splitmix64 of seed and k, the same on every machine).
+/// Applied to X and X_ref and to the bonds' rest state (rest lengths and chord directors), so the
+/// imperfect sheet is stress-free.
+void apply_imperfection(Model& m, double amplitude, std::uint64_t seed);
 
 /// R column of site k from Q column k.
 void update_rotation_cache(Model& m);

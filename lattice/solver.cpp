@@ -5,9 +5,14 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <string_view>
 
 #include "io/csv_writer.hpp"
+#include "io/json_summary.hpp"
 #include "io/vtk_writer.hpp"
+#include "lattice/checkpoint.hpp"
 #include "meshing/types.hpp"
 
 namespace tearlab::lattice {
@@ -24,7 +29,9 @@ Model model_from_scenario(const io::Scenario& s, const meshing::Lattice& lat) {
   mat.fracture_strain = s.material.fracture_strain;
   std::uint8_t mask = 0;
   for (const auto& e : s.sheet.clamped) mask |= meshing::edge_bit_from_name(e);
-  return build_model(lat, mat, mask);
+  Model m = build_model(lat, mat, mask);
+  apply_imperfection(m, s.sheet.imperfection, s.sheet.seed);
+  return m;
 }
 
 DynamicsParams dynamics_from_scenario(const io::Scenario& s, const Model& m) {
@@ -135,10 +142,57 @@ io::Frame make_frame(const io::Scenario& s, const Model& m, double time) {
   return f;
 }
 
+// Restart of crack_path.csv: keeps its comment lines, its header and the data rows whose time
+// (4th column) is <= t_keep, drops later rows, rows without a readable time and a torn last line
+// (no '\n'), and rewrites the file atomically when it dropped anything. (CsvWriter's own restart
+// truncation keys on the first column, which is x here.)
+void keep_crack_rows_until(const fs::path& path, double t_keep) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return;
+  const std::string text = io::read_file_bytes(path);
+  std::string kept;
+  kept.reserve(text.size());
+  bool header = false, dropped = false;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) {
+      dropped = true;  // torn last line
+      break;
+    }
+    const std::string_view line(text.data() + pos, end - pos);
+    bool keep = true;
+    if (!line.empty() && line[0] != '#') {
+      if (!header) {
+        header = true;
+      } else {
+        std::size_t f = 0;
+        for (int commas = 0; commas < 3 && f != std::string_view::npos; ++commas) {
+          f = line.find(',', f);
+          if (f != std::string_view::npos) ++f;
+        }
+        keep = false;
+        if (f != std::string_view::npos) {
+          const std::string field(line.substr(f, line.find(',', f) - f));
+          char* stop = nullptr;
+          const double t = std::strtod(field.c_str(), &stop);
+          keep = stop != field.c_str() && *stop == '\0' && t <= t_keep;
+        }
+      }
+    }
+    if (keep)
+      kept.append(text, pos, end - pos + 1);
+    else
+      dropped = true;
+    pos = end + 1;
+  }
+  if (dropped) io::atomic_write_file(path, kept);
+}
+
 }  // namespace
 
 LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat, const fs::path& out_dir,
-                             io::RunLog& log) {
+                             io::RunLog& log, const LatticeRunOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   Model m = model_from_scenario(s, lat);
   Dynamics dyn(m, dynamics_from_scenario(s, m));
@@ -147,6 +201,25 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
   const double h = s.sheet.thickness;
   const std::int64_t total_steps =
       static_cast<std::int64_t>(std::ceil(s.tool.travel / s.tool.speed / p.dt));
+  const double ckpt_interval = s.output.checkpoint_interval;
+  const bool checkpointing = !opt.checkpoint_file.empty();
+  RunLoopState loop;
+  loop.next_history = s.output.history_interval;
+  loop.next_frame = s.output.frame_interval;
+  loop.next_checkpoint = ckpt_interval > 0 ? ckpt_interval : std::numeric_limits<double>::infinity();
+
+  LatticeRunResult r;
+  if (opt.resume) {
+    const CheckpointInfo info = load_checkpoint(opt.checkpoint_file, opt.scenario_hash, dyn, loop);
+    r.resumed_from_step = info.steps;
+    log.info(fmt::format("resumed from {} at step {} of {} (t = {:.6g} {}, tool travel {:.6g} {}, {} bonds broken)",
+                         opt.checkpoint_file.string(), info.steps, total_steps, info.time * c / h, u_time(s),
+                         p.tool->travelled(info.time), u_len(s), dyn.broken_count()));
+    if (info.threads != omp_get_max_threads())
+      log.warn(fmt::format("the checkpoint was written with {} OpenMP threads, this run has {}: the continuation is "
+                           "deterministic but not bitwise identical to an uninterrupted run",
+                           info.threads, omp_get_max_threads()));
+  }
 
   log.info(fmt::format("lattice: {} sites, {} bonds, {} clamped; nu = {:.3f} (k_s/k_n = k_t/k_b = {:.4f})", m.n,
                        m.bonds.size(), std::count(m.fixed.begin(), m.fixed.end(), 1), s.material.nu, m.r_ratio));
@@ -156,6 +229,8 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
                        s.tool.speed / c));
   log.info(fmt::format("OpenMP threads: {}", omp_get_max_threads()));
 
+  // On resume the outputs keep what they hold up to the checkpoint time and grow from there.
+  const double keep_until = opt.resume ? dyn.time() : std::numeric_limits<double>::infinity();
   const std::string ul = u_len(s), ut = u_time(s), uf = u_force(s), ue = u_energy(s);
   const std::vector<std::string> comments = {io::units_banner(s), "tearlab lattice solver: " + s.source_file};
   io::CsvWriter hist(out_dir / "history.csv",
@@ -166,13 +241,15 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
                       {"W_plastic", ue},      {"E_fracture", ue},        {"W_damping", ue},
                       {"W_friction", ue},     {"W_tool", ue},            {"balance_error", ue},
                       {"broken_bonds", "-"}},
-                     comments);
+                     comments, opt.resume, keep_until);
   std::vector<std::string> crack_comments = comments;
   crack_comments.push_back("one row per broken bond: reference midpoint, time, tool travel, mode (1 tensile, 2 shear)");
+  if (opt.resume) keep_crack_rows_until(out_dir / "crack_path.csv", keep_until);
   io::CsvWriter crack(out_dir / "crack_path.csv",
                       {{"x", ul}, {"y", ul}, {"z", ul}, {"time", ut}, {"tool_displacement", ul}, {"mode", "-"}},
-                      crack_comments);
-  io::PvdSeries series(out_dir, "series");
+                      crack_comments, opt.resume);
+  io::PvdSeries series = opt.resume ? io::PvdSeries::reopen(out_dir, "series", keep_until)
+                                    : io::PvdSeries(out_dir, "series");
 
   auto write_history = [&]() {
     const EnergyBudget b = dyn.budget();
@@ -200,36 +277,66 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
                                              dyn.steps(), dyn.time(), k, (m.X.col(k) - m.X_ref.col(k)).norm()));
     }
   };
+  const double ckpt_wall_s = s.output.checkpoint_minutes * 60.0;
+  auto last_ckpt = std::chrono::steady_clock::now();
+  auto write_ckpt = [&](const char* why) {
+    const auto w0 = std::chrono::steady_clock::now();
+    write_checkpoint(opt.checkpoint_file, opt.scenario_hash, dyn, loop);
+    last_ckpt = std::chrono::steady_clock::now();
+    ++r.checkpoints;
+    log.info(fmt::format("checkpoint ({}) at step {}, t = {:.6g} {}, tool travel {:.6g} {}: {} ({:.2f} s)", why,
+                         dyn.steps(), dyn.time() * c / h, u_time(s), p.tool->travelled(dyn.time()), u_len(s),
+                         opt.checkpoint_file.string(), std::chrono::duration<double>(last_ckpt - w0).count()));
+  };
 
-  series.add(make_frame(s, m, 0));
-  write_history();
-  double next_hist = s.output.history_interval, next_frame = s.output.frame_interval;
+  if (!opt.resume) {
+    series.add(make_frame(s, m, 0));
+    write_history();
+  }
   const auto loop0 = std::chrono::steady_clock::now();
-  std::int64_t intact_updates = 0;
+  const std::int64_t updates0 = loop.intact_bond_updates;
   while (dyn.steps() < total_steps) {
+    // Step boundary: every output of the previous step is written.
+    if (opt.stop_flag != nullptr && *opt.stop_flag != 0) {
+      r.interrupted = true;
+      r.stop_signal = static_cast<int>(*opt.stop_flag);
+      log.end_progress();
+      if (checkpointing) write_ckpt("stop requested");
+      break;
+    }
     dyn.step();
-    intact_updates += static_cast<std::int64_t>(m.bonds.size()) - dyn.broken_count();
+    loop.intact_bond_updates += static_cast<std::int64_t>(m.bonds.size()) - dyn.broken_count();
     write_breaks();
     const double trav = p.tool->travelled(dyn.time());
     const bool last = dyn.steps() >= total_steps;
-    if (trav >= next_hist - 1e-12 || last) {
+    if (trav >= loop.next_history - 1e-12 || last) {
       check_state();
       write_history();
-      next_hist += s.output.history_interval;
+      loop.next_history += s.output.history_interval;
       const Eigen::Vector3d F = dyn.tool_reaction().force;
       log.progress(static_cast<std::uint64_t>(dyn.steps()), static_cast<std::uint64_t>(total_steps),
                    fmt::format("travel {:.1f} F = ({:.3g}, {:.3g}, {:.3g}) broken {}", trav, F.x(), F.y(), F.z(),
                                dyn.broken_count()));
     }
-    if (trav >= next_frame - 1e-12 || last) {
+    if (trav >= loop.next_frame - 1e-12 || last) {
       series.add(make_frame(s, m, dyn.time()));
-      next_frame += s.output.frame_interval;
+      loop.next_frame += s.output.frame_interval;
+    }
+    if (checkpointing && !last) {
+      bool due = false;
+      if (trav >= loop.next_checkpoint - 1e-12) {
+        due = true;
+        while (loop.next_checkpoint <= trav + 1e-12) loop.next_checkpoint += ckpt_interval;
+      }
+      if (ckpt_wall_s > 0 &&
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - last_ckpt).count() >= ckpt_wall_s)
+        due = true;
+      if (due) write_ckpt("periodic");
     }
   }
   log.end_progress();
   const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop0).count();
 
-  LatticeRunResult r;
   r.steps = dyn.steps();
   r.dt = p.dt;
   r.time = dyn.time();
@@ -239,11 +346,20 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
   r.broken = dyn.broken_count();
   r.frames = static_cast<std::int64_t>(series.size());
   r.neighbour_rebuilds = dyn.neighbour_rebuilds();
-  r.bond_updates_per_s = loop_s > 0 ? static_cast<double>(intact_updates) / loop_s : 0;
+  r.bond_updates_per_s = loop_s > 0 ? static_cast<double>(loop.intact_bond_updates - updates0) / loop_s : 0;
   r.budget = dyn.budget();
   r.balance_error_relative =
       r.budget.tool_work != 0 ? std::abs(r.budget.balance_error()) / std::abs(r.budget.tool_work) : 0;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (r.interrupted) {
+    log.warn(fmt::format("stopped by signal {} at step {} of {} (t = {:.6g} {}); continue with: tearlab resume {}",
+                         r.stop_signal, r.steps, total_steps, r.time * c / h, u_time(s), out_dir.string()));
+    return r;
+  }
+  if (checkpointing) {
+    std::error_code ec;
+    if (fs::remove(opt.checkpoint_file, ec)) log.info("run complete: removed " + opt.checkpoint_file.string());
+  }
   const EnergyBudget& b = r.budget;
   log.info(fmt::format("done: {} steps in {:.1f} s ({:.3g} bond updates/s), {} bonds broken, {} neighbour rebuilds",
                        r.steps, r.wall_s, r.bond_updates_per_s, r.broken, r.neighbour_rebuilds));

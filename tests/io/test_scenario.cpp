@@ -69,11 +69,11 @@ TEST(Scenario, IntegersAcceptedForFloatsAndLinesRecorded) {
 
 TEST(Scenario, OverridesFromTheCommandLine) {
   const auto s = parse_scenario("[sheet]\nlength = 500.0\n", "a.toml",
-                                {"sheet.length=700", "solver.kind=fem", "tool.start=[90.0, 0.0, 0.0]",
+                                {"sheet.length=700", "solver.kind=fem", "tool.start=[-60.0, 0.0, 0.0]",
                                  "sheet.clamped=[\"x1\"]", "material.yield_strain = 0.1"});
   EXPECT_DOUBLE_EQ(s.sheet.length, 700);
   EXPECT_EQ(s.solver_kind, "fem");
-  EXPECT_DOUBLE_EQ(s.tool.start[0], 90);
+  EXPECT_DOUBLE_EQ(s.tool.start[0], -60);
   EXPECT_EQ(s.sheet.clamped, (std::vector<std::string>{"x1"}));
   EXPECT_DOUBLE_EQ(s.material.yield_strain, 0.1);
 }

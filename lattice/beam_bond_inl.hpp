@@ -1,3 +1,7 @@
+#pragma once
+// Inline definitions of the bond law (lattice/beam_bond.hpp), kept in a header so that the bulk
+// kernel (forces.cpp) and single-bond callers compile the same code, inlined into their loops.
+
 #include "lattice/beam_bond.hpp"
 
 #include <algorithm>
@@ -5,10 +9,10 @@
 
 namespace tearlab::lattice {
 
-namespace {
+namespace detail {
 
 // Rotates v by angle `ang` about the unit axis u (Rodrigues).
-Vec3 rotate(const Vec3& v, const Vec3& u, double ang) {
+inline Vec3 rotate(const Vec3& v, const Vec3& u, double ang) {
   const double c = std::cos(ang), s = std::sin(ang);
   return v * c + u.cross(v) * s + u * (u.dot(v)) * (1 - c);
 }
@@ -61,40 +65,40 @@ inline BondLoad load_of(const Bond& b, const Kin& k) {
   return l;
 }
 
-}  // namespace
+}  // namespace detail
 
-BondStrain bond_strain(const Bond& b, const Vec3& xi, const Mat3& Ri, const Vec3& xj, const Mat3& Rj) {
-  const Kin k = kinematics(b, xi, Ri, xj, Rj);
+inline BondStrain bond_strain(const Bond& b, const Vec3& xi, const Mat3& Ri, const Vec3& xj, const Mat3& Rj) {
+  const detail::Kin k = detail::kinematics(b, xi, Ri, xj, Rj);
   BondStrain st;
   st.eps = (k.L - b.L0) / b.L0;
   st.eps_total = (k.L - b.L0_ref) / b.L0_ref;
   st.s = k.s;
   st.b = k.b;
   st.t = k.t;
-  const Vec3 mref = 0.5 * (Ri * b.n0 + Rj * b.n0);
-  st.shear_total = mref.cross(k.n).norm();
+  st.shear_total = b.rotated ? (0.5 * (Ri * b.n0 + Rj * b.n0)).cross(k.n).norm() : k.s.norm();
   return st;
 }
 
-BondEnergy bond_energy(const Bond& b, const Vec3& xi, const Mat3& Ri, const Vec3& xj, const Mat3& Rj) {
-  return energy_of(b, kinematics(b, xi, Ri, xj, Rj));
+inline BondEnergy bond_energy(const Bond& b, const Vec3& xi, const Mat3& Ri, const Vec3& xj, const Mat3& Rj) {
+  return detail::energy_of(b, detail::kinematics(b, xi, Ri, xj, Rj));
 }
 
-BondLoad bond_load(const Bond& b, const Vec3& xi, const Mat3& Ri, const Vec3& xj, const Mat3& Rj) {
-  return load_of(b, kinematics(b, xi, Ri, xj, Rj));
+inline BondLoad bond_load(const Bond& b, const Vec3& xi, const Mat3& Ri, const Vec3& xj, const Mat3& Rj) {
+  return detail::load_of(b, detail::kinematics(b, xi, Ri, xj, Rj));
 }
 
-BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const Vec3& xi, const Mat3& Ri,
+inline BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const Vec3& xi, const Mat3& Ri,
                        const Vec3& xj, const Mat3& Rj) {
   BondUpdate u;
-  Kin k = kinematics(b, xi, Ri, xj, Rj);
+  detail::Kin k = detail::kinematics(b, xi, Ri, xj, Rj);
 
   // Fracture on total strains (tensile or shear), before any plastic update.
   const double eps_total = (k.L - b.L0_ref) / b.L0_ref;
-  const Vec3 mref = 0.5 * (Ri * b.n0 + Rj * b.n0);
-  const double shear_total = mref.cross(k.n).norm();
+  // |m_ref x n| with m_ref from the reference chord in both end frames (= |s| until plastic flow
+  // has rotated the chord directors)
+  const double shear_total = b.rotated ? (0.5 * (Ri * b.n0 + Rj * b.n0)).cross(k.n).norm() : k.s.norm();
   if (eps_total > lim.fracture_strain || shear_total > lim.fracture_strain) {
-    u.fracture_energy = energy_of(b, k).total();
+    u.fracture_energy = detail::energy_of(b, k).total();
     b.mode = eps_total > lim.fracture_strain ? 1 : 2;
     b.break_time = time;
     u.broke = true;
@@ -107,8 +111,11 @@ BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const Vec3& 
 
   // Return mapping of the rest state (ideal elastic-plastic in each mode).
   const double ey = lim.yield_strain;
-  if (std::isfinite(ey)) {
-    const double e_before = energy_of(b, k).total();
+  const double eps_el = (k.L - b.L0) / b.L0;
+  const bool yields = std::abs(eps_el) > ey || k.s.squaredNorm() > ey * ey ||
+                      b.k_b * b.k_b * k.b.squaredNorm() > b.M_p * b.M_p || b.k_t * std::abs(k.t) > b.M_p;
+  if (yields) {
+    const double e_before = detail::energy_of(b, k).total();
     bool flowed = false;
     const double eps = (k.L - b.L0) / b.L0;
     if (eps > ey) { b.L0 = k.L / (1 + ey); flowed = true; }
@@ -120,37 +127,39 @@ BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const Vec3& 
       const double mn = k.m.norm();
       const double phi = std::atan2(sn, k.m.dot(k.n));
       const double delta = phi - std::asin(std::min(1.0, ey / mn));
-      const Vec3 ai = rotate(k.ai, ax, delta), aj = rotate(k.aj, ax, delta);
+      const Vec3 ai = detail::rotate(k.ai, ax, delta), aj = detail::rotate(k.aj, ax, delta);
       b.d_i = (Ri.transpose() * ai).normalized();
       b.d_j = (Rj.transpose() * aj).normalized();
+      b.rotated = true;
       flowed = true;
     }
-    if (flowed) k = kinematics(b, xi, Ri, xj, Rj);
+    if (flowed) k = detail::kinematics(b, xi, Ri, xj, Rj);
 
     const double bn = k.b.norm();
     if (b.k_b * bn > b.M_p && bn > 0) {
       const Vec3 ax = k.b / bn;
       const double psi = std::atan2(bn, k.ai.dot(k.aj));
       const double delta = psi - std::asin(std::min(1.0, b.M_p / b.k_b));
-      const Vec3 ai = rotate(k.ai, ax, 0.5 * delta), aj = rotate(k.aj, ax, -0.5 * delta);
+      const Vec3 ai = detail::rotate(k.ai, ax, 0.5 * delta), aj = detail::rotate(k.aj, ax, -0.5 * delta);
       b.d_i = (Ri.transpose() * ai).normalized();
       b.d_j = (Rj.transpose() * aj).normalized();
-      k = kinematics(b, xi, Ri, xj, Rj);
+      b.rotated = true;
+      k = detail::kinematics(b, xi, Ri, xj, Rj);
       flowed = true;
     }
     if (b.k_t * std::abs(k.t) > b.M_p) {
       const double sg = k.t > 0 ? 1.0 : -1.0;
       const double delta = std::asin(std::min(1.0, std::abs(k.t))) - std::asin(std::min(1.0, b.M_p / b.k_t));
-      const Vec3 ci = rotate(k.ci, k.n, 0.5 * sg * delta), cj = rotate(k.cj, k.n, -0.5 * sg * delta);
+      const Vec3 ci = detail::rotate(k.ci, k.n, 0.5 * sg * delta), cj = detail::rotate(k.cj, k.n, -0.5 * sg * delta);
       b.e_i = (Ri.transpose() * ci).normalized();
       b.e_j = (Rj.transpose() * cj).normalized();
-      k = kinematics(b, xi, Ri, xj, Rj);
+      k = detail::kinematics(b, xi, Ri, xj, Rj);
       flowed = true;
     }
-    if (flowed) u.plastic_work = e_before - energy_of(b, k).total();
+    if (flowed) u.plastic_work = e_before - detail::energy_of(b, k).total();
   }
-  u.energy = energy_of(b, k);
-  u.load = load_of(b, k);
+  u.energy = detail::energy_of(b, k);
+  u.load = detail::load_of(b, k);
   return u;
 }
 

@@ -1,0 +1,116 @@
+// Lattice solver throughput on the paper's sheet (1280h x 320h, ~411 000 sites, ~1.23 M bonds).
+//
+//   build/bench/bench_lattice                          all benchmarks
+//   build/bench/bench_lattice --benchmark_out=lattice.json --benchmark_out_format=json
+//
+// BM_BondForces/threads:T     bond kernel (every intact bond: strains, fracture check, return
+//                             mapping, loads, energies) plus the force reduction; counter
+//                             bond_updates_per_second.
+// BM_Step/threads:T           one full time step (kicks, drift, rotations, bonds, self-contact,
+//                             tool contact); counters bond_updates_per_second, steps_per_second,
+//                             seconds_per_h_of_tool_travel (tool at 0.01 c).
+// BM_BroadPhaseRebuild        the self-contact neighbour list rebuild (cutoff h + skin).
+#include <benchmark/benchmark.h>
+#include <omp.h>
+
+#include <cmath>
+
+#include "contact/broad_phase.hpp"
+#include "lattice/dynamics.hpp"
+#include "lattice/forces.hpp"
+#include "meshing/random_lattice.hpp"
+
+using namespace tearlab;
+using namespace tearlab::lattice;
+
+namespace {
+
+const meshing::Lattice& paper_lattice() {
+  static const meshing::Lattice lat = [] {
+    meshing::SheetGeometry g;
+    g.length = 1280;
+    g.width = 320;
+    g.notch_length = 150;
+    g.notch_width = 102;
+    return meshing::make_random_lattice(g, 1.0, 1);
+  }();
+  return lat;
+}
+
+Model deformed_model() {
+  SheetMaterial mat;
+  mat.yield_strain = 0.02;
+  mat.fracture_strain = 0.4;
+  Model m = build_model(paper_lattice(), mat, 4 | 8);
+  apply_imperfection(m, 0.02, 1);
+  // a small smooth deformation so that every branch of the bond law does real work
+  for (int k = 0; k < m.n; ++k) {
+    const double x = m.X(0, k), y = m.X(1, k);
+    m.X(2, k) += 0.5 * std::sin(x / 40) * std::cos(y / 30);
+    m.X(0, k) *= 1.002;
+  }
+  update_rotation_cache(m);
+  return m;
+}
+
+void BM_BondForces(benchmark::State& st) {
+  omp_set_num_threads(static_cast<int>(st.range(0)));
+  Model m = deformed_model();
+  ForceWorkspace ws;
+  Eigen::Matrix3Xd F(3, m.n), T(3, m.n);
+  for (auto _ : st) {
+    ForceSummary s = compute_forces(m, 0, {}, 1.0, ws, F, T);
+    benchmark::DoNotOptimize(s.bond_energy.axial);
+  }
+  st.counters["bonds"] = static_cast<double>(m.bonds.size());
+  st.counters["bond_updates_per_second"] =
+      benchmark::Counter(static_cast<double>(m.bonds.size()), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_BondForces)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Step(benchmark::State& st) {
+  omp_set_num_threads(static_cast<int>(st.range(0)));
+  Model m = deformed_model();
+  DynamicsParams p;
+  contact::ToolSpec ts;
+  ts.shape = "cylinder";
+  ts.diameter = 100;
+  ts.start = Eigen::Vector3d(99, 0, 0);
+  ts.speed = 0.01;
+  ts.travel = 1000;
+  p.tool = contact::make_tool(ts);
+  p.tool_contact.kn = 1;
+  p.tool_contact.kt = 0.5;
+  p.tool_contact.mu = 0.25;
+  p.dt = 0.5 * critical_time_step(m, 6 + 1);
+  Dynamics d(m, p);
+  for (auto _ : st) d.step();
+  st.counters["bond_updates_per_second"] =
+      benchmark::Counter(static_cast<double>(m.bonds.size()), benchmark::Counter::kIsIterationInvariantRate);
+  st.counters["steps_per_second"] = benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
+  // one h of tool travel at 0.01 c takes 1 / (0.01 dt) steps
+  st.counters["seconds_per_h_of_tool_travel"] = benchmark::Counter(
+      1.0 / (0.01 * p.dt), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  st.counters["dt"] = p.dt;
+}
+BENCHMARK(BM_Step)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_BroadPhaseRebuild(benchmark::State& st) {
+  omp_set_num_threads(static_cast<int>(st.range(0)));
+  const Model m = deformed_model();
+  std::vector<contact::IndexPair> bonds;
+  for (const Bond& b : m.bonds) bonds.push_back({b.i, b.j});
+  const auto excl = contact::ExclusionList::from_pairs(m.n, bonds);
+  contact::VerletList v(1.0, 0.3);
+  for (auto _ : st) {
+    v.rebuild(m.X, &excl);
+    benchmark::DoNotOptimize(v.pairs().data());
+  }
+  st.counters["pairs"] = static_cast<double>(v.pairs().size());
+  st.counters["sites"] = m.n;
+}
+BENCHMARK(BM_BroadPhaseRebuild)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,234 @@
+// `tearlab run` stopped by SIGINT (and its continuation stopped again by SIGTERM), continued by
+// `tearlab resume`, leaves exactly the files an uninterrupted run leaves; unusable checkpoints
+// and finished runs are refused with one line and exit code 2.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "io/json_summary.hpp"
+#include "io/vtk_writer.hpp"
+
+extern char** environ;
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path scratch_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("tearlab_test_resume_" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// Starts `tearlab ARGS...` with stdout and stderr going to files in `scratch`.
+pid_t spawn_cli(const std::vector<std::string>& args, const fs::path& scratch) {
+  std::vector<std::string> all = {TEARLAB_BIN};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const std::string out = (scratch / "stdout.txt").string(), err = (scratch / "stderr.txt").string();
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, TEARLAB_BIN, &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  return rc == 0 ? pid : -1;
+}
+
+// Exit code of a finished child (128 + signal when it was killed by one).
+int exit_code(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
+
+int wait_exit(pid_t pid) {
+  int st = 0;
+  if (::waitpid(pid, &st, 0) != pid) return -1;
+  return exit_code(st);
+}
+
+struct Result {
+  int code = -1;
+  std::string err;
+};
+
+Result run_cli(const std::vector<std::string>& args, const fs::path& scratch) {
+  const pid_t pid = spawn_cli(args, scratch);
+  Result r;
+  if (pid < 0) return r;
+  r.code = wait_exit(pid);
+  r.err = slurp(scratch / "stderr.txt");
+  return r;
+}
+
+// Starts `args`, waits until `ready()` holds, then sends `sig`; returns the exit code, or -1 when
+// the child finished (or 60 s passed) before it was ready.
+template <class Ready>
+int interrupt_when(const std::vector<std::string>& args, const fs::path& scratch, Ready ready, int sig) {
+  const pid_t pid = spawn_cli(args, scratch);
+  if (pid < 0) return -1;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!ready()) {
+    int st = 0;
+    if (::waitpid(pid, &st, WNOHANG) == pid) return -1;  // finished first
+    if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(60)) {
+      ::kill(pid, SIGKILL);
+      wait_exit(pid);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ::kill(pid, sig);
+  return wait_exit(pid);
+}
+
+// The small tearing scenario of tests/lattice/test_checkpoint.cpp, 2068 steps, a checkpoint
+// every 2 h of tool travel.
+const char* kScenario = R"(
+[sheet]
+length = 40.0
+width = 16.0
+notch_length = 8.0
+clamped = ["y0", "y1"]
+seed = 3
+[material]
+yield_strain = 0.08
+fracture_strain = 0.25
+[tool]
+diameter = 8.0
+start = [-4.5, 0.0, 0.0]
+speed = 0.1
+travel = 40.0
+[substrate]
+enabled = true
+height = -0.6
+[output]
+frame_interval = 5.0
+history_interval = 0.5
+checkpoint_interval = 2.0
+)";
+
+std::vector<std::string> frame_files(const fs::path& dir) {
+  std::vector<std::string> v;
+  for (const auto& e : fs::directory_iterator(dir / "frames")) v.push_back(e.path().filename().string());
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+std::size_t count_of(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST(Resume, InterruptedAndResumedRunEqualsTheUninterruptedOne) {
+  const fs::path scratch = scratch_dir("run");
+  const fs::path sc = scratch / "small.toml";
+  std::ofstream(sc) << kScenario;
+  const fs::path ref = scratch / "ref", cut = scratch / "cut";
+
+  Result r = run_cli({"run", sc.string(), "--out", ref.string(), "--threads", "1", "--quiet"}, scratch);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(ref / "checkpoint.bin")) << "a finished run keeps no checkpoint";
+  const auto ref_summary = tearlab::io::read_json_file(ref / "summary.json");
+  ASSERT_GT(ref_summary["broken_bonds"].get<long>(), 50);
+  EXPECT_GT(ref_summary["checkpoints_written"].get<long>(), 10);
+
+  // 1. SIGINT right after the first checkpoint: a checkpoint at the next step boundary, exit 130
+  int code = interrupt_when({"run", sc.string(), "--out", cut.string(), "--threads", "1", "--quiet"}, scratch,
+                            [&] { return fs::exists(cut / "checkpoint.bin"); }, SIGINT);
+  ASSERT_EQ(code, 130) << "(-1: the run finished before it could be interrupted) " << slurp(scratch / "stderr.txt");
+  ASSERT_TRUE(fs::exists(cut / "checkpoint.bin"));
+  auto j = tearlab::io::read_json_file(cut / "summary.json");
+  EXPECT_EQ(j["exit_status"], "interrupted");
+  EXPECT_EQ(j["stop_signal"], 2);
+  const long steps_at_cut = j["steps"].get<long>();
+  EXPECT_LT(steps_at_cut, ref_summary["steps"].get<long>());
+
+  // a corrupt checkpoint (a copy of the directory, checkpoint cut in half) is refused: exit 2,
+  // one line naming the file; the directory is left alone
+  const fs::path bad = scratch / "bad";
+  fs::copy(cut, bad, fs::copy_options::recursive);
+  const std::string ck = slurp(bad / "checkpoint.bin");
+  std::ofstream(bad / "checkpoint.bin", std::ios::binary | std::ios::trunc).write(ck.data(), static_cast<std::streamsize>(ck.size() / 2));
+  const std::string bad_history = slurp(bad / "history.csv");
+  r = run_cli({"resume", bad.string(), "--quiet"}, scratch);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.err.rfind("tearlab: error: " + (bad / "checkpoint.bin").string() + ": ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("truncated"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(bad / "history.csv"), bad_history);
+  // a checkpoint of another scenario (the resolved scenario edited) is refused
+  std::ofstream(bad / "scenario.resolved.toml", std::ios::app) << "\n";
+  fs::copy_file(cut / "checkpoint.bin", bad / "checkpoint.bin", fs::copy_options::overwrite_existing);
+  r = run_cli({"resume", bad.string(), "--quiet"}, scratch);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("another scenario"), std::string::npos) << r.err;
+
+  // 2. resume, and stop the continuation with SIGTERM after its first own checkpoint: exit 143
+  code = interrupt_when({"resume", cut.string(), "--quiet"}, scratch,
+                        [&] {
+                          const std::string log = slurp(cut / "log.txt");
+                          const std::size_t p = log.find("INFO  tearlab resume");
+                          return p != std::string::npos && log.find("checkpoint (periodic)", p) != std::string::npos;
+                        },
+                        SIGTERM);
+  ASSERT_EQ(code, 143) << slurp(scratch / "stderr.txt");
+  j = tearlab::io::read_json_file(cut / "summary.json");
+  EXPECT_EQ(j["exit_status"], "interrupted");
+  EXPECT_EQ(j["stop_signal"], 15);
+  EXPECT_GT(j["steps"].get<long>(), steps_at_cut);
+
+  // 3. resume to the end (the thread count comes from the checkpoint)
+  r = run_cli({"resume", cut.string(), "--quiet"}, scratch);
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = tearlab::io::read_json_file(cut / "summary.json");
+  EXPECT_EQ(j["exit_status"], "ok");
+  EXPECT_EQ(j["threads"], 1);
+  for (const char* k : {"steps", "broken_bonds", "frames", "neighbour_rebuilds", "time"}) EXPECT_EQ(j[k], ref_summary[k]) << k;
+  EXPECT_EQ(j["energy"], ref_summary["energy"]);
+  EXPECT_FALSE(fs::exists(cut / "checkpoint.bin"));
+
+  // the files are those of the uninterrupted run, byte for byte
+  for (const char* f : {"history.csv", "crack_path.csv", "series.pvd"}) EXPECT_EQ(slurp(cut / f), slurp(ref / f)) << f;
+  const auto frames = frame_files(ref);
+  ASSERT_EQ(frame_files(cut), frames);
+  for (const std::string& f : frames) EXPECT_EQ(slurp(cut / "frames" / f), slurp(ref / "frames" / f)) << f;
+  const std::string log = slurp(cut / "log.txt");
+  EXPECT_EQ(count_of(log, "INFO  tearlab resume"), 2u);
+  EXPECT_EQ(count_of(log, "resumed from"), 2u);
+  EXPECT_EQ(count_of(log, "INFO  tearlab run"), 1u) << "the log is appended to, not replaced";
+  EXPECT_EQ(count_of(log, "continue with: tearlab resume"), 2u);
+
+  // a finished run has nothing to resume; neither has a directory without a run
+  r = run_cli({"resume", cut.string(), "--quiet"}, scratch);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("nothing to resume"), std::string::npos) << r.err;
+  r = run_cli({"resume", (scratch / "nowhere").string()}, scratch);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
