@@ -4,7 +4,8 @@ add_executable(tearlab
   commands.cpp
   run_dir.cpp
   sheet_setup.cpp
+  analyse.cpp
 )
 target_include_directories(tearlab PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(tearlab PRIVATE tearlab::io tearlab::meshing tearlab::lattice
+target_link_libraries(tearlab PRIVATE tearlab::io tearlab::meshing tearlab::lattice tearlab::validation
   CLI11::CLI11 fmt::fmt OpenMP::OpenMP_CXX tearlab_warnings tearlab_flags)

@@ -83,9 +83,11 @@ int run_lattice_in(const io::Scenario& s, const std::filesystem::path& dir, io::
   o.scenario_hash = lattice::checkpoint_hash(io::read_file_bytes(dir / "scenario.resolved.toml"));
   o.resume = resume;
   o.stop_flag = &g_stop_signal;
-  const StopSignals stop;
   try {
     const meshing::Lattice lat = build_lattice(s, log);
+    // Installed after meshing (gmsh may install handlers of its own); a signal before this
+    // point ends the process before its first step, with nothing to save.
+    const StopSignals stop;
     const lattice::LatticeRunResult r = lattice::run_lattice(s, lat, dir, log, o);
     const auto& b = r.budget;
     j["sites"] = r.sites;

@@ -2,6 +2,7 @@
 //
 //   tearlab run SCENARIO [--set k=v]... [--out DIR] [--threads N] [--quiet] [--overwrite]
 //   tearlab resume OUTDIR [--threads N] [--quiet]   continue an interrupted run (checkpoint.bin)
+//   tearlab analyse OUTDIR          validation metrics of a finished run
 //   tearlab mesh SCENARIO [...]     write the lattice and the FEM mesh to VTK, print statistics
 //   tearlab check SCENARIO [...]    validate a scenario and print it resolved
 //   tearlab spec [--markdown]       every scenario key with type, default, unit, range, doc
@@ -18,6 +19,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "apps/analyse.hpp"
 #include "apps/commands.hpp"
 #include "io/scenario.hpp"
 
@@ -64,6 +66,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1024));
   resume->add_flag("--quiet,-q", resume_quiet, "no progress or log lines on stdout");
   bool markdown = false;
+  std::string analyse_dir;
+  bool analyse_quiet = false;
+  CLI::App* analyse = app.add_subcommand("analyse", "validation metrics of a finished run (metrics.json, metrics.csv)");
+  analyse->add_option("outdir", analyse_dir, "output directory of the run")->required();
+  analyse->add_flag("--quiet,-q", analyse_quiet, "write the files only");
   CLI::App* spec = app.add_subcommand("spec", "print the reference of every scenario key");
   spec->add_flag("--markdown", markdown, "Markdown (docs/scenario.md) instead of a TOML template");
 
@@ -92,6 +99,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (resume->parsed()) return tearlab::app::cmd_resume(resume_dir, resume_threads, resume_quiet);
+    if (analyse->parsed()) return tearlab::app::cmd_analyse(analyse_dir, analyse_quiet);
     Common& o = run->parsed() ? run_o : mesh_o;
     if (o.threads > 0) omp_set_num_threads(o.threads);
     const auto s = tearlab::io::load_scenario(o.scenario, o.sets);

@@ -309,6 +309,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
     if (ext != ".geo" && ext != ".msh")
       throw err(s, "sheet.mesh_file", fmt::format("'{}' is neither a .geo nor a .msh file", p.string()));
     s.sheet.mesh_file = fs::absolute(p).lexically_normal().string();
+    s.resolved.values["sheet.mesh_file"] = s.sheet.mesh_file;  // the resolved file works from any directory
   }
 
   s.material.E = r.get_double("material.E");

@@ -32,7 +32,7 @@
 // which is fsync(2)ed, renamed over the target and the directory fsync(2)ed (io/json_summary.hpp
 // describes the contract; remove_atomic_temp_files() removes leftovers of a kill).
 //
-// Size: about 250 bytes per bond plus 150 per site plus 8 per neighbour pair (the paper's
+// Size: about 210 bytes per bond, 225 per site and 8 per neighbour pair (the paper's
 // 1280 h x 320 h sheet: ~0.4 GB).
 
 #include <cstdint>

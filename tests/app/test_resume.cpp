@@ -1,6 +1,7 @@
-// `tearlab run` stopped by SIGINT (and its continuation stopped again by SIGTERM), continued by
-// `tearlab resume`, leaves exactly the files an uninterrupted run leaves; unusable checkpoints
-// and finished runs are refused with one line and exit code 2.
+// `tearlab run` stopped by SIGINT, its continuations killed with SIGKILL (outputs past the
+// checkpoint) and stopped by SIGTERM, continued by `tearlab resume`, leaves exactly the files an
+// uninterrupted run leaves; unusable checkpoints and finished runs are refused with one line and
+// exit code 2.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -60,8 +61,9 @@ pid_t spawn_cli(const std::vector<std::string>& args, const fs::path& scratch) {
   return rc == 0 ? pid : -1;
 }
 
-// Exit code of a finished child (128 + signal when it was killed by one).
-int exit_code(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
+// Exit code of a finished child; 256 + the signal when a signal killed it (so that an exit code
+// of 143 written by tearlab is told apart from a death by SIGTERM).
+int exit_code(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 256 + WTERMSIG(status); }
 
 int wait_exit(pid_t pid) {
   int st = 0;
@@ -189,13 +191,39 @@ TEST(Resume, InterruptedAndResumedRunEqualsTheUninterruptedOne) {
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("another scenario"), std::string::npos) << r.err;
 
-  // 2. resume, and stop the continuation with SIGTERM after its first own checkpoint: exit 143
+  // 2. resume, and kill -9 the continuation a few history rows after its first own checkpoint:
+  // the outputs then run past the checkpoint, the next resume must cut them back
+  // periodic checkpoints written by resume number `k` (1, 2, ...) so far
+  auto resumed_checkpoints = [&](std::size_t k) {
+    const std::string log = slurp(cut / "log.txt");
+    if (count_of(log, "INFO  tearlab resume") != k) return std::size_t{0};
+    return count_of(log.substr(log.rfind("INFO  tearlab resume")), "checkpoint (periodic)");
+  };
+  std::size_t rows_at_checkpoint = 0;
   code = interrupt_when({"resume", cut.string(), "--quiet"}, scratch,
                         [&] {
-                          const std::string log = slurp(cut / "log.txt");
-                          const std::size_t p = log.find("INFO  tearlab resume");
-                          return p != std::string::npos && log.find("checkpoint (periodic)", p) != std::string::npos;
+                          const std::size_t rows = count_of(slurp(cut / "history.csv"), "\n");
+                          if (resumed_checkpoints(1) == 0) return false;
+                          if (rows_at_checkpoint == 0) rows_at_checkpoint = rows;
+                          return rows >= rows_at_checkpoint + 2;
                         },
+                        SIGKILL);
+  ASSERT_EQ(code, 256 + SIGKILL) << slurp(scratch / "stderr.txt");
+  EXPECT_EQ(tearlab::io::read_json_file(cut / "summary.json")["exit_status"], "interrupted");  // of step 1
+  {
+    // history.csv now runs past the time of the last checkpoint
+    const std::string log = slurp(cut / "log.txt");
+    const std::size_t at = log.rfind("checkpoint (periodic) at step");
+    ASSERT_NE(at, std::string::npos);
+    const double t_ckpt = std::strtod(log.c_str() + log.find("t = ", at) + 4, nullptr);
+    const std::string hist = slurp(cut / "history.csv");
+    const std::size_t last = hist.rfind('\n', hist.size() - 2);
+    const double t_last = std::strtod(hist.c_str() + last + 1, nullptr);
+    EXPECT_GT(t_last, t_ckpt + 1) << "the kill should leave history rows after the checkpoint";
+  }
+
+  // 3. resume, and stop the continuation with SIGTERM after its first own checkpoint: exit 143
+  code = interrupt_when({"resume", cut.string(), "--quiet"}, scratch, [&] { return resumed_checkpoints(2) > 0; },
                         SIGTERM);
   ASSERT_EQ(code, 143) << slurp(scratch / "stderr.txt");
   j = tearlab::io::read_json_file(cut / "summary.json");
@@ -203,7 +231,7 @@ TEST(Resume, InterruptedAndResumedRunEqualsTheUninterruptedOne) {
   EXPECT_EQ(j["stop_signal"], 15);
   EXPECT_GT(j["steps"].get<long>(), steps_at_cut);
 
-  // 3. resume to the end (the thread count comes from the checkpoint)
+  // 4. resume to the end (the thread count comes from the checkpoint)
   r = run_cli({"resume", cut.string(), "--quiet"}, scratch);
   ASSERT_EQ(r.code, 0) << r.err;
   j = tearlab::io::read_json_file(cut / "summary.json");
@@ -219,8 +247,8 @@ TEST(Resume, InterruptedAndResumedRunEqualsTheUninterruptedOne) {
   ASSERT_EQ(frame_files(cut), frames);
   for (const std::string& f : frames) EXPECT_EQ(slurp(cut / "frames" / f), slurp(ref / "frames" / f)) << f;
   const std::string log = slurp(cut / "log.txt");
-  EXPECT_EQ(count_of(log, "INFO  tearlab resume"), 2u);
-  EXPECT_EQ(count_of(log, "resumed from"), 2u);
+  EXPECT_EQ(count_of(log, "INFO  tearlab resume"), 3u);
+  EXPECT_EQ(count_of(log, "resumed from"), 3u);
   EXPECT_EQ(count_of(log, "INFO  tearlab run"), 1u) << "the log is appended to, not replaced";
   EXPECT_EQ(count_of(log, "continue with: tearlab resume"), 2u);
 
