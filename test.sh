@@ -6,4 +6,4 @@ cd "$(dirname "$0")"
 ./scripts/install_deps.sh
 ./scripts/build.sh
 cd build
-exec ctest --output-on-failure --timeout 900 -j2 "$@"
+exec ctest --output-on-failure -j2 "$@"

@@ -49,7 +49,7 @@ RunDir::RunDir(const io::Scenario& s, const RunDirOptions& opt, const std::strin
   if (opt.overwrite) {
     // An earlier run's outputs would mix with this one's: remove the files of the layout.
     for (const char* f : {"summary.json", "history.csv", "crack_path.csv", "series.pvd", "log.txt",
-                          "checkpoint.bin", "lattice.vtu", "fem_mesh.vtu", "crack_path.png"})
+                          "checkpoint.bin", "lattice.vtu", "fem_mesh.vtu", "crack_path.png", "metrics.json", "metrics.csv"})
       fs::remove(path_ / f, ec);
     fs::remove_all(path_ / "frames", ec);
   }

@@ -90,7 +90,7 @@ void BM_Step(benchmark::State& st) {
   st.counters["steps_per_second"] = benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
   // one h of tool travel at 0.01 c takes 1 / (0.01 dt) steps
   st.counters["seconds_per_h_of_tool_travel"] = benchmark::Counter(
-      1.0 / (0.01 * p.dt), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+      0.01 * p.dt, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   st.counters["dt"] = p.dt;
 }
 BENCHMARK(BM_Step)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();

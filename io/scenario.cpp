@@ -110,10 +110,10 @@ std::vector<KeyDef> make_keys() {
       Any("sheet.notch_y", 0, Dim::Length, "y of the notch centre line"),
       L("sheet.clamped", {"y0", "y1"}, kEdges, "clamped edges: x0 (x = 0), x1 (x = length), y0 (y = -width/2), y1 (y = +width/2)"),
       I("sheet.seed", 1, 0, 9.2e18, "seed of the random lattice (same seed, same lattice)"),
-      D("sheet.min_spacing", 0.7, Dim::Ratio, 0.1, 0.84, false, false,
+      D("sheet.min_spacing", 0.7, Dim::Ratio, 0.1, 0.8, false, false,
         "minimum distance between lattice sites, as a fraction of h"),
-      NonNeg("sheet.imperfection", 0.02, Dim::Length,
-             "amplitude of a seeded random out-of-plane offset of each lattice site (stress-free); breaks the up-down symmetry so that compressed regions can buckle"),
+      NonNeg("sheet.imperfection", 0.02, Dim::Ratio,
+             "amplitude of a seeded random out-of-plane offset of each lattice site, as a fraction of h (stress-free); breaks the up-down symmetry so that compressed regions can buckle"),
       S("sheet.mesh_file", "", "optional gmsh .geo or .msh sheet replacing the rectangle (path relative to the scenario file)"),
 
       Pos("material.E", 1, Dim::Stress, "Young's modulus E"),
@@ -146,8 +146,8 @@ std::vector<KeyDef> make_keys() {
       D("solver.lattice.dt_factor", 0.5, Dim::Ratio, 0, 1, true, false, "time step as a fraction of the Gershgorin bound 2/omega_max (measured stability limit: 1.5-2 times the bound)"),
       NonNeg("solver.lattice.damping", 0.01, Dim::Ratio, "viscous damping rate gamma, in units of c/h (about twice the frequency of the slowest flexural mode that matters, a wave of length ~2D: critical damping of the sheet's response to the tool)"),
       Pos("solver.lattice.repulsion_stiffness", 1, Dim::Ratio, "self-avoidance stiffness between non-bonded sites, in units of E h"),
-      Pos("solver.lattice.skin", 0.3, Dim::Length, "Verlet skin of the self-contact neighbour list"),
-      Pos("solver.lattice.contact_radius", 0.5, Dim::Length, "radius of a site for tool and substrate contact"),
+      D("solver.lattice.skin", 0.3, Dim::Ratio, 0, 10, true, false, "Verlet skin of the self-contact neighbour list, as a fraction of h"),
+      D("solver.lattice.contact_radius", 0.5, Dim::Ratio, 0, 5, true, false, "radius of a site for tool and substrate contact, as a fraction of h"),
       Pos("solver.fem.mesh_size", 4, Dim::Length, "target element size away from the crack band"),
       Pos("solver.fem.band_size", 1, Dim::Length, "element size in the refined band along the expected crack path"),
       NonNeg("solver.fem.band_halfwidth", 0, Dim::Length, "half-width of the refined band (0: the tool diameter)"),
@@ -257,6 +257,41 @@ void check_physics(Scenario& s) {
                             "in the notch or outside the sheet",
                             worst));
   }
+
+  // Sizes that a run could not reach on any machine are input errors, caught before anything
+  // is allocated or written.
+  const double sites = s.sheet.length * s.sheet.width / (sh.thickness * sh.thickness);
+  if (sites > 2e7)
+    throw err(s, "sheet.length",
+              fmt::format("the sheet ({} x {}) would need about {:.3g} lattice sites of area h^2 (h = {}); at most "
+                          "2e7 are accepted (about 2 KB each)",
+                          s.sheet.length, s.sheet.width, sites, sh.thickness));
+  if (sh.length < 4 * sh.thickness || sh.width < 4 * sh.thickness)
+    throw err(s, "sheet.width", fmt::format("the sheet must be at least 4h long and wide (h = {})", sh.thickness));
+  const double c = std::sqrt(s.material.E / s.material.density);
+  if (t.speed > 0.5 * c)
+    throw err(s, "tool.speed",
+              fmt::format("tool speed {} is not below half the wave speed c = sqrt(E/rho) = {:.4g}", t.speed, c));
+  // time step of the lattice ~ 0.1-0.2 h/c: estimate the number of steps
+  const double steps = t.travel / t.speed / (0.1 * sh.thickness / c);
+  if (steps > 1e10)
+    throw err(s, "tool.speed",
+              fmt::format("the tool would need about {:.3g} time steps to travel {} at speed {}; at most 1e10 are "
+                          "accepted",
+                          steps, t.travel, t.speed));
+  if (s.output.history_interval < 1e-6 * t.travel)
+    throw err(s, "output.history_interval",
+              fmt::format("history interval {} would write more than 1e6 rows over a travel of {}",
+                          s.output.history_interval, t.travel));
+  if (s.output.checkpoint_interval > 0 && s.output.checkpoint_interval < 1e-3 * t.travel)
+    throw err(s, "output.checkpoint_interval",
+              fmt::format("checkpoint interval {} would write more than 1000 checkpoints over a travel of {} (0: "
+                          "none by travel)",
+                          s.output.checkpoint_interval, t.travel));
+  if (s.output.frame_interval < 1e-4 * t.travel)
+    throw err(s, "output.frame_interval",
+              fmt::format("frame interval {} would write more than 10 000 frames over a travel of {}",
+                          s.output.frame_interval, t.travel));
 
   if (s.substrate.enabled && s.substrate.height > -0.5 * sh.thickness + 1e-12)
     throw err(s, "substrate.height",

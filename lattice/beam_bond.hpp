@@ -34,13 +34,14 @@
 //
 // Plasticity (ideal elastic-plastic in every mode, return mapping of the rest state at the
 // end of each force evaluation): when a mode's elastic strain exceeds its yield limit the
-// rest state is moved so that it sits exactly on the limit:
+// rest state is moved so that it sits on the limit (modes are returned in the order below; a
+// later return can move an earlier mode slightly off its limit):
 //   axial   |eps| > eps_y            -> L0 = L / (1 +- eps_y)
 //   shear   |s| > eps_y              -> d_i, d_j rotated together about s/|s| towards n
 //   bending k_b |b| > M_p            -> d_i, d_j rotated towards each other about b/|b|
 //   torsion k_t |t| > T_p            -> e_i, e_j rotated towards each other about n
-// with M_p = sigma_y h^2/4 * w (the fully plastic moment of the bond's share w of sheet width,
-// so a strip saturates at sigma_y h^2 / 4 per unit width) and T_p = M_p likewise. The energy
+// with M_p = C_p sigma_y h^2 l / (4 (1 + 2/pi)) (l the bond's Voronoi facet length; lattice/model.hpp),
+// so that a strip saturates at sigma_y h^2 / 4 per unit width, and T_p = M_p likewise. The energy
 // released by the update is the plastic dissipation.
 //
 // Fracture: the bond breaks when its total tensile strain (L - L0_ref)/L0_ref or its total

@@ -1,6 +1,9 @@
 #include "lattice/dynamics.hpp"
 
+#include <omp.h>
+
 #include <cmath>
+#include <vector>
 #include <stdexcept>
 #include <string>
 
@@ -94,17 +97,32 @@ void Dynamics::step() {
   update_rotation_cache(m_);
   evaluate_forces();
   const double decay = std::exp(-p_.damping * dt);
-  double lost = 0;
-#pragma omp parallel for schedule(static) reduction(+ : lost)
-  for (int k = 0; k < n; ++k) {
-    if (m_.fixed[static_cast<std::size_t>(k)]) continue;
-    m_.V.col(k) += (0.5 * dt / m_.mass[k]) * F_.col(k);
-    m_.W.col(k) += (0.5 * dt / m_.inertia[k]) * T_.col(k);
-    const double ke = 0.5 * (m_.mass[k] * m_.V.col(k).squaredNorm() + m_.inertia[k] * m_.W.col(k).squaredNorm());
-    m_.V.col(k) *= decay;
-    m_.W.col(k) *= decay;
-    lost += ke * (1 - decay * decay);
+  // per-thread partial sums over fixed chunks, added in thread order: the damping loss is
+  // bitwise reproducible for a given thread count (an OpenMP reduction is not)
+  std::vector<double> partial(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
+  int team = 1;
+#pragma omp parallel
+  {
+#pragma omp single
+    team = omp_get_num_threads();
+    const int t = omp_get_thread_num();
+    const int k0 = static_cast<int>(static_cast<std::int64_t>(n) * t / team);
+    const int k1 = static_cast<int>(static_cast<std::int64_t>(n) * (t + 1) / team);
+    double part = 0;
+    for (int k = k0; k < k1; ++k) {
+      if (m_.fixed[static_cast<std::size_t>(k)]) continue;
+      m_.V.col(k) += (0.5 * dt / m_.mass[k]) * F_.col(k);
+      m_.W.col(k) += (0.5 * dt / m_.inertia[k]) * T_.col(k);
+      const double ke =
+          0.5 * (m_.mass[k] * m_.V.col(k).squaredNorm() + m_.inertia[k] * m_.W.col(k).squaredNorm());
+      m_.V.col(k) *= decay;
+      m_.W.col(k) *= decay;
+      part += ke * (1 - decay * decay);
+    }
+    partial[static_cast<std::size_t>(t)] = part;
   }
+  double lost = 0;
+  for (int t = 0; t < team; ++t) lost += partial[static_cast<std::size_t>(t)];
   damping_ += lost;
 }
 

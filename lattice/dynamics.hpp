@@ -13,8 +13,8 @@
 //
 // Damping law: uniform viscous drag F_d = -gamma m V, T_d = -gamma I W on every site, applied as
 // the exact exponential decay over each step, gamma = solver.lattice.damping in units of c/h
-// (default 0.05). It removes the kinetic energy of the bursts of brittle fracture within a few
-// tens of h/c while the tool moves by < 1 h, keeping a tool at speed <= 0.02 c quasi-static.
+// (default 0.01: about twice the frequency of a flexural wave of length 2D for D = 25h, i.e. near
+// critical damping of the sheet's response to the tool; the paper-scale scenarios use 0.0025).
 // The energy it removes is booked exactly (the drop of kinetic energy).
 //
 // Energy budget (all cumulative from t = 0, [E h^3]):

@@ -27,8 +27,13 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
   std::vector<ForceSummary> part(static_cast<std::size_t>(nt));
   const double h = m.material.h;
 
+  int team = nt;
 #pragma omp parallel num_threads(nt)
   {
+    // chunks follow the team that really runs (OMP_DYNAMIC or a thread limit may give fewer
+    // threads than requested); every chunk of bonds, pairs and sites is then covered
+#pragma omp single
+    team = omp_get_num_threads();
     const int t = omp_get_thread_num();
     Eigen::Matrix3Xd& Ft = ws.F[static_cast<std::size_t>(t)];
     Eigen::Matrix3Xd& Tt = ws.T[static_cast<std::size_t>(t)];
@@ -36,7 +41,7 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
     Tt.setZero();
     ForceSummary& s = part[static_cast<std::size_t>(t)];
     std::size_t b0, b1;
-    chunk(m.bonds.size(), t, nt, b0, b1);
+    chunk(m.bonds.size(), t, team, b0, b1);
     for (std::size_t bi = b0; bi < b1; ++bi) {
       Bond& b = m.bonds[bi];
       if (b.broken()) continue;
@@ -58,7 +63,7 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
       Tt.col(b.j) += u.load.tau_j;
     }
     std::size_t p0, p1;
-    chunk(pairs.size(), t, nt, p0, p1);
+    chunk(pairs.size(), t, team, p0, p1);
     for (std::size_t pi = p0; pi < p1; ++pi) {
       const int i = pairs[pi].i, j = pairs[pi].j;
       const Vec3 d = m.X.col(i) - m.X.col(j);
@@ -81,17 +86,18 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
 #pragma omp barrier
     // Deterministic reduction: sites split into chunks, buffers summed in thread order.
     std::size_t s0, s1;
-    chunk(static_cast<std::size_t>(m.n), t, nt, s0, s1);
+    chunk(static_cast<std::size_t>(m.n), t, team, s0, s1);
     const Eigen::Index c0 = static_cast<Eigen::Index>(s0), cn = static_cast<Eigen::Index>(s1 - s0);
     F.middleCols(c0, cn) = ws.F[0].middleCols(c0, cn);
     T.middleCols(c0, cn) = ws.T[0].middleCols(c0, cn);
-    for (int u = 1; u < nt; ++u) {
+    for (int u = 1; u < team; ++u) {
       F.middleCols(c0, cn) += ws.F[static_cast<std::size_t>(u)].middleCols(c0, cn);
       T.middleCols(c0, cn) += ws.T[static_cast<std::size_t>(u)].middleCols(c0, cn);
     }
   }
 
   ForceSummary out;
+  part.resize(static_cast<std::size_t>(team));
   for (const ForceSummary& s : part) {
     out.bond_energy.axial += s.bond_energy.axial;
     out.bond_energy.shear += s.bond_energy.shear;

@@ -30,7 +30,7 @@ Model model_from_scenario(const io::Scenario& s, const meshing::Lattice& lat) {
   std::uint8_t mask = 0;
   for (const auto& e : s.sheet.clamped) mask |= meshing::edge_bit_from_name(e);
   Model m = build_model(lat, mat, mask);
-  apply_imperfection(m, s.sheet.imperfection, s.sheet.seed);
+  apply_imperfection(m, s.sheet.imperfection * s.sheet.thickness, s.sheet.seed);
   return m;
 }
 
@@ -40,8 +40,8 @@ DynamicsParams dynamics_from_scenario(const io::Scenario& s, const Model& m) {
   const double h = s.sheet.thickness;
   const double c = std::sqrt(s.material.E / s.material.density);
   p.k_rep = s.lattice.repulsion_stiffness * Eh;
-  p.skin = s.lattice.skin;
-  p.contact_radius = s.lattice.contact_radius;
+  p.skin = s.lattice.skin * h;
+  p.contact_radius = s.lattice.contact_radius * h;
   p.damping = s.lattice.damping * c / h;
 
   contact::ToolSpec ts;
@@ -312,7 +312,7 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
     if (trav >= loop.next_history - 1e-12 || last) {
       check_state();
       write_history();
-      loop.next_history += s.output.history_interval;
+      loop.next_history = (std::floor(trav / s.output.history_interval + 1e-9) + 1) * s.output.history_interval;
       const Eigen::Vector3d F = dyn.tool_reaction().force;
       log.progress(static_cast<std::uint64_t>(dyn.steps()), static_cast<std::uint64_t>(total_steps),
                    fmt::format("travel {:.1f} F = ({:.3g}, {:.3g}, {:.3g}) broken {}", trav, F.x(), F.y(), F.z(),
@@ -320,13 +320,13 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
     }
     if (trav >= loop.next_frame - 1e-12 || last) {
       series.add(make_frame(s, m, dyn.time()));
-      loop.next_frame += s.output.frame_interval;
+      loop.next_frame = (std::floor(trav / s.output.frame_interval + 1e-9) + 1) * s.output.frame_interval;
     }
     if (checkpointing && !last) {
       bool due = false;
       if (trav >= loop.next_checkpoint - 1e-12) {
         due = true;
-        while (loop.next_checkpoint <= trav + 1e-12) loop.next_checkpoint += ckpt_interval;
+        loop.next_checkpoint = (std::floor(trav / ckpt_interval + 1e-9) + 1) * ckpt_interval;
       }
       if (ckpt_wall_s > 0 &&
           std::chrono::duration<double>(std::chrono::steady_clock::now() - last_ckpt).count() >= ckpt_wall_s)

@@ -31,7 +31,7 @@ all_known() { for p in "${missing[@]}"; do apt-cache show "$p" >/dev/null 2>&1 |
 if ! lists_present || ! all_known; then
   $SUDO apt-get update -q
 fi
-if ! $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"; then
+if ! $SUDO apt-get install -y -q -o DPkg::Lock::Timeout=300 --no-install-recommends "${missing[@]}"; then
   $SUDO apt-get update -q
-  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+  $SUDO apt-get install -y -q -o DPkg::Lock::Timeout=300 --no-install-recommends "${missing[@]}"
 fi
