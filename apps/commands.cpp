@@ -53,6 +53,8 @@ class StopSignals {
   struct sigaction old_int_ {}, old_term_ {};
 };
 
+}  // namespace
+
 // What the lattice solver cannot run: bad input (exit code 2) naming the key.
 void check_lattice_scenario(const io::Scenario& s) {
   if (s.solver_kind != "lattice")
@@ -65,6 +67,8 @@ void check_lattice_scenario(const io::Scenario& s) {
                                     "(measured), got {}",
                                     s.material.nu));
 }
+
+namespace {
 
 // Runs (or, with `resume`, continues) the lattice solver in `dir` and writes dir/summary.json
 // with exit_status "ok", "interrupted" (a stop signal; returns 128 + its number) or "failed"

@@ -14,6 +14,11 @@ namespace tearlab::app {
 /// and prints their statistics.
 int cmd_mesh(const io::Scenario& s, const RunDirOptions& opt);
 
+/// Throws io::SpecError (exit code 2) for a valid scenario that this build cannot run: a solver
+/// that is not built, a Poisson ratio outside the lattice's measured range. `check` and `run`
+/// call it.
+void check_lattice_scenario(const io::Scenario& s);
+
 /// `tearlab run`: runs the solver named by solver.kind. The lattice solver checkpoints to
 /// OUT/checkpoint.bin (output.checkpoint_interval / checkpoint_minutes); SIGINT or SIGTERM make
 /// it write a checkpoint at the next step boundary and summary.json with exit_status

@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
     }
     if (check->parsed()) {
       const auto s = tearlab::io::load_scenario(check_o.scenario, check_o.sets);
+      tearlab::app::check_lattice_scenario(s);
       std::cout << tearlab::io::resolved_toml(s);
       return 0;
     }

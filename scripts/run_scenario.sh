@@ -8,7 +8,7 @@ out="out/$name"
 args=("$@")
 for ((k = 0; k < ${#args[@]}; k++)); do
   case "${args[k]}" in
-    --out|-o) out="${args[k+1]}" ;;
+    --out|-o) [ $((k + 1)) -lt ${#args[@]} ] && out="${args[k+1]}" ;;
     --out=*) out="${args[k]#--out=}" ;;
   esac
 done
