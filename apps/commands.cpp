@@ -143,46 +143,55 @@ int cmd_mesh(const io::Scenario& s, const RunDirOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   RunDir dir(s, opt, "mesh");
   auto& log = dir.log();
-
-  const meshing::Lattice lat = build_lattice(s, log);
-  const meshing::LatticeStats ls = meshing::lattice_stats(lat, s.sheet.thickness);
-  log.info(meshing::format_stats(ls));
-  io::Frame lf = lattice_reference_frame(s, lat);
-  io::write_vtu(dir.file("lattice.vtu"), lf);
-  io::PvdSeries series(dir.path(), "series");
-  series.add(lf);
-
-  const meshing::TriMesh mesh = build_fem_mesh(s, log);
-  const meshing::MeshStats ms = meshing::mesh_stats(mesh);
-  log.info(meshing::format_stats(ms));
-  io::write_vtu(dir.file("fem_mesh.vtu"), fem_mesh_frame(s, mesh));
-
   nlohmann::json j;
   j["command"] = "mesh";
   j["scenario"] = s.source_file;
   j["units"] = io::units_banner(s);
   j["threads"] = omp_get_max_threads();
-  j["lattice"] = {{"sites", ls.sites},
-                  {"bonds", ls.bonds},
-                  {"bond_length_mean", ls.bond_mean},
-                  {"bond_length_min", ls.bond_min},
-                  {"bond_length_max", ls.bond_max},
-                  {"coordination_mean", ls.coordination_mean},
-                  {"coordination_mean_interior", ls.coordination_mean_interior},
-                  {"coordination_histogram", ls.coordination_histogram},
-                  {"site_area_mean_interior", ls.site_area_mean_interior},
-                  {"total_area", ls.total_area}};
-  j["fem_mesh"] = {{"nodes", ms.nodes},
-                   {"elements", ms.elements},
-                   {"quality_min", ms.quality_min},
-                   {"quality_mean", ms.quality_mean},
-                   {"angle_min_deg", ms.angle_min_deg}};
-  j["wall_time_s"] = seconds_since(t0);
-  j["exit_status"] = "ok";
-  io::write_json_summary(dir.file("summary.json"), j);
-  log.info(fmt::format("wrote {} and {} ({:.2f} s)", dir.file("series.pvd").string(),
-                       dir.file("fem_mesh.vtu").string(), seconds_since(t0)));
-  return 0;
+  try {
+    const meshing::Lattice lat = build_lattice(s, log);
+    const meshing::LatticeStats ls = meshing::lattice_stats(lat, s.sheet.thickness);
+    log.info(meshing::format_stats(ls));
+    io::Frame lf = lattice_reference_frame(s, lat);
+    io::write_vtu(dir.file("lattice.vtu"), lf);
+    io::PvdSeries series(dir.path(), "series");
+    series.add(lf);
+
+    const meshing::TriMesh mesh = build_fem_mesh(s, log);
+    const meshing::MeshStats ms = meshing::mesh_stats(mesh);
+    log.info(meshing::format_stats(ms));
+    io::write_vtu(dir.file("fem_mesh.vtu"), fem_mesh_frame(s, mesh));
+
+    j["lattice"] = {{"sites", ls.sites},
+                    {"bonds", ls.bonds},
+                    {"bond_length_mean", ls.bond_mean},
+                    {"bond_length_min", ls.bond_min},
+                    {"bond_length_max", ls.bond_max},
+                    {"coordination_mean", ls.coordination_mean},
+                    {"coordination_mean_interior", ls.coordination_mean_interior},
+                    {"coordination_histogram", ls.coordination_histogram},
+                    {"site_area_mean_interior", ls.site_area_mean_interior},
+                    {"total_area", ls.total_area}};
+    j["fem_mesh"] = {{"nodes", ms.nodes},
+                     {"elements", ms.elements},
+                     {"quality_min", ms.quality_min},
+                     {"quality_mean", ms.quality_mean},
+                     {"angle_min_deg", ms.angle_min_deg}};
+    j["wall_time_s"] = seconds_since(t0);
+    j["exit_status"] = "ok";
+    io::write_json_summary(dir.file("summary.json"), j);
+    log.info(fmt::format("wrote {} and {} ({:.2f} s)", dir.file("series.pvd").string(),
+                         dir.file("fem_mesh.vtu").string(), seconds_since(t0)));
+    return 0;
+  } catch (const std::exception& e) {
+    // the directory exists already: record the failure so that it is not mistaken for a result
+    log.error(e.what());
+    j["wall_time_s"] = seconds_since(t0);
+    j["exit_status"] = "failed";
+    j["error"] = e.what();
+    io::write_json_summary(dir.file("summary.json"), j);
+    throw;
+  }
 }
 
 int cmd_run(const io::Scenario& s, const RunDirOptions& opt) {
