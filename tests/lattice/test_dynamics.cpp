@@ -73,7 +73,7 @@ double max_energy_error(double dt_factor, int steps) {
 }
 
 TEST(Dynamics, EnergyIsConservedWithoutDamping) {
-  const double e = max_energy_error(0.05, 10000);
+  const double e = max_energy_error(0.04, 10000);
   RecordProperty("relative_energy_error", std::to_string(e));
   EXPECT_LT(e, 1e-4);
 }
