@@ -1,0 +1,208 @@
+#include "fem/forms.hpp"
+
+#include <algorithm>
+
+#include "contact/penalty_potential.hpp"
+
+namespace tearlab::fem {
+
+namespace {
+
+constexpr int kBlock = 256;  // faces evaluated in parallel per block, then summed in order
+
+// DOF indices of a stencil (-1 for unused slots).
+std::array<int, 18> stencil_dofs(const std::array<int, 6>& nodes) {
+  std::array<int, 18> d{};
+  for (int k = 0; k < 6; ++k)
+    for (int c = 0; c < 3; ++c) d[3 * k + c] = nodes[k] >= 0 ? 3 * nodes[k] + c : -1;
+  return d;
+}
+
+}  // namespace
+
+double ShellForm::value(const Eigen::VectorXd& x) const {
+  const auto [lo, hi] = part_.range(m_.faces());
+  std::vector<double> u(kBlock);
+  double sum = 0.0;
+  for (int b0 = lo; b0 < hi; b0 += kBlock) {
+    const int b1 = std::min(hi, b0 + kBlock);
+#pragma omp parallel for schedule(static)
+    for (int f = b0; f < b1; ++f) {
+      u[f - b0] = 0.0;
+      if (!m_.alive(f)) continue;
+      u[f - b0] = shell_element(m_.reference(f), m_.params().material, m_.quadrature(), m_.gather(f, x),
+                                m_.edge_bc(f, ctx_.lambda), m_.state(f), EvalLevel::Value)
+                      .U;
+    }
+    for (int f = b0; f < b1; ++f) sum += u[f - b0];
+  }
+  return sum;
+}
+
+void ShellForm::add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const {
+  const auto [lo, hi] = part_.range(m_.faces());
+  std::vector<StencilVector, Eigen::aligned_allocator<StencilVector>> ge(kBlock);
+  for (int b0 = lo; b0 < hi; b0 += kBlock) {
+    const int b1 = std::min(hi, b0 + kBlock);
+#pragma omp parallel for schedule(static)
+    for (int f = b0; f < b1; ++f) {
+      ge[f - b0].setZero();
+      if (!m_.alive(f)) continue;
+      ge[f - b0] = shell_element(m_.reference(f), m_.params().material, m_.quadrature(), m_.gather(f, x),
+                                 m_.edge_bc(f, ctx_.lambda), m_.state(f), EvalLevel::Gradient)
+                       .grad;
+    }
+    for (int f = b0; f < b1; ++f) {
+      if (!m_.alive(f)) continue;
+      const std::array<int, 18> d = stencil_dofs(m_.stencil_nodes(f));
+      for (int k = 0; k < 18; ++k)
+        if (d[k] >= 0) g[d[k]] += ge[f - b0][k];
+    }
+  }
+}
+
+void ShellForm::add_hessian(const Eigen::VectorXd& x, HessianSink& sink) const {
+  const auto [lo, hi] = part_.range(m_.faces());
+  std::vector<StencilMatrix, Eigen::aligned_allocator<StencilMatrix>> he(kBlock);
+  for (int b0 = lo; b0 < hi; b0 += kBlock) {
+    const int b1 = std::min(hi, b0 + kBlock);
+#pragma omp parallel for schedule(static)
+    for (int f = b0; f < b1; ++f) {
+      if (!m_.alive(f)) continue;
+      he[f - b0] = shell_element(m_.reference(f), m_.params().material, m_.quadrature(), m_.gather(f, x),
+                                 m_.edge_bc(f, ctx_.lambda), m_.state(f), EvalLevel::Hessian)
+                       .hess;
+    }
+    for (int f = b0; f < b1; ++f) {
+      if (!m_.alive(f)) continue;
+      const std::array<int, 18> d = stencil_dofs(m_.stencil_nodes(f));
+      sink.add(d.data(), 18, he[f - b0].data());
+    }
+  }
+}
+
+double LoadForm::value(const Eigen::VectorXd& x) const {
+  if (part_.rank != 0) return 0.0;
+  return -ctx_.lambda * m_.load_vector().dot(x - m_.reference_positions());
+}
+
+void LoadForm::add_gradient(const Eigen::VectorXd&, Eigen::VectorXd& g) const {
+  if (part_.rank != 0) return;
+  g -= ctx_.lambda * m_.load_vector();
+}
+
+double ContactForm::value(const Eigen::VectorXd& x) const {
+  const auto [lo, hi] = part_.range(m_.nodes());
+  double s = 0.0;
+  for (int v = lo; v < hi; ++v) {
+    const Eigen::Vector3d p = x.segment<3>(3 * v);
+    const contact::SdfEval e = ob_.tool.eval_at(p, ob_.position);
+    s += contact::penalty_energy(e, ob_.kappa, ob_.delta).value;
+    if (!ob_.lag.empty() && ob_.mu > 0 && ob_.lag[v].normal_force > 0)
+      s += contact::friction_potential(p, ob_.lag[v], ob_.mu, ob_.eps).value;
+  }
+  return s;
+}
+
+void ContactForm::add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const {
+  const auto [lo, hi] = part_.range(m_.nodes());
+  for (int v = lo; v < hi; ++v) {
+    const Eigen::Vector3d p = x.segment<3>(3 * v);
+    const contact::SdfEval e = ob_.tool.eval_at(p, ob_.position);
+    if (e.phi < ob_.delta) g.segment<3>(3 * v) += contact::penalty_energy(e, ob_.kappa, ob_.delta).gradient;
+    if (!ob_.lag.empty() && ob_.mu > 0 && ob_.lag[v].normal_force > 0)
+      g.segment<3>(3 * v) += contact::friction_potential(p, ob_.lag[v], ob_.mu, ob_.eps).gradient;
+  }
+}
+
+void ContactForm::add_hessian(const Eigen::VectorXd& x, HessianSink& sink) const {
+  const auto [lo, hi] = part_.range(m_.nodes());
+  for (int v = lo; v < hi; ++v) {
+    const Eigen::Vector3d p = x.segment<3>(3 * v);
+    const contact::SdfEval e = ob_.tool.eval_at(p, ob_.position);
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+    bool any = false;
+    if (e.phi < ob_.delta) {
+      // Gauss–Newton (PSD) part: the tool curvature term makes the Hessian indefinite across the
+      // contact normal, which spoils Newton's descent direction on a convex tool
+      H += contact::penalty_energy(e, ob_.kappa, ob_.delta, contact::HessianMode::PSD).hessian;
+      any = true;
+    }
+    if (!ob_.lag.empty() && ob_.mu > 0 && ob_.lag[v].normal_force > 0) {
+      H += contact::friction_potential(p, ob_.lag[v], ob_.mu, ob_.eps, contact::HessianMode::PSD).hessian;
+      any = true;
+    }
+    if (!any) continue;
+    const int d[3] = {3 * v, 3 * v + 1, 3 * v + 2};
+    sink.add(d, 3, H.data());
+  }
+}
+
+double ContactForm::penalty_energy(const Eigen::VectorXd& x) const {
+  double s = 0.0;
+  for (int v = 0; v < m_.nodes(); ++v)
+    s += contact::penalty_energy(ob_.tool.eval_at(x.segment<3>(3 * v), ob_.position), ob_.kappa, ob_.delta).value;
+  return s;
+}
+
+double ContactForm::friction_energy(const Eigen::VectorXd& x) const {
+  double s = 0.0;
+  if (ob_.lag.empty() || ob_.mu <= 0) return s;
+  for (int v = 0; v < m_.nodes(); ++v)
+    if (ob_.lag[v].normal_force > 0)
+      s += contact::friction_potential(x.segment<3>(3 * v), ob_.lag[v], ob_.mu, ob_.eps).value;
+  return s;
+}
+
+Eigen::Vector3d ContactForm::force_on_obstacle(const Eigen::VectorXd& x) const {
+  Eigen::Vector3d F = Eigen::Vector3d::Zero();
+  for (int v = 0; v < m_.nodes(); ++v) {
+    const Eigen::Vector3d p = x.segment<3>(3 * v);
+    const contact::SdfEval e = ob_.tool.eval_at(p, ob_.position);
+    if (e.phi < ob_.delta) F += contact::penalty_energy(e, ob_.kappa, ob_.delta).gradient;
+    if (!ob_.lag.empty() && ob_.mu > 0 && ob_.lag[v].normal_force > 0)
+      F += contact::friction_potential(p, ob_.lag[v], ob_.mu, ob_.eps).gradient;
+  }
+  return F;
+}
+
+double NodalSpringForm::value(const Eigen::VectorXd& x) const {
+  const auto [lo, hi] = part_.range(static_cast<int>(k_.size()));
+  double s = 0.0;
+  for (int v = lo; v < hi; ++v) s += 0.5 * k_[v] * (x.segment<3>(3 * v) - xhat_.segment<3>(3 * v)).squaredNorm();
+  return s;
+}
+
+void NodalSpringForm::add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const {
+  const auto [lo, hi] = part_.range(static_cast<int>(k_.size()));
+  for (int v = lo; v < hi; ++v) g.segment<3>(3 * v) += k_[v] * (x.segment<3>(3 * v) - xhat_.segment<3>(3 * v));
+}
+
+void NodalSpringForm::add_hessian(const Eigen::VectorXd&, HessianSink& sink) const {
+  const auto [lo, hi] = part_.range(static_cast<int>(k_.size()));
+  for (int v = lo; v < hi; ++v) {
+    if (k_[v] == 0.0) continue;
+    const Eigen::Matrix3d H = k_[v] * Eigen::Matrix3d::Identity();
+    const int d[3] = {3 * v, 3 * v + 1, 3 * v + 2};
+    sink.add(d, 3, H.data());
+  }
+}
+
+std::vector<std::vector<int>> node_adjacency(const ShellModel& model) {
+  std::vector<std::vector<int>> adj(static_cast<std::size_t>(model.nodes()));
+  for (int v = 0; v < model.nodes(); ++v) adj[v].push_back(v);
+  for (int f = 0; f < model.faces(); ++f) {
+    const std::array<int, 6> s = model.stencil_nodes(f);
+    for (int a : s)
+      if (a >= 0)
+        for (int b : s)
+          if (b >= 0) adj[a].push_back(b);
+  }
+  for (auto& a : adj) {
+    std::sort(a.begin(), a.end());
+    a.erase(std::unique(a.begin(), a.end()), a.end());
+  }
+  return adj;
+}
+
+}  // namespace tearlab::fem

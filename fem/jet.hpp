@@ -1,0 +1,186 @@
+#pragma once
+// tearlab::fem — second-order jets: a quantity together with its exact gradient and Hessian with
+// respect to N degrees of freedom (the 18 DOFs of a shell stencil).
+//
+// The shell's geometric maps (metric, unit normals, mid-edge normals, second fundamental form;
+// fem/shell_geometry.hpp) are built from a handful of vector operations: difference of nodal
+// positions (linear), cross product, normalisation, sum and dot product. Each operation below
+// propagates value, Jacobian and Hessian by its exact chain rule, so every derivative is exact to
+// rounding (forward-mode differentiation written out per operation, no finite differences).
+//
+//   ScalarJet: f (1), g = df/dx (N), H = d2f/dx2 (N x N, symmetric).
+//   VecJet:    v (3), J = dv/dx (3 x N), H[i] = d2 v_i / dx2 (N x N), i = 0..2.
+//
+// Rules (u, v vector jets, s scalar jet; [a]x the cross-product matrix of a):
+//   dot:       (u.v)'  = J_u^T v + J_v^T u,
+//              (u.v)'' = sum_i (v_i H_u[i] + u_i H_v[i]) + J_u^T J_v + J_v^T J_u
+//   cross:     c = u x v, J_c = [u]x J_v - [v]x J_u,
+//              H_c[i] = sum_jk eps_ijk (u_j H_v[k] + v_k H_u[j] + J_u[j]^T J_v[k] + J_v[k]^T J_u[j])
+//   normalise: n = s/|s|, P = (I - n n^T)/|s|, J_n = P J_s,
+//              H_n[i] = sum_j P_ij H_s[j] + J_s^T T_i J_s with
+//              T_i[j][k] = d2 n_i/ds_j ds_k = -(d_ij n_k + d_ik n_j + d_jk n_i - 3 n_i n_j n_k)/|s|^2
+// Each rule is checked against finite differences in tests/fem/test_jet.cpp.
+
+#include <array>
+#include <cmath>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace tearlab::fem {
+
+template <int N>
+struct ScalarJet {
+  using Grad = Eigen::Matrix<double, N, 1>;
+  using Hess = Eigen::Matrix<double, N, N>;
+  double v = 0.0;
+  Grad g = Grad::Zero();
+  Hess H = Hess::Zero();
+};
+
+template <int N>
+struct VecJet {
+  using Jac = Eigen::Matrix<double, 3, N>;
+  using Hess = Eigen::Matrix<double, N, N>;
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  Jac J = Jac::Zero();
+  std::array<Hess, 3> H{Hess::Zero(), Hess::Zero(), Hess::Zero()};
+  bool linear = true;  // H == 0 (skips work in products)
+};
+
+/// The position of node `slot` of the stencil: v = x, J = [0 .. I_3 .. 0] at columns 3 slot..
+template <int N>
+VecJet<N> node_jet(const Eigen::Vector3d& x, int slot) {
+  VecJet<N> r;
+  r.v = x;
+  r.J.template block<3, 3>(0, 3 * slot).setIdentity();
+  return r;
+}
+
+/// A constant vector (no dependence on the DOFs).
+template <int N>
+VecJet<N> constant_jet(const Eigen::Vector3d& x) {
+  VecJet<N> r;
+  r.v = x;
+  return r;
+}
+
+template <int N>
+VecJet<N> operator-(const VecJet<N>& a, const VecJet<N>& b) {
+  VecJet<N> r;
+  r.v = a.v - b.v;
+  r.J = a.J - b.J;
+  r.linear = a.linear && b.linear;
+  if (!r.linear)
+    for (int i = 0; i < 3; ++i) r.H[i] = a.H[i] - b.H[i];
+  return r;
+}
+
+template <int N>
+VecJet<N> operator+(const VecJet<N>& a, const VecJet<N>& b) {
+  VecJet<N> r;
+  r.v = a.v + b.v;
+  r.J = a.J + b.J;
+  r.linear = a.linear && b.linear;
+  if (!r.linear)
+    for (int i = 0; i < 3; ++i) r.H[i] = a.H[i] + b.H[i];
+  return r;
+}
+
+template <int N>
+ScalarJet<N> dot(const VecJet<N>& a, const VecJet<N>& b) {
+  ScalarJet<N> r;
+  r.v = a.v.dot(b.v);
+  r.g = a.J.transpose() * b.v + b.J.transpose() * a.v;
+  const Eigen::Matrix<double, N, N> m = a.J.transpose() * b.J;
+  r.H = m + m.transpose();
+  for (int i = 0; i < 3; ++i) {
+    if (!a.linear) r.H += b.v[i] * a.H[i];
+    if (!b.linear) r.H += a.v[i] * b.H[i];
+  }
+  return r;
+}
+
+template <int N>
+VecJet<N> cross(const VecJet<N>& a, const VecJet<N>& b) {
+  VecJet<N> r;
+  r.v = a.v.cross(b.v);
+  Eigen::Matrix3d ax, bx;
+  ax << 0, -a.v.z(), a.v.y(), a.v.z(), 0, -a.v.x(), -a.v.y(), a.v.x(), 0;
+  bx << 0, -b.v.z(), b.v.y(), b.v.z(), 0, -b.v.x(), -b.v.y(), b.v.x(), 0;
+  r.J = ax * b.J - bx * a.J;
+  r.linear = false;
+  // c_i = eps_ijk a_j b_k: (i, j, k) cyclic with sign +, anticyclic with sign -
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3, k = (i + 2) % 3;
+    const Eigen::Matrix<double, N, N> m =
+        a.J.row(j).transpose() * b.J.row(k) - a.J.row(k).transpose() * b.J.row(j);
+    r.H[i] = m + m.transpose();
+    if (!b.linear) r.H[i] += a.v[j] * b.H[k] - a.v[k] * b.H[j];
+    if (!a.linear) r.H[i] += b.v[k] * a.H[j] - b.v[j] * a.H[k];
+  }
+  return r;
+}
+
+/// n = s / |s| (|s| > 0 required; the caller guards degenerate geometry).
+template <int N>
+VecJet<N> normalise(const VecJet<N>& s) {
+  VecJet<N> r;
+  const double len = s.v.norm();
+  const Eigen::Vector3d n = s.v / len;
+  const Eigen::Matrix3d P = (Eigen::Matrix3d::Identity() - n * n.transpose()) / len;
+  r.v = n;
+  r.J = P * s.J;
+  r.linear = false;
+  const double il2 = 1.0 / (len * len);
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Matrix3d T;
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k)
+        T(j, k) = -((i == j) * n[k] + (i == k) * n[j] + (j == k) * n[i] - 3.0 * n[i] * n[j] * n[k]) * il2;
+    r.H[i] = s.J.transpose() * T * s.J;
+    if (!s.linear)
+      for (int j = 0; j < 3; ++j) r.H[i] += P(i, j) * s.H[j];
+  }
+  return r;
+}
+
+template <int N>
+VecJet<N> scaled(const VecJet<N>& a, double c) {
+  VecJet<N> r;
+  r.v = c * a.v;
+  r.J = c * a.J;
+  r.linear = a.linear;
+  if (!r.linear)
+    for (int i = 0; i < 3; ++i) r.H[i] = c * a.H[i];
+  return r;
+}
+
+template <int N>
+ScalarJet<N> operator-(const ScalarJet<N>& a, const ScalarJet<N>& b) {
+  ScalarJet<N> r;
+  r.v = a.v - b.v;
+  r.g = a.g - b.g;
+  r.H = a.H - b.H;
+  return r;
+}
+
+template <int N>
+ScalarJet<N> operator+(const ScalarJet<N>& a, const ScalarJet<N>& b) {
+  ScalarJet<N> r;
+  r.v = a.v + b.v;
+  r.g = a.g + b.g;
+  r.H = a.H + b.H;
+  return r;
+}
+
+template <int N>
+ScalarJet<N> operator*(double c, const ScalarJet<N>& a) {
+  ScalarJet<N> r;
+  r.v = c * a.v;
+  r.g = c * a.g;
+  r.H = c * a.H;
+  return r;
+}
+
+}  // namespace tearlab::fem

@@ -1,0 +1,277 @@
+#include "fem/petsc_newton.hpp"
+
+#include <petscsnes.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace tearlab::fem {
+
+namespace {
+
+void check(PetscErrorCode ierr, const char* what) {
+  if (ierr != 0) throw std::runtime_error(std::string("PETSc error in ") + what + " (code " + std::to_string(ierr) + ")");
+}
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+struct PetscNewton::Impl {
+  MPI_Comm comm = PETSC_COMM_SELF;
+  int rank = 0, size = 1, n = 0;
+  std::vector<int> owned_lo_hi{0, 0};
+  Vec x = nullptr, r = nullptr, xall = nullptr;
+  VecScatter scatter = nullptr;
+  Mat J = nullptr;
+  SNES snes = nullptr;
+  const NonlinearProblem* problem = nullptr;
+  Eigen::VectorXd xe, ge;
+  std::vector<PetscInt> all_idx;
+  NewtonReport* report = nullptr;
+
+  // x (PETSc) -> xe (full, every rank)
+  void gather(Vec X) {
+    check(VecScatterBegin(scatter, X, xall, INSERT_VALUES, SCATTER_FORWARD), "VecScatterBegin");
+    check(VecScatterEnd(scatter, X, xall, INSERT_VALUES, SCATTER_FORWARD), "VecScatterEnd");
+    const PetscScalar* a = nullptr;
+    check(VecGetArrayRead(xall, &a), "VecGetArrayRead");
+    for (int i = 0; i < n; ++i) xe[i] = a[i];
+    check(VecRestoreArrayRead(xall, &a), "VecRestoreArrayRead");
+  }
+
+  static PetscErrorCode objective(SNES, Vec X, PetscReal* f, void* ctx) {
+    auto* self = static_cast<Impl*>(ctx);
+    try {
+      self->gather(X);
+      double e = self->problem->energy(self->xe);
+      double tot = 0;
+      MPI_Allreduce(&e, &tot, 1, MPI_DOUBLE, MPI_SUM, self->comm);
+      *f = std::isfinite(tot) ? tot : std::numeric_limits<double>::infinity();
+    } catch (const std::exception&) {
+      *f = std::numeric_limits<double>::infinity();
+    }
+    return 0;
+  }
+
+  static PetscErrorCode function(SNES snes, Vec X, Vec F, void* ctx) {
+    auto* self = static_cast<Impl*>(ctx);
+    const double t0 = now_s();
+    bool ok = true;
+    try {
+      self->gather(X);
+      self->ge.setZero();
+      self->problem->gradient(self->xe, self->ge);
+      const auto& mask = self->problem->constrained();
+      for (int i = 0; i < self->n; ++i)
+        if (mask[i]) self->ge[i] = 0.0;
+      ok = self->ge.allFinite();
+    } catch (const std::exception&) {
+      ok = false;
+    }
+    int bad = ok ? 0 : 1, anybad = 0;
+    MPI_Allreduce(&bad, &anybad, 1, MPI_INT, MPI_MAX, self->comm);
+    PetscCall(VecSet(F, 0.0));
+    if (anybad) {
+      PetscCall(SNESSetFunctionDomainError(snes));
+    } else {
+      PetscCall(VecSetValues(F, self->n, self->all_idx.data(), self->ge.data(), ADD_VALUES));
+    }
+    PetscCall(VecAssemblyBegin(F));
+    PetscCall(VecAssemblyEnd(F));
+    self->report->assembly_s += now_s() - t0;
+    return 0;
+  }
+
+  class MatSink : public HessianSink {
+   public:
+    MatSink(Mat A, const std::vector<char>& mask) : A_(A), mask_(mask) {}
+    void add(const int* dofs, int n, const double* block) override {
+      idx_.resize(static_cast<std::size_t>(n));
+      for (int k = 0; k < n; ++k) idx_[k] = (dofs[k] >= 0 && !mask_[dofs[k]]) ? dofs[k] : -1;
+      // symmetric block: column-major storage equals row-major storage
+      check(MatSetValues(A_, n, idx_.data(), n, idx_.data(), block, ADD_VALUES), "MatSetValues");
+    }
+
+   private:
+    Mat A_;
+    const std::vector<char>& mask_;
+    std::vector<PetscInt> idx_;
+  };
+
+  static PetscErrorCode jacobian(SNES, Vec X, Mat, Mat P, void* ctx) {
+    auto* self = static_cast<Impl*>(ctx);
+    const double t0 = now_s();
+    PetscCall(MatZeroEntries(P));
+    try {
+      self->gather(X);
+      const auto& mask = self->problem->constrained();
+      MatSink sink(P, mask);
+      self->problem->hessian(self->xe, sink);
+      PetscInt lo = 0, hi = 0;
+      PetscCall(MatGetOwnershipRange(P, &lo, &hi));
+      for (PetscInt i = lo; i < hi; ++i)
+        if (mask[i]) PetscCall(MatSetValue(P, i, i, 1.0, ADD_VALUES));
+    } catch (const std::exception& e) {
+      SETERRQ(PETSC_COMM_SELF, PETSC_ERR_LIB, "%s", e.what());
+    }
+    PetscCall(MatAssemblyBegin(P, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(P, MAT_FINAL_ASSEMBLY));
+    self->report->assembly_s += now_s() - t0;
+    return 0;
+  }
+};
+
+PetscNewton::PetscNewton(bool distributed, int nodes, const std::vector<std::vector<int>>& adj,
+                         const NewtonOptions& opt)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.comm = distributed ? PETSC_COMM_WORLD : PETSC_COMM_SELF;
+  MPI_Comm_rank(m.comm, &m.rank);
+  MPI_Comm_size(m.comm, &m.size);
+  m.n = 3 * nodes;
+  const Partition part{m.rank, m.size};
+  const auto [vlo, vhi] = part.range(nodes);
+  const int nloc = 3 * (vhi - vlo);
+  const int rlo = 3 * vlo, rhi = 3 * vhi;
+  std::vector<PetscInt> d_nnz(static_cast<std::size_t>(nloc)), o_nnz(static_cast<std::size_t>(nloc));
+  for (int v = vlo; v < vhi; ++v) {
+    int d = 0, o = 0;
+    for (int w : adj[v]) {
+      if (3 * w >= rlo && 3 * w < rhi)
+        d += 3;
+      else
+        o += 3;
+    }
+    for (int c = 0; c < 3; ++c) {
+      d_nnz[3 * (v - vlo) + c] = d;
+      o_nnz[3 * (v - vlo) + c] = o;
+    }
+  }
+  check(VecCreateMPI(m.comm, nloc, m.n, &m.x), "VecCreateMPI");
+  check(VecDuplicate(m.x, &m.r), "VecDuplicate");
+  check(VecScatterCreateToAll(m.x, &m.scatter, &m.xall), "VecScatterCreateToAll");
+  if (m.size == 1)
+    check(MatCreateSeqAIJ(m.comm, m.n, m.n, 0, d_nnz.data(), &m.J), "MatCreateSeqAIJ");
+  else
+    check(MatCreateAIJ(m.comm, nloc, nloc, m.n, m.n, 0, d_nnz.data(), 0, o_nnz.data(), &m.J), "MatCreateAIJ");
+  check(MatSetOption(m.J, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE), "MatSetOption");
+  check(MatSetOption(m.J, MAT_SYMMETRIC, PETSC_TRUE), "MatSetOption");
+  m.xe = Eigen::VectorXd::Zero(m.n);
+  m.ge = Eigen::VectorXd::Zero(m.n);
+  m.all_idx.resize(static_cast<std::size_t>(m.n));
+  for (int i = 0; i < m.n; ++i) m.all_idx[i] = i;
+
+  check(SNESCreate(m.comm, &m.snes), "SNESCreate");
+  check(SNESSetOptionsPrefix(m.snes, opt.prefix.c_str()), "SNESSetOptionsPrefix");
+  check(SNESSetType(m.snes, SNESNEWTONLS), "SNESSetType");
+  SNESLineSearch ls = nullptr;
+  check(SNESGetLineSearch(m.snes, &ls), "SNESGetLineSearch");
+  check(SNESLineSearchSetType(ls, SNESLINESEARCHBT), "SNESLineSearchSetType");
+  KSP ksp = nullptr;
+  PC pc = nullptr;
+  check(SNESGetKSP(m.snes, &ksp), "SNESGetKSP");
+  check(KSPSetType(ksp, KSPPREONLY), "KSPSetType");
+  check(KSPGetPC(ksp, &pc), "KSPGetPC");
+  check(PCSetType(pc, PCLU), "PCSetType");
+  check(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS), "PCFactorSetMatSolverType");
+  check(SNESSetTolerances(m.snes, opt.atol, opt.rtol, 1e-14, opt.max_it, 10000), "SNESSetTolerances");
+  check(SNESSetObjective(m.snes, Impl::objective, &m), "SNESSetObjective");
+  check(SNESSetFunction(m.snes, m.r, Impl::function, &m), "SNESSetFunction");
+  check(SNESSetJacobian(m.snes, m.J, m.J, Impl::jacobian, &m), "SNESSetJacobian");
+  check(SNESSetFromOptions(m.snes), "SNESSetFromOptions");
+}
+
+PetscNewton::~PetscNewton() {
+  Impl& m = *impl_;
+  SNESDestroy(&m.snes);
+  MatDestroy(&m.J);
+  VecScatterDestroy(&m.scatter);
+  VecDestroy(&m.xall);
+  VecDestroy(&m.r);
+  VecDestroy(&m.x);
+}
+
+int PetscNewton::rank() const { return impl_->rank; }
+int PetscNewton::size() const { return impl_->size; }
+
+NewtonReport PetscNewton::solve(const NonlinearProblem& p, Eigen::VectorXd& x) {
+  Impl& m = *impl_;
+  if (p.dofs() != m.n || x.size() != m.n) throw std::invalid_argument("PetscNewton::solve: size mismatch");
+  NewtonReport rep;
+  m.problem = &p;
+  m.report = &rep;
+  const double t0 = now_s();
+  PetscInt lo = 0, hi = 0;
+  check(VecGetOwnershipRange(m.x, &lo, &hi), "VecGetOwnershipRange");
+  for (PetscInt i = lo; i < hi; ++i) check(VecSetValue(m.x, i, x[i], INSERT_VALUES), "VecSetValue");
+  check(VecAssemblyBegin(m.x), "VecAssemblyBegin");
+  check(VecAssemblyEnd(m.x), "VecAssemblyEnd");
+  std::vector<PetscReal> hist(static_cast<std::size_t>(m.n > 0 ? 256 : 1));
+  check(SNESSetConvergenceHistory(m.snes, hist.data(), nullptr, static_cast<PetscInt>(hist.size()), PETSC_TRUE),
+        "SNESSetConvergenceHistory");
+  const PetscErrorCode ierr = SNESSolve(m.snes, nullptr, m.x);
+  SNESConvergedReason reason = SNES_CONVERGED_ITERATING;
+  SNESGetConvergedReason(m.snes, &reason);
+  if (ierr != 0) reason = SNES_DIVERGED_FUNCTION_DOMAIN;
+  PetscInt its = 0, lits = 0, nh = 0;
+  SNESGetIterationNumber(m.snes, &its);
+  SNESGetLinearSolveIterations(m.snes, &lits);
+  PetscReal* h = nullptr;
+  SNESGetConvergenceHistory(m.snes, &h, nullptr, &nh);
+  rep.residuals.assign(h, h + nh);
+  rep.reason = static_cast<int>(reason);
+  rep.reason_text = SNESConvergedReasons[reason];
+  rep.converged = reason > 0;
+  rep.iterations = static_cast<int>(its);
+  rep.linear_iterations = static_cast<int>(lits);
+  m.gather(m.x);
+  x = m.xe;
+  rep.total_s = now_s() - t0;
+  rep.solve_s = rep.total_s - rep.assembly_s;
+  m.problem = nullptr;
+  m.report = nullptr;
+  return rep;
+}
+
+PetscSession::PetscSession(const std::string& options) {
+  PetscBool init = PETSC_FALSE;
+  PetscInitialized(&init);
+  if (!init) {
+    check(PetscInitializeNoArguments(), "PetscInitialize");
+    owner_ = true;
+  }
+  if (!options.empty()) check(PetscOptionsInsertString(nullptr, options.c_str()), "PetscOptionsInsertString");
+}
+
+PetscSession::~PetscSession() {
+  if (owner_) PetscFinalize();
+}
+
+int PetscSession::world_rank() {
+  int r = 0;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &r);
+  return r;
+}
+int PetscSession::world_size() {
+  int s = 1;
+  MPI_Comm_size(PETSC_COMM_WORLD, &s);
+  return s;
+}
+double PetscSession::sum_all(double v) {
+  double t = 0;
+  MPI_Allreduce(&v, &t, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  return t;
+}
+double PetscSession::max_all(double v) {
+  double t = 0;
+  MPI_Allreduce(&v, &t, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+  return t;
+}
+
+}  // namespace tearlab::fem

@@ -1,0 +1,98 @@
+#pragma once
+// tearlab::fem — Newton's method for one implicit step through PETSc SNES (the only place, with
+// petsc_newton.cpp and petsc_session.cpp, that includes PETSc).
+//
+//   SNES newtonls, line search bt on the objective (SNESSetObjective: the total potential Pi, so
+//   the step length is chosen on the energy, not on |F|^2), function F = dPi/dx with constrained
+//   DOFs zeroed, Jacobian = the assembled Hessian with constrained rows and columns replaced by the
+//   identity; KSP preonly + LU through MUMPS by default.
+//   Every knob through the options database under the prefix (default "fem_"), e.g.
+//   -fem_snes_rtol 1e-10, -fem_snes_monitor, -fem_snes_test_jacobian, -fem_pc_factor_mat_solver_type superlu.
+//   Defaults (set before SNESSetFromOptions, so options override them): rtol 1e-9, atol from the
+//   caller (force scale), stol 1e-14, max_it 40, max_funcs 10000.
+// Parallel: on PETSC_COMM_WORLD with several ranks, rows are split by nodes in contiguous blocks
+// (Partition::range over nodes); x is gathered to every rank (VecScatterCreateToAll) before each
+// evaluation; each rank evaluates its Partition share of the forms and the sums are reduced by PETSc
+// (ADD_VALUES) and MPI_Allreduce (the objective).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "fem/forms.hpp"
+
+namespace tearlab::fem {
+
+/// The potential of one step, evaluated by shares (see forms.hpp).
+class NonlinearProblem {
+ public:
+  virtual ~NonlinearProblem() = default;
+  virtual int dofs() const = 0;
+  virtual const std::vector<char>& constrained() const = 0;
+  virtual double energy(const Eigen::VectorXd& x) const = 0;                      ///< rank share
+  virtual void gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const = 0;  ///< rank share, adds
+  virtual void hessian(const Eigen::VectorXd& x, HessianSink& sink) const = 0;    ///< rank share
+};
+
+struct NewtonOptions {
+  std::string prefix = "fem_";
+  double atol = 1e-10;  ///< absolute |F| tolerance [force]
+  double rtol = 1e-9;
+  int max_it = 40;
+};
+
+struct NewtonReport {
+  bool converged = false;
+  int reason = 0;               ///< SNESConvergedReason
+  std::string reason_text;
+  int iterations = 0;
+  int linear_iterations = 0;
+  std::vector<double> residuals;  ///< |F| per Newton iteration, from the initial one
+  double assembly_s = 0, solve_s = 0, total_s = 0;
+};
+
+class PetscNewton {
+ public:
+  /// distributed: PETSC_COMM_WORLD (all ranks), else PETSC_COMM_SELF. node_adjacency: the
+  /// node-to-node coupling (forms.hpp node_adjacency) for preallocation.
+  PetscNewton(bool distributed, int nodes, const std::vector<std::vector<int>>& node_adjacency,
+              const NewtonOptions& opt);
+  ~PetscNewton();
+  PetscNewton(const PetscNewton&) = delete;
+  PetscNewton& operator=(const PetscNewton&) = delete;
+
+  /// Solves dPi/dx = 0 from x (identical on all ranks; constrained entries already at their
+  /// values). On return x holds the last iterate on every rank.
+  NewtonReport solve(const NonlinearProblem& p, Eigen::VectorXd& x);
+
+  int rank() const;
+  int size() const;
+  Partition partition() const { return {rank(), size()}; }
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// PETSc (and MPI) initialised for the life of the object if not already; finalised by the object
+/// that initialised it. `options`: extra options database entries (e.g. from the scenario).
+class PetscSession {
+ public:
+  explicit PetscSession(const std::string& options = "");
+  ~PetscSession();
+  PetscSession(const PetscSession&) = delete;
+  PetscSession& operator=(const PetscSession&) = delete;
+  static int world_rank();
+  static int world_size();
+  /// Sum / max over PETSC_COMM_WORLD.
+  static double sum_all(double v);
+  static double max_all(double v);
+
+ private:
+  bool owner_ = false;
+};
+
+}  // namespace tearlab::fem

@@ -1,0 +1,93 @@
+#include "fem/shell_element.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/LU>
+
+namespace tearlab::fem {
+
+FaceReference make_face_reference(const StencilPositions& X, const std::array<EdgeBC, 3>& bc) {
+  if (stencil_degenerate(X, bc))
+    throw std::invalid_argument("shell element: degenerate reference face or neighbour");
+  FaceReference r;
+  const FundamentalForms f = fundamental_forms(X, bc);
+  r.abar = f.a;
+  r.bbar = f.b;
+  const Eigen::Vector3d e1 = X[1] - X[0], e2 = X[2] - X[0];
+  const Eigen::Vector3d m = e1.cross(e2);
+  r.area = 0.5 * m.norm();
+  r.normal = m.normalized();
+  r.size = std::sqrt(4.0 * r.area / std::sqrt(3.0));
+  Eigen::Vector3d t1 = Eigen::Vector3d::UnitX() - r.normal.x() * r.normal;
+  if (t1.norm() < 1e-3) t1 = e1;
+  r.t1 = t1.normalized();
+  r.t2 = r.normal.cross(r.t1);
+  Eigen::Matrix2d G;
+  G << r.t1.dot(e1), r.t1.dot(e2), r.t2.dot(e1), r.t2.dot(e2);
+  const Eigen::Matrix2d Gi = G.inverse();
+  // columns: images of the covariant unit tensors (E_11, E_12 (symmetric pair), E_22)
+  const std::array<Eigen::Matrix2d, 3> basis = {(Eigen::Matrix2d() << 1, 0, 0, 0).finished(),
+                                                (Eigen::Matrix2d() << 0, 1, 1, 0).finished(),
+                                                (Eigen::Matrix2d() << 0, 0, 0, 1).finished()};
+  for (int c = 0; c < 3; ++c) {
+    const Eigen::Matrix2d Ec = Gi.transpose() * basis[c] * Gi;
+    r.T.col(c) = Eigen::Vector3d(Ec(0, 0), Ec(1, 1), 2.0 * Ec(0, 1));
+  }
+  return r;
+}
+
+std::pair<Voigt, Voigt> face_strains(const FaceReference& ref, const StencilPositions& x,
+                                     const std::array<EdgeBC, 3>& bc) {
+  const FundamentalForms f = fundamental_forms(x, bc);
+  return {ref.T * (0.5 * (f.a - ref.abar)), ref.T * (f.b - ref.bbar)};
+}
+
+ElementResult shell_element(const FaceReference& ref, const J2Material& m, const ThicknessQuadrature& q,
+                            const StencilPositions& x, const std::array<EdgeBC, 3>& bc,
+                            const std::vector<PointState>& states, EvalLevel level, bool need_states) {
+  ElementResult r;
+  if (level == EvalLevel::Value) {
+    const auto [em, k] = face_strains(ref, x, bc);
+    const SectionResponse s = section_response(m, q, em, k, states, false, need_states);
+    r.U = ref.area * s.W;
+    r.elastic = ref.area * s.elastic;
+    r.dissipation = ref.area * s.dissipation;
+    r.eps_m = em;
+    r.kappa = k;
+    if (need_states) r.updated = s.updated;
+    return r;
+  }
+  const FundamentalFormsJet f = fundamental_forms_jet(x, bc);
+  const Eigen::Vector3d a(f.a[0].v, f.a[1].v, f.a[2].v), b(f.b[0].v, f.b[1].v, f.b[2].v);
+  r.eps_m = ref.T * (0.5 * (a - ref.abar));
+  r.kappa = ref.T * (b - ref.bbar);
+  const SectionResponse s = section_response(m, q, r.eps_m, r.kappa, states, level == EvalLevel::Hessian, need_states);
+  r.U = ref.area * s.W;
+  r.elastic = ref.area * s.elastic;
+  r.dissipation = ref.area * s.dissipation;
+  if (need_states) r.updated = s.updated;
+  // d(eps_m, kappa)/dq = blockdiag(T/2, T)
+  Eigen::Matrix<double, 6, 6> D = Eigen::Matrix<double, 6, 6>::Zero();
+  D.block<3, 3>(0, 0) = 0.5 * ref.T;
+  D.block<3, 3>(3, 3) = ref.T;
+  const Eigen::Matrix<double, 6, 1> dUdq = ref.area * (D.transpose() * s.grad);
+  Eigen::Matrix<double, 6, kStencilDofs> Jq;
+  for (int k = 0; k < 3; ++k) {
+    Jq.row(k) = f.a[k].g.transpose();
+    Jq.row(3 + k) = f.b[k].g.transpose();
+  }
+  r.grad = Jq.transpose() * dUdq;
+  if (level == EvalLevel::Hessian) {
+    const Eigen::Matrix<double, 6, 6> Hq = ref.area * (D.transpose() * s.tangent * D);
+    r.hess = Jq.transpose() * Hq * Jq;
+    for (int k = 0; k < 3; ++k) {
+      r.hess += dUdq[k] * f.a[k].H;
+      r.hess += dUdq[3 + k] * f.b[k].H;
+    }
+    r.hess = 0.5 * (r.hess + r.hess.transpose()).eval();
+  }
+  return r;
+}
+
+}  // namespace tearlab::fem

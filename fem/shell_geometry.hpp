@@ -1,0 +1,80 @@
+#pragma once
+// tearlab::fem — geometry of the rotation-free Kirchhoff–Love triangle: first and second
+// fundamental forms of one face from its 6-node stencil.
+//
+// Discretisation (docs/fem.md gives the derivation and the reasons for the choice):
+//   Stencil: the face's own nodes v0, v1, v2 (counter-clockwise about the face normal) and, for
+//   each edge i (the edge opposite v_i, from v_{i+1} to v_{i+2}), the node q_i of the neighbour
+//   face across it. DOF order of the 18-vector: (x_v0, x_v1, x_v2, x_q0, x_q1, x_q2), 3 each.
+//   Covariant basis: e1 = x1 - x0, e2 = x2 - x0.
+//   Metric (first fundamental form), Voigt (11, 12, 22):  a = (e1.e1, e1.e2, e2.e2).
+//   Face normal: n_f = (e1 x e2)/|e1 x e2|.
+//   Mid-edge normals n_i (one per edge), by the edge's rule:
+//     Interior: n_i = (n_f + n_g)/|n_f + n_g|, n_g the normal of the neighbour face
+//               (x_{i+2}, x_{i+1}, q_i) = ((x_{i+1} - x_{i+2}) x (q_i - x_{i+2}))/|..|;
+//     Free:     n_i = n_f (a free edge carries no bending moment across it);
+//     Clamped:  n_i = c, a prescribed unit vector (the clamp's normal; rotating c prescribes a
+//               rotation of the edge);
+//     Symmetry: n_i = (n_f - (n_f.p) p)/|..|, p the unit normal of the symmetry plane (the
+//               mirrored neighbour's normal averaged with n_f).
+//   The normal field over the face interpolates the mid-edge normals with the non-conforming
+//   linear (Crouzeix–Raviart) functions phi_i = 1 - 2 lambda_i (1 at the midpoint of edge i,
+//   0 at the other two), N = sum_i n_i phi_i, so that dN/dxi1 = 2(n0 - n1), dN/dxi2 = 2(n0 - n2).
+//   Second fundamental form b_ab = sym(e_a . dN/dxi_b):
+//     b11 = 2 (n0 - n1).e1,  b22 = 2 (n0 - n2).e2,  b12 = (n0 - n1).e2 + (n0 - n2).e1.
+//   (The mid-edge family of Grinspun et al. 2006 / Weischedel 2012 and of libshell's
+//   MidedgeAverage formulation, written here from that definition; with this sign a sphere of
+//   radius R with outward normals has b = a/R.)
+// Strain at distance z from the mid-surface (Kirchhoff–Love, Green–Lagrange, first order in z):
+//   E_ab(z) = 1/2 (a_ab - abar_ab) + z (b_ab - bbar_ab).
+//
+// Units: lengths [h]; a [h^2]; b [h].
+
+#include <array>
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "fem/jet.hpp"
+
+namespace tearlab::fem {
+
+constexpr int kStencilDofs = 18;
+using StencilVector = Eigen::Matrix<double, kStencilDofs, 1>;
+using StencilMatrix = Eigen::Matrix<double, kStencilDofs, kStencilDofs>;
+
+enum class EdgeRule : std::uint8_t { Interior = 0, Free = 1, Clamped = 2, Symmetry = 3 };
+
+/// The rule of one edge and its vector: Clamped: the prescribed unit normal c; Symmetry: the unit
+/// normal p of the symmetry plane; otherwise unused.
+struct EdgeBC {
+  EdgeRule rule = EdgeRule::Free;
+  Eigen::Vector3d vec = Eigen::Vector3d::Zero();
+};
+
+/// Positions of the 6 stencil nodes (v0, v1, v2, q0, q1, q2); q_i unused unless edge i is
+/// Interior.
+using StencilPositions = std::array<Eigen::Vector3d, 6>;
+
+/// a and b (Voigt 11, 12, 22) with exact gradients and Hessians over the 18 DOFs.
+struct FundamentalFormsJet {
+  std::array<ScalarJet<kStencilDofs>, 3> a, b;
+};
+
+/// a and b only (no derivatives).
+struct FundamentalForms {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+};
+
+FundamentalFormsJet fundamental_forms_jet(const StencilPositions& x, const std::array<EdgeBC, 3>& bc);
+FundamentalForms fundamental_forms(const StencilPositions& x, const std::array<EdgeBC, 3>& bc);
+
+/// Unit normal of the face (v0, v1, v2).
+Eigen::Vector3d face_normal(const StencilPositions& x);
+
+/// True when the face or an interior neighbour is degenerate (|e1 x e2| below
+/// `rel_tol` * (|e1|^2 + |e2|^2)) or two adjacent normals are opposite (|n_f + n_g| < rel_tol):
+/// the geometry maps are then undefined.
+bool stencil_degenerate(const StencilPositions& x, const std::array<EdgeBC, 3>& bc, double rel_tol = 1e-10);
+
+}  // namespace tearlab::fem

@@ -1,0 +1,290 @@
+#include "fem/shell_model.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace tearlab::fem {
+
+namespace {
+std::uint64_t edge_key(int a, int b) {
+  const auto lo = static_cast<std::uint64_t>(std::min(a, b)), hi = static_cast<std::uint64_t>(std::max(a, b));
+  return (hi << 32) | lo;
+}
+}  // namespace
+
+ShellModel::ShellModel(ShellMesh mesh, ShellParams params, std::vector<Support> supports, std::vector<Load> loads)
+    : mesh_(std::move(mesh)), params_(params), supports_(std::move(supports)), loads_(std::move(loads)) {
+  if (!(params_.thickness > 0)) throw std::invalid_argument("shell: thickness must be > 0");
+  quad_ = thickness_quadrature(params_.rule, params_.points, params_.thickness);
+  for (const auto& t : mesh_.tris)
+    for (int v : t)
+      if (v < 0 || v >= nodes()) throw std::invalid_argument("shell: face refers to a node that does not exist");
+  for (const auto& s : supports_) (void)group_nodes(s.group);
+  for (const auto& l : loads_)
+    if (l.kind == LoadKind::PointForce || l.kind == LoadKind::EdgeForce) (void)group_nodes(l.group);
+  build_topology();
+  alive_.assign(static_cast<std::size_t>(faces()), 1);
+  orphan_.assign(static_cast<std::size_t>(nodes()), 1);
+  node_faces_.assign(static_cast<std::size_t>(nodes()), 0);
+  for (const auto& t : mesh_.tris)
+    for (int v : t) {
+      orphan_[v] = 0;
+      ++node_faces_[v];
+    }
+  frozen_ = reference_positions();
+  classify_edges();
+  ref_.resize(static_cast<std::size_t>(faces()));
+  for (int f = 0; f < faces(); ++f) rebuild_reference(f);
+  state_.assign(static_cast<std::size_t>(faces()), std::vector<PointState>(quad_.z.size()));
+
+  // Dirichlet data
+  const int n = dofs();
+  fixed_mask_.assign(static_cast<std::size_t>(n), 0);
+  fixed_value0_ = reference_positions();
+  fixed_dir_ = Eigen::VectorXd::Zero(n);
+  for (const auto& s : supports_) {
+    const std::vector<int> g = group_nodes(s.group);
+    for (int v : g) {
+      switch (s.kind) {
+        case SupportKind::Pinned:
+        case SupportKind::Clamped:
+          for (int c = 0; c < 3; ++c) fixed_mask_[3 * v + c] = 1;
+          break;
+        case SupportKind::Symmetry:
+        case SupportKind::Fix:
+          for (int c = 0; c < 3; ++c)
+            if (s.vec[c] != 0.0) fixed_mask_[3 * v + c] = 1;
+          break;
+        case SupportKind::Displacement:
+          for (int c = 0; c < 3; ++c) {
+            fixed_mask_[3 * v + c] = 1;
+            fixed_dir_[3 * v + c] = s.vec[c];
+          }
+          break;
+        case SupportKind::Rotation:
+          break;
+      }
+    }
+  }
+
+  // loads at lambda = 1
+  f_ext_ = Eigen::VectorXd::Zero(n);
+  for (const auto& l : loads_) {
+    switch (l.kind) {
+      case LoadKind::PointForce: {
+        const std::vector<int> g = group_nodes(l.group);
+        for (int v : g) f_ext_.segment<3>(3 * v) += l.vec / static_cast<double>(g.size());
+        break;
+      }
+      case LoadKind::EdgeForce: {
+        const std::vector<int> gv = group_nodes(l.group);
+        std::vector<char> in(static_cast<std::size_t>(nodes()), 0);
+        for (int v : gv) in[v] = 1;
+        for (int f = 0; f < faces(); ++f)
+          for (int i = 0; i < 3; ++i) {
+            if (topo_[f].nb[i] >= 0) continue;
+            const int a = mesh_.tris[f][(i + 1) % 3], b = mesh_.tris[f][(i + 2) % 3];
+            if (!in[a] || !in[b]) continue;
+            const double len = (mesh_.X.col(a) - mesh_.X.col(b)).norm();
+            f_ext_.segment<3>(3 * a) += 0.5 * len * l.vec;
+            f_ext_.segment<3>(3 * b) += 0.5 * len * l.vec;
+          }
+        break;
+      }
+      case LoadKind::Pressure:
+      case LoadKind::BodyForce:
+        for (int f = 0; f < faces(); ++f) {
+          const Eigen::Vector3d fv = l.kind == LoadKind::Pressure
+                                         ? Eigen::Vector3d(l.value * ref_[f].area * ref_[f].normal)
+                                         : Eigen::Vector3d(params_.thickness * ref_[f].area * l.vec);
+          for (int v : mesh_.tris[f]) f_ext_.segment<3>(3 * v) += fv / 3.0;
+        }
+        break;
+    }
+  }
+}
+
+std::vector<int> ShellModel::group_nodes(const std::string& g) const {
+  const auto it = mesh_.groups.find(g);
+  if (it == mesh_.groups.end()) throw std::invalid_argument("shell: no node group named \"" + g + "\"");
+  return it->second;
+}
+
+void ShellModel::build_topology() {
+  const int nf = faces();
+  std::unordered_map<std::uint64_t, std::vector<std::pair<int, int>>> edges;
+  edges.reserve(static_cast<std::size_t>(3 * nf));
+  for (int f = 0; f < nf; ++f)
+    for (int i = 0; i < 3; ++i)
+      edges[edge_key(mesh_.tris[f][(i + 1) % 3], mesh_.tris[f][(i + 2) % 3])].push_back({f, i});
+  for (const auto& [k, v] : edges)
+    if (v.size() > 2) throw std::invalid_argument("shell: non-manifold mesh (an edge shared by three or more faces)");
+  // orient consistently: breadth-first over each connected component
+  std::vector<char> seen(static_cast<std::size_t>(nf), 0);
+  for (int f0 = 0; f0 < nf; ++f0) {
+    if (seen[f0]) continue;
+    seen[f0] = 1;
+    std::deque<int> queue{f0};
+    while (!queue.empty()) {
+      const int f = queue.front();
+      queue.pop_front();
+      for (int i = 0; i < 3; ++i) {
+        const int a = mesh_.tris[f][(i + 1) % 3], b = mesh_.tris[f][(i + 2) % 3];
+        for (const auto& [g, j] : edges[edge_key(a, b)]) {
+          if (g == f || seen[g]) continue;
+          // consistent: g traverses the edge b -> a
+          const int ga = mesh_.tris[g][(j + 1) % 3];
+          if (ga == a) {
+            std::swap(mesh_.tris[g][1], mesh_.tris[g][2]);
+          }
+          seen[g] = 1;
+          queue.push_back(g);
+        }
+      }
+    }
+  }
+  // rebuild the map with the final orientation and fill neighbours
+  edges.clear();
+  for (int f = 0; f < nf; ++f)
+    for (int i = 0; i < 3; ++i)
+      edges[edge_key(mesh_.tris[f][(i + 1) % 3], mesh_.tris[f][(i + 2) % 3])].push_back({f, i});
+  topo_.assign(static_cast<std::size_t>(nf), FaceTopology{});
+  for (int f = 0; f < nf; ++f)
+    for (int i = 0; i < 3; ++i) {
+      const auto& v = edges[edge_key(mesh_.tris[f][(i + 1) % 3], mesh_.tris[f][(i + 2) % 3])];
+      for (const auto& [g, j] : v)
+        if (g != f) {
+          if (mesh_.tris[g][(j + 1) % 3] == mesh_.tris[f][(i + 1) % 3])
+            throw std::invalid_argument("shell: the surface is not orientable");
+          topo_[f].nb[i] = g;
+          topo_[f].opp[i] = mesh_.tris[g][j];
+        }
+    }
+}
+
+void ShellModel::classify_edges() {
+  const int nf = faces();
+  bc_ref_.assign(static_cast<std::size_t>(nf), {});
+  rotation_support_.assign(static_cast<std::size_t>(nf), {-1, -1, -1});
+  for (int f = 0; f < nf; ++f) {
+    const Eigen::Vector3d x0 = mesh_.X.col(mesh_.tris[f][0]), x1 = mesh_.X.col(mesh_.tris[f][1]),
+                          x2 = mesh_.X.col(mesh_.tris[f][2]);
+    const Eigen::Vector3d n = ((x1 - x0).cross(x2 - x0)).normalized();
+    for (int i = 0; i < 3; ++i) {
+      EdgeBC& e = bc_ref_[f][i];
+      e.rule = topo_[f].nb[i] >= 0 ? EdgeRule::Interior : EdgeRule::Free;
+      if (e.rule == EdgeRule::Interior) continue;
+      const int a = mesh_.tris[f][(i + 1) % 3], b = mesh_.tris[f][(i + 2) % 3];
+      for (std::size_t s = 0; s < supports_.size(); ++s) {
+        const Support& sp = supports_[s];
+        if (sp.kind != SupportKind::Clamped && sp.kind != SupportKind::Symmetry && sp.kind != SupportKind::Rotation)
+          continue;
+        const auto& g = mesh_.groups.at(sp.group);
+        if (std::find(g.begin(), g.end(), a) == g.end() || std::find(g.begin(), g.end(), b) == g.end()) continue;
+        if (sp.kind == SupportKind::Symmetry) {
+          e.rule = EdgeRule::Symmetry;
+          e.vec = sp.vec.normalized();
+        } else {
+          e.rule = EdgeRule::Clamped;
+          e.vec = n;
+          if (sp.kind == SupportKind::Rotation) rotation_support_[f][i] = static_cast<int>(s);
+        }
+      }
+    }
+  }
+}
+
+void ShellModel::rebuild_reference(int f) {
+  const Eigen::VectorXd X = reference_positions();
+  ref_[f] = make_face_reference(gather(f, X), bc_ref_[f]);
+}
+
+int ShellModel::alive_faces() const {
+  return static_cast<int>(std::count(alive_.begin(), alive_.end(), 1));
+}
+
+std::array<EdgeBC, 3> ShellModel::edge_bc(int f, double lambda) const {
+  std::array<EdgeBC, 3> bc = bc_ref_[f];
+  for (int i = 0; i < 3; ++i) {
+    const int s = rotation_support_[f][i];
+    if (s < 0) continue;
+    const Support& sp = supports_[static_cast<std::size_t>(s)];
+    bc[i].vec = Eigen::AngleAxisd(lambda * sp.angle, sp.vec.normalized()) * bc[i].vec;
+  }
+  return bc;
+}
+
+std::array<int, 6> ShellModel::stencil_nodes(int f) const {
+  const auto& t = mesh_.tris[f];
+  std::array<int, 6> s{t[0], t[1], t[2], -1, -1, -1};
+  for (int i = 0; i < 3; ++i)
+    if (bc_ref_[f][i].rule == EdgeRule::Interior) s[3 + i] = topo_[f].opp[i];
+  return s;
+}
+
+StencilPositions ShellModel::gather(int f, const Eigen::VectorXd& x) const {
+  const std::array<int, 6> s = stencil_nodes(f);
+  StencilPositions p;
+  for (int k = 0; k < 6; ++k) p[k] = x.segment<3>(3 * (s[k] >= 0 ? s[k] : s[0]));
+  return p;
+}
+
+std::vector<char> ShellModel::constrained_mask() const {
+  std::vector<char> m = fixed_mask_;
+  for (int v = 0; v < nodes(); ++v)
+    if (orphan_[v])
+      for (int c = 0; c < 3; ++c) m[3 * v + c] = 1;
+  return m;
+}
+
+void ShellModel::apply_dirichlet(double lambda, Eigen::VectorXd& x) const {
+  for (int d = 0; d < dofs(); ++d)
+    if (fixed_mask_[d]) x[d] = fixed_value0_[d] + lambda * fixed_dir_[d];
+  for (int v = 0; v < nodes(); ++v)
+    if (orphan_[v]) x.segment<3>(3 * v) = frozen_.segment<3>(3 * v);
+}
+
+Eigen::VectorXd ShellModel::reference_positions() const {
+  return Eigen::Map<const Eigen::VectorXd>(mesh_.X.data(), dofs());
+}
+
+bool ShellModel::delete_face(int f, const Eigen::VectorXd& x) {
+  if (!alive_[f]) return false;
+  alive_[f] = 0;
+  for (int i = 0; i < 3; ++i) {
+    const int g = topo_[f].nb[i];
+    if (g < 0) continue;
+    for (int j = 0; j < 3; ++j)
+      if (topo_[g].nb[j] == f) {
+        topo_[g].nb[j] = -1;
+        topo_[g].opp[j] = -1;
+        bc_ref_[g][j].rule = EdgeRule::Free;
+        rotation_support_[g][j] = -1;
+      }
+    rebuild_reference(g);
+    topo_[f].nb[i] = -1;
+    topo_[f].opp[i] = -1;
+  }
+  for (int v : mesh_.tris[f]) {
+    if (--node_faces_[v] == 0) {
+      orphan_[v] = 1;
+      frozen_.segment<3>(3 * v) = x.segment<3>(3 * v);
+    }
+  }
+  return true;
+}
+
+Eigen::VectorXd ShellModel::lumped_mass(double density) const {
+  Eigen::VectorXd m = Eigen::VectorXd::Zero(nodes());
+  for (int f = 0; f < faces(); ++f)
+    if (alive_[f])
+      for (int v : mesh_.tris[f]) m[v] += density * params_.thickness * ref_[f].area / 3.0;
+  return m;
+}
+
+}  // namespace tearlab::fem

@@ -1,0 +1,146 @@
+#pragma once
+// tearlab::fem — the discrete shell as plain data plus its bookkeeping: mesh, face topology
+// (neighbours, opposite nodes, edge rules), supports, loads, per-face reference data and material
+// state, deleted faces.
+//
+// DOFs: the current positions x of the nodes, 3 per node, node-major: x[3 i + c], c = 0, 1, 2.
+// Supports (on node groups, i.e. named boundary curves of the mesh):
+//   Pinned:       x_i = X_i (all three components);
+//   Clamped:      pinned, and every boundary edge with both nodes in the group gets the Clamped rule
+//                 with its face's reference normal (no rotation about the edge);
+//   Symmetry:     the component along the plane normal p (a coordinate axis) is fixed and the
+//                 group's boundary edges get the Symmetry rule with p;
+//   Fix:          the components whose entry in `vec` is non-zero are fixed (e.g. a rigid diaphragm);
+//   Displacement: x_i = X_i + lambda vec (all three components), lambda the load factor;
+//   Rotation:     the group's boundary edges get the Clamped rule with the reference normal rotated
+//                 by lambda * angle about `vec` (a prescribed edge rotation; nodes stay free).
+// Loads (dead, i.e. fixed direction, scaled by the load factor lambda):
+//   PointForce:  `vec` [force] shared equally by the group's nodes;
+//   EdgeForce:   `vec` [force/length] on the group's boundary edges, lumped half to each end node;
+//   Pressure:    `value` [stress] on the reference normal of every face, lumped a third per node;
+//   BodyForce:   `vec` [force/volume] times thickness times area, lumped a third per node.
+// Units: lengths [h], forces [E h^2].
+
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "fem/material.hpp"
+#include "fem/shell_element.hpp"
+
+namespace tearlab::fem {
+
+struct ShellMesh {
+  Eigen::Matrix3Xd X;                        ///< reference node positions, 3 x n
+  std::vector<std::array<int, 3>> tris;      ///< faces (oriented consistently by ShellModel)
+  std::map<std::string, std::vector<int>> groups;  ///< named node groups
+};
+
+enum class SupportKind { Pinned, Clamped, Symmetry, Fix, Displacement, Rotation };
+struct Support {
+  std::string group;
+  SupportKind kind = SupportKind::Pinned;
+  Eigen::Vector3d vec = Eigen::Vector3d::Zero();  ///< see the file comment
+  double angle = 0.0;                              ///< Rotation: angle at lambda = 1 [rad]
+};
+
+enum class LoadKind { PointForce, EdgeForce, Pressure, BodyForce };
+struct Load {
+  LoadKind kind = LoadKind::PointForce;
+  std::string group;  ///< PointForce and EdgeForce
+  Eigen::Vector3d vec = Eigen::Vector3d::Zero();
+  double value = 0.0;
+};
+
+struct ShellParams {
+  J2Material material;
+  double thickness = 1.0;
+  ThicknessRule rule = ThicknessRule::Simpson;
+  int points = 5;
+};
+
+/// Per-face topology: across edge i (opposite local node i) lies face nb[i] (-1: none) whose
+/// third node is opp[i].
+struct FaceTopology {
+  std::array<int, 3> nb{-1, -1, -1}, opp{-1, -1, -1};
+};
+
+class ShellModel {
+ public:
+  /// Builds the topology (orienting faces consistently, face by face across shared edges),
+  /// classifies boundary edges from the supports and computes every face's reference data.
+  /// Throws std::invalid_argument for an unknown group, a non-manifold edge (three faces) or a
+  /// degenerate face.
+  ShellModel(ShellMesh mesh, ShellParams params, std::vector<Support> supports, std::vector<Load> loads);
+
+  int nodes() const { return static_cast<int>(mesh_.X.cols()); }
+  int faces() const { return static_cast<int>(mesh_.tris.size()); }
+  int dofs() const { return 3 * nodes(); }
+  const ShellMesh& mesh() const { return mesh_; }
+  const ShellParams& params() const { return params_; }
+  const ThicknessQuadrature& quadrature() const { return quad_; }
+  const std::vector<Support>& supports() const { return supports_; }
+
+  bool alive(int f) const { return alive_[f] != 0; }
+  int alive_faces() const;
+  const std::array<int, 3>& face(int f) const { return mesh_.tris[f]; }
+  const FaceTopology& topology(int f) const { return topo_[f]; }
+  const FaceReference& reference(int f) const { return ref_[f]; }
+  const std::vector<PointState>& state(int f) const { return state_[f]; }
+  std::vector<PointState>& state(int f) { return state_[f]; }
+
+  /// Edge rules of face f at load factor lambda (Rotation supports rotate their clamp normal).
+  std::array<EdgeBC, 3> edge_bc(int f, double lambda) const;
+  /// Global node index of the 6 stencil slots (-1 for unused q slots).
+  std::array<int, 6> stencil_nodes(int f) const;
+  /// Stencil positions gathered from x (unused slots: copies of v0).
+  StencilPositions gather(int f, const Eigen::VectorXd& x) const;
+
+  /// Constrained DOFs (support conditions, orphan nodes) and their values at load factor lambda;
+  /// `current` supplies the positions at which orphan nodes are frozen.
+  std::vector<char> constrained_mask() const;
+  void apply_dirichlet(double lambda, Eigen::VectorXd& x) const;
+  /// Reference positions as a DOF vector.
+  Eigen::VectorXd reference_positions() const;
+
+  /// External dead load vector at lambda = 1 [force], size dofs().
+  const Eigen::VectorXd& load_vector() const { return f_ext_; }
+
+  /// Deletes face f: neighbours across its edges get the Free rule and new reference data, nodes
+  /// left without a face are frozen at their position in x. Returns false if f was already gone.
+  bool delete_face(int f, const Eigen::VectorXd& x);
+  /// Nodes that belong to no alive face.
+  const std::vector<char>& orphan() const { return orphan_; }
+  Eigen::VectorXd frozen_positions() const { return frozen_; }
+
+  /// Lumped nodal mass rho h A/3 per face [mass].
+  Eigen::VectorXd lumped_mass(double density) const;
+
+ private:
+  void build_topology();
+  void classify_edges();
+  void rebuild_reference(int f);
+  std::vector<int> group_nodes(const std::string& g) const;
+
+  ShellMesh mesh_;
+  ShellParams params_;
+  ThicknessQuadrature quad_;
+  std::vector<Support> supports_;
+  std::vector<Load> loads_;
+  std::vector<FaceTopology> topo_;
+  std::vector<std::array<EdgeBC, 3>> bc_ref_;           // edge rules at lambda = 0
+  std::vector<std::array<int, 3>> rotation_support_;    // per edge: index of its Rotation support, -1
+  std::vector<FaceReference> ref_;
+  std::vector<std::vector<PointState>> state_;
+  std::vector<char> alive_, orphan_;
+  std::vector<int> node_faces_;  // alive faces per node
+  Eigen::VectorXd frozen_;
+  std::vector<char> fixed_mask_;  // from supports
+  Eigen::VectorXd fixed_value0_, fixed_dir_;  // x = value0 + lambda dir on fixed DOFs
+  Eigen::VectorXd f_ext_;
+};
+
+}  // namespace tearlab::fem

@@ -1,0 +1,294 @@
+#include "fem/shell_solver.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "contact/penalty_potential.hpp"
+
+namespace tearlab::fem {
+
+namespace {
+constexpr double kBeta = 0.25, kGamma = 0.5;  // Newmark, trapezoidal rule
+}
+
+class ShellSolver::Problem : public NonlinearProblem {
+ public:
+  Problem(int n, std::vector<char> mask) : n_(n), mask_(std::move(mask)) {}
+  int dofs() const override { return n_; }
+  const std::vector<char>& constrained() const override { return mask_; }
+  double energy(const Eigen::VectorXd& x) const override {
+    double e = 0;
+    for (const auto& f : forms) e += f->value(x);
+    return e;
+  }
+  void gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const override {
+    for (const auto& f : forms) f->add_gradient(x, g);
+  }
+  void hessian(const Eigen::VectorXd& x, HessianSink& s) const override {
+    for (const auto& f : forms) f->add_hessian(x, s);
+  }
+  std::vector<std::unique_ptr<Form>> forms;
+
+ private:
+  int n_;
+  std::vector<char> mask_;
+};
+
+ShellSolver::ShellSolver(ShellModel& model, ShellSolverOptions opt) : model_(model), opt_(std::move(opt)) {
+  newton_ = std::make_unique<PetscNewton>(opt_.distributed, model_.nodes(), node_adjacency(model_), opt_.newton);
+  x_ = model_.reference_positions();
+  model_.apply_dirichlet(0.0, x_);
+  v_ = Eigen::VectorXd::Zero(model_.dofs());
+  a_ = Eigen::VectorXd::Zero(model_.dofs());
+  xhat_ = x_;
+  k_nodal_ = Eigen::VectorXd::Zero(model_.nodes());
+}
+
+ShellSolver::~ShellSolver() = default;
+
+void ShellSolver::add_obstacle(Obstacle ob, std::function<Eigen::Vector3d(double)> position) {
+  ob.position = position(lambda_);
+  obstacles_.push_back(std::move(ob));
+  positions_.push_back(std::move(position));
+}
+
+double ShellSolver::shell_elastic(const Eigen::VectorXd& x) const {
+  double s = 0;
+  for (int f = 0; f < model_.faces(); ++f)
+    if (model_.alive(f))
+      s += shell_element(model_.reference(f), model_.params().material, model_.quadrature(), model_.gather(f, x),
+                         model_.edge_bc(f, lambda_), model_.state(f), EvalLevel::Value)
+               .elastic;
+  return s;
+}
+
+double ShellSolver::face_elastic(int f) const {
+  const ElementResult r = shell_element(model_.reference(f), model_.params().material, model_.quadrature(),
+                                        model_.gather(f, x_), model_.edge_bc(f, lambda_), model_.state(f),
+                                        EvalLevel::Value);
+  return r.elastic;
+}
+
+Eigen::Vector3d ShellSolver::obstacle_force(int k) const {
+  const ContactForm cf(model_, obstacles_[static_cast<std::size_t>(k)], Partition{});
+  return cf.force_on_obstacle(x_);
+}
+
+Eigen::VectorXd ShellSolver::reactions() const {
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(model_.dofs());
+  StepContext c;
+  c.lambda = lambda_;
+  ShellForm(model_, c, Partition{}).add_gradient(x_, g);
+  LoadForm(model_, c, Partition{}).add_gradient(x_, g);
+  for (const auto& ob : obstacles_) ContactForm(model_, ob, Partition{}).add_gradient(x_, g);
+  return -g;  // force the supports exert on the sheet
+}
+
+void ShellSolver::face_fields(std::vector<Voigt>& eps_m, std::vector<Voigt>& kappa) const {
+  eps_m.assign(static_cast<std::size_t>(model_.faces()), Voigt::Zero());
+  kappa.assign(static_cast<std::size_t>(model_.faces()), Voigt::Zero());
+  for (int f = 0; f < model_.faces(); ++f) {
+    if (!model_.alive(f)) continue;
+    const auto [e, k] = face_strains(model_.reference(f), model_.gather(f, x_), model_.edge_bc(f, lambda_));
+    eps_m[f] = e;
+    kappa[f] = k;
+  }
+}
+
+bool ShellSolver::try_step(double lambda, StepReport& rep) {
+  const double dl = lambda - lambda_;
+  ctx_.lambda = lambda;
+  Eigen::VectorXd x = x_;
+  // prescribed displacements move with lambda: start from the committed shape plus the increment
+  Eigen::VectorXd xd = x_;
+  model_.apply_dirichlet(lambda, xd);
+  x = xd;
+  // obstacles at the end of the step; friction lagged from the committed state
+  for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+    Obstacle& ob = obstacles_[k];
+    const Eigen::Vector3d p0 = positions_[k](lambda_), p1 = positions_[k](lambda);
+    ob.position = p1;
+    if (ob.mu > 0) {
+      ob.lag.assign(static_cast<std::size_t>(model_.nodes()), contact::FrictionLag{});
+      for (int v = 0; v < model_.nodes(); ++v) {
+        const Eigen::Vector3d xv = x_.segment<3>(3 * v);
+        const contact::SdfEval e = ob.tool.eval_at(xv, p0);
+        const double fn = contact::penalty_normal_force(e.phi, ob.kappa, ob.delta);
+        if (fn > 0) ob.lag[v] = contact::make_friction_lag(e, fn, xv + (p1 - p0));
+      }
+    }
+  }
+  // nodal springs
+  if (opt_.dynamic) {
+    const double dt = dl * opt_.time_scale;
+    const Eigen::VectorXd m = model_.lumped_mass(opt_.density);
+    if (dt > 0) {
+      for (int v = 0; v < model_.nodes(); ++v) k_nodal_[v] = m[v] / (kBeta * dt * dt);
+      xhat_ = x_ + dt * v_ + dt * dt * (0.5 - kBeta) * a_;
+    } else {
+      k_nodal_.setConstant(opt_.regularisation);
+      xhat_ = x_;
+    }
+  } else {
+    k_nodal_.setConstant(opt_.regularisation);
+    xhat_ = x_;
+  }
+  auto p = std::make_unique<Problem>(model_.dofs(), model_.constrained_mask());
+  const Partition part = newton_->partition();
+  p->forms.push_back(std::make_unique<ShellForm>(model_, ctx_, part));
+  p->forms.push_back(std::make_unique<LoadForm>(model_, ctx_, part));
+  for (const auto& ob : obstacles_) p->forms.push_back(std::make_unique<ContactForm>(model_, ob, part));
+  if (k_nodal_.maxCoeff() > 0) p->forms.push_back(std::make_unique<NodalSpringForm>("springs", k_nodal_, xhat_, part));
+  const NewtonReport nr = newton_->solve(*p, x);
+  rep.newton_iterations += nr.iterations;
+  rep.residuals = nr.residuals;
+  rep.assembly_s += nr.assembly_s;
+  rep.solve_s += nr.solve_s;
+  newton_total_ += nr.iterations;
+  if (!nr.converged || !x.allFinite()) {
+    rep.message = fmt::format("Newton did not converge at load factor {:.6g} (increment {:.3g}): {} after {} iterations",
+                              lambda, dl, nr.reason_text, nr.iterations);
+    // restore the obstacle positions
+    for (std::size_t k = 0; k < obstacles_.size(); ++k) obstacles_[k].position = positions_[k](lambda_);
+    ctx_.lambda = lambda_;
+    return false;
+  }
+
+  // --- energy bookkeeping over the step (trapezoidal), then commit
+  std::vector<Eigen::Vector3d> F0(obstacles_.size());
+  {
+    // forces at the start of the step, with the obstacle at its old position
+    for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+      Obstacle o = obstacles_[k];
+      o.position = positions_[k](lambda_);
+      o.lag.clear();
+      F0[k] = ContactForm(model_, o, Partition{}).force_on_obstacle(x_);
+    }
+  }
+  const Eigen::VectorXd R0 = reactions();
+  const Eigen::VectorXd x0 = x_;
+  const double lambda0 = lambda_;
+  // friction dissipation of the step: grad_friction . slip
+  for (const auto& ob : obstacles_) {
+    if (ob.mu <= 0 || ob.lag.empty()) continue;
+    for (int v = 0; v < model_.nodes(); ++v) {
+      if (ob.lag[v].normal_force <= 0) continue;
+      const contact::PointPotential fp = contact::friction_potential(x.segment<3>(3 * v), ob.lag[v], ob.mu, ob.eps);
+      book_.friction += fp.gradient.dot(x.segment<3>(3 * v) - ob.lag[v].x_ref);
+    }
+  }
+  if (k_nodal_.maxCoeff() > 0 && !opt_.dynamic)
+    for (int v = 0; v < model_.nodes(); ++v)
+      book_.regularisation += 0.5 * k_nodal_[v] * (x.segment<3>(3 * v) - xhat_.segment<3>(3 * v)).squaredNorm();
+  if (opt_.dynamic && dl > 0) {
+    const double dt = dl * opt_.time_scale;
+    const Eigen::VectorXd a1 = (x - xhat_) / (kBeta * dt * dt);
+    v_ = v_ + dt * ((1.0 - kGamma) * a_ + kGamma * a1);
+    a_ = a1;
+  }
+  x_ = x;
+  commit(lambda);
+  // work of the obstacles and of the supports and loads
+  for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+    Obstacle o = obstacles_[k];
+    o.lag.clear();
+    const Eigen::Vector3d F1 = ContactForm(model_, o, Partition{}).force_on_obstacle(x_);
+    const Eigen::Vector3d dp = positions_[k](lambda) - positions_[k](lambda0);
+    book_.tool_work += -0.5 * (F0[k] + F1).dot(dp);
+  }
+  const Eigen::VectorXd R1 = reactions();
+  const std::vector<char> mask = model_.constrained_mask();
+  for (int d = 0; d < model_.dofs(); ++d)
+    if (mask[d]) book_.external_work += 0.5 * (R0[d] + R1[d]) * (x_[d] - x0[d]);
+  book_.external_work += 0.5 * (lambda0 + lambda) * model_.load_vector().dot(x_ - x0);
+  return true;
+}
+
+void ShellSolver::commit(double lambda) {
+  lambda_ = lambda;
+  ctx_.lambda = lambda;
+  double elastic = 0;
+  std::vector<double> diss(static_cast<std::size_t>(model_.faces()), 0.0);
+  std::vector<double> el(static_cast<std::size_t>(model_.faces()), 0.0);
+#pragma omp parallel for schedule(static)
+  for (int f = 0; f < model_.faces(); ++f) {
+    if (!model_.alive(f)) continue;
+    ElementResult r = shell_element(model_.reference(f), model_.params().material, model_.quadrature(),
+                                    model_.gather(f, x_), model_.edge_bc(f, lambda), model_.state(f),
+                                    EvalLevel::Value, true);
+    model_.state(f) = std::move(r.updated);
+    diss[f] = r.dissipation;
+    el[f] = r.elastic;
+  }
+  for (int f = 0; f < model_.faces(); ++f) {
+    book_.plastic += diss[f];
+    elastic += el[f];
+  }
+  book_.elastic = elastic;
+  double contact = 0;
+  for (const auto& ob : obstacles_) contact += ContactForm(model_, ob, Partition{}).penalty_energy(x_);
+  book_.contact = contact;
+  if (opt_.dynamic) {
+    const Eigen::VectorXd m = model_.lumped_mass(opt_.density);
+    double k = 0;
+    for (int v = 0; v < model_.nodes(); ++v) k += 0.5 * m[v] * v_.segment<3>(3 * v).squaredNorm();
+    book_.kinetic = k;
+  }
+}
+
+StepReport ShellSolver::advance(double lambda, double first_increment) {
+  StepReport rep;
+  double inc = first_increment > 0 ? first_increment : (last_inc_ > 0 ? last_inc_ : lambda - lambda_);
+  while (lambda_ < lambda - 1e-15 * std::max(1.0, std::abs(lambda))) {
+    inc = std::min(inc, lambda - lambda_);
+    const double target = (lambda - lambda_ - inc) < 1e-12 * std::max(1.0, std::abs(lambda)) ? lambda : lambda_ + inc;
+    StepReport sub;
+    if (try_step(target, sub)) {
+      rep.newton_iterations += sub.newton_iterations;
+      rep.residuals = sub.residuals;
+      rep.assembly_s += sub.assembly_s;
+      rep.solve_s += sub.solve_s;
+      ++rep.substeps;
+      last_inc_ = inc;
+      if (sub.newton_iterations < opt_.easy_iterations) inc *= opt_.growth;
+    } else {
+      rep.newton_iterations += sub.newton_iterations;
+      rep.assembly_s += sub.assembly_s;
+      rep.solve_s += sub.solve_s;
+      ++rep.cutbacks;
+      inc *= 0.5;
+      if (inc < opt_.min_increment) {
+        rep.converged = false;
+        rep.lambda = lambda_;
+        rep.message = sub.message + fmt::format("; gave up after {} cutbacks (increment below {:.3g})", rep.cutbacks,
+                                                opt_.min_increment);
+        return rep;
+      }
+    }
+  }
+  rep.converged = true;
+  rep.lambda = lambda_;
+  return rep;
+}
+
+StepReport ShellSolver::resolve() {
+  StepReport rep;
+  const double before = book_.balance_error();
+  rep.converged = try_step(lambda_, rep);
+  rep.lambda = lambda_;
+  // energy released by the crack's advance at fixed load: into the fracture account
+  if (rep.converged) book_.deleted += book_.balance_error() - before;
+  return rep;
+}
+
+void ShellSolver::delete_faces(const std::vector<int>& faces) {
+  // the deleted faces' energy and the bending energy their neighbours lose at the new free edges
+  const double before = shell_elastic(x_);
+  for (int f : faces) model_.delete_face(f, x_);
+  book_.elastic = shell_elastic(x_);
+  book_.deleted += before - book_.elastic;
+}
+
+}  // namespace tearlab::fem

@@ -1,0 +1,117 @@
+#pragma once
+// tearlab::fem — quasi-static (or implicit-dynamic) incremental solution of a ShellModel:
+// load stepping with adaptive cutback, commit of the material state between converged steps,
+// element deletion between converged steps, energy bookkeeping.
+//
+// One step from the committed state (x_n, layer states, lambda_n) to lambda:
+//   1. x = x_n (+ the prescribed displacements at lambda); obstacles at their end-of-step
+//      positions; friction lagged from x_n (normal force, tangent basis, reference point moved
+//      with the obstacle);
+//   2. Newton (fem/petsc_newton.hpp) on Pi = shell + load + contact + friction + springs;
+//   3. not converged: restore, halve the increment (down to min_increment, then give up with a
+//      message naming the load factor and the Newton reason); converged in few iterations: the
+//      next increment grows by up to `growth`;
+//   4. commit: layer states from the return map at x, energies booked.
+// Dynamics (dynamic = true): implicit Newmark (beta = 1/4, gamma = 1/2, trapezoidal) as the
+// nodal spring k_i = m_i/(beta dt^2) towards the predictor xhat = x_n + dt v_n + dt^2 (1/2 - beta) a_n,
+// with dt = the step's pseudo-time increment times `time_scale`.
+// Quasi-static regularisation: k_reg per node towards x_n (0: off); its work is booked as
+// dissipation ("regularisation").
+// Energy balance (booked per step, trapezoidal in the step):
+//   W_ext + W_tool = U_elastic + D_plastic + U_deleted + U_contact + D_friction + D_reg + K.
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "fem/forms.hpp"
+#include "fem/petsc_newton.hpp"
+#include "fem/shell_model.hpp"
+
+namespace tearlab::fem {
+
+struct ShellSolverOptions {
+  bool distributed = false;        ///< PETSC_COMM_WORLD (true) or PETSC_COMM_SELF
+  NewtonOptions newton;
+  double min_increment = 1e-6;     ///< smallest load-factor increment before giving up
+  double growth = 1.5;             ///< largest growth factor of the increment
+  int easy_iterations = 6;         ///< grow the increment after a step converged in fewer
+  double regularisation = 0.0;     ///< k_reg [force/length] per node
+  bool dynamic = false;
+  double density = 1.0;
+  double time_scale = 1.0;         ///< dt = d(lambda) * time_scale
+};
+
+struct EnergyBook {
+  double elastic = 0, plastic = 0, deleted = 0, contact = 0, friction = 0, regularisation = 0, kinetic = 0;
+  double external_work = 0, tool_work = 0;
+  double balance_error() const {
+    return external_work + tool_work - (elastic + plastic + deleted + contact + friction + regularisation + kinetic);
+  }
+};
+
+struct StepReport {
+  bool converged = false;
+  double lambda = 0;
+  int newton_iterations = 0, cutbacks = 0, substeps = 0;
+  std::vector<double> residuals;  ///< of the last substep
+  std::string message;
+  double assembly_s = 0, solve_s = 0;
+};
+
+class ShellSolver {
+ public:
+  ShellSolver(ShellModel& model, ShellSolverOptions opt);
+  ~ShellSolver();
+
+  /// Obstacles (tool, substrate); `position(lambda)` gives the obstacle's reference point.
+  void add_obstacle(Obstacle ob, std::function<Eigen::Vector3d(double)> position);
+
+  /// Advances from the committed load factor to `lambda` (sub-stepping adaptively). On failure
+  /// the committed state is unchanged and the report says why.
+  StepReport advance(double lambda, double first_increment = -1);
+
+  /// Re-solves at the committed load factor (after deletions), committing the result.
+  StepReport resolve();
+
+  const Eigen::VectorXd& x() const { return x_; }
+  double lambda() const { return lambda_; }
+  const EnergyBook& energy() const { return book_; }
+  /// Force of the sheet on obstacle k at the committed state [force].
+  Eigen::Vector3d obstacle_force(int k) const;
+  int obstacles() const { return static_cast<int>(obstacles_.size()); }
+  /// Reaction on the constrained DOFs = gradient of the internal forms there [force], size dofs.
+  Eigen::VectorXd reactions() const;
+  /// Per-face committed strains (membrane, curvature) and energies (for output and deletion).
+  void face_fields(std::vector<Voigt>& eps_m, std::vector<Voigt>& kappa) const;
+  /// Shell elastic energy of face f at the committed state.
+  double face_elastic(int f) const;
+  /// Books the elastic energy of faces about to be deleted and deletes them.
+  void delete_faces(const std::vector<int>& faces);
+
+  int total_newton_iterations() const { return newton_total_; }
+  double last_increment() const { return last_inc_; }
+  PetscNewton& newton() { return *newton_; }
+
+ private:
+  class Problem;
+  bool try_step(double lambda, StepReport& rep);
+  void commit(double lambda);
+  double shell_elastic(const Eigen::VectorXd& x) const;
+
+  ShellModel& model_;
+  ShellSolverOptions opt_;
+  StepContext ctx_;
+  std::vector<Obstacle> obstacles_;
+  std::vector<std::function<Eigen::Vector3d(double)>> positions_;
+  std::unique_ptr<PetscNewton> newton_;
+  Eigen::VectorXd x_, v_, a_, xhat_, k_nodal_;
+  double lambda_ = 0.0, last_inc_ = -1.0;
+  EnergyBook book_;
+  int newton_total_ = 0;
+};
+
+}  // namespace tearlab::fem

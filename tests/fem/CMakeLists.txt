@@ -1,0 +1,19 @@
+# FEM tests: kernels (no PETSc needed, but the shared main initialises it), benchmarks, MPI.
+add_library(tearlab_fem_test_main OBJECT test_main.cpp)
+target_link_libraries(tearlab_fem_test_main PRIVATE GTest::gtest PkgConfig::PETSC MPI::MPI_C tearlab_flags)
+
+function(tearlab_add_fem_test name)
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LABELS" ${ARGN})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 900)
+  endif()
+  add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:tearlab_fem_test_main>)
+  target_link_libraries(${name} PRIVATE tearlab::fem PkgConfig::PETSC MPI::MPI_C GTest::gtest
+                        tearlab_warnings tearlab_flags)
+  target_compile_definitions(${name} PRIVATE TEARLAB_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/../data"
+                                             TEARLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_options(${name} PRIVATE -Wno-maybe-uninitialized)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "fem;${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+endfunction()
+
+tearlab_add_fem_test(test_fem_kernels SOURCES test_kernels.cpp)
