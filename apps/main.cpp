@@ -3,6 +3,8 @@
 //   tearlab run SCENARIO [--set k=v]... [--out DIR] [--threads N] [--quiet] [--overwrite]
 //   tearlab resume OUTDIR [--threads N] [--quiet]   continue an interrupted run (checkpoint.bin)
 //   tearlab analyse OUTDIR          validation metrics of a finished run
+//   tearlab compare SCENARIO | DIR_A DIR_B   lattice vs FEM comparison (apps/compare.hpp)
+//   tearlab validate [--quick]      the paper's experiments and a report (apps/validate.hpp)
 //   tearlab mesh SCENARIO [...]     write the lattice and the FEM mesh to VTK, print statistics
 //   tearlab check SCENARIO [...]    validate a scenario and print it resolved
 //   tearlab spec [--markdown]       every scenario key with type, default, unit, range, doc
@@ -21,6 +23,8 @@
 
 #include "apps/analyse.hpp"
 #include "apps/commands.hpp"
+#include "apps/compare.hpp"
+#include "apps/validate.hpp"
 #include "io/scenario.hpp"
 
 namespace {
@@ -73,6 +77,10 @@ int main(int argc, char** argv) {
   analyse->add_flag("--quiet,-q", analyse_quiet, "write the files only");
   CLI::App* spec = app.add_subcommand("spec", "print the reference of every scenario key");
   spec->add_flag("--markdown", markdown, "Markdown (docs/scenario.md) instead of a TOML template");
+  tearlab::app::CompareOptions compare_o;
+  CLI::App* compare = tearlab::app::add_compare_command(app, compare_o);
+  tearlab::app::ValidateOptions validate_o;
+  CLI::App* validate = tearlab::app::add_validate_command(app, validate_o);
 
   try {
     app.parse(argc, argv);
@@ -101,6 +109,8 @@ int main(int argc, char** argv) {
     }
     if (resume->parsed()) return tearlab::app::cmd_resume(resume_dir, resume_threads, resume_quiet);
     if (analyse->parsed()) return tearlab::app::cmd_analyse(analyse_dir, analyse_quiet);
+    if (compare->parsed()) return tearlab::app::cmd_compare(compare_o, argv[0]);
+    if (validate->parsed()) return tearlab::app::cmd_validate(validate_o, argv[0]);
     Common& o = run->parsed() ? run_o : mesh_o;
     if (o.threads > 0) omp_set_num_threads(o.threads);
     const auto s = tearlab::io::load_scenario(o.scenario, o.sets);

@@ -1,0 +1,43 @@
+#pragma once
+// `tearlab validate [--quick]`: the paper's experiments (validation/plan.hpp) with each solver,
+// and a report against the paper (validation/report.hpp), docs/validation.md.
+//
+//   OUT/report.md, report.json, table.csv    the report, its data, the summary table
+//   OUT/figures/*.png                        scripts/plot_validation.py (matplotlib)
+//   OUT/runs/<case>/<solver>/                each run's output directory (+ metrics.json/csv)
+//   OUT/logs/<case>.<solver>.log|.cmd        each child's output and identity (apps/harness.hpp)
+// Default OUT: out/validate_quick (--quick) or out/validate. Independent runs go --jobs N at a
+// time; a second call resumes: finished runs are reused, interrupted ones continued (--fresh
+// reruns everything). A solver other than the lattice that refuses or fails a case is reported
+// ("not run: <reason>") without failing the command.
+// Golden references (quick plan): validation/reference/<case>.<solver>.ref. --check-reference
+// compares each golden case to its file (exit code 1 on a mismatch or a missing lattice file);
+// --update-reference rewrites the files of the runs that finished.
+// Exit codes: 0; 1 when a lattice run failed or a reference check failed; 2 bad options;
+// 128 + signal when stopped.
+
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace tearlab::app {
+
+struct ValidateOptions {
+  bool quick = false;
+  int jobs = 1;
+  int threads = 1;
+  std::string out;
+  std::vector<std::string> solvers{"lattice", "fem"};
+  std::vector<std::string> cases;   ///< ids; "golden" selects the golden cases; empty: all
+  double case_timeout_s = 0.0;
+  std::string reference_dir;        ///< default: <source>/validation/reference
+  bool check_reference = false, update_reference = false, fresh = false, no_plots = false, quiet = false;
+  bool list = false;                ///< print the plan and exit
+};
+
+CLI::App* add_validate_command(CLI::App& app, ValidateOptions& o);
+
+int cmd_validate(const ValidateOptions& o, const char* argv0);
+
+}  // namespace tearlab::app

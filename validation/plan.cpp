@@ -1,0 +1,140 @@
+#include "validation/plan.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace tearlab::validation {
+
+namespace {
+
+std::string num(double v) { return fmt::format("{:g}", v); }
+
+CaseSpec cylinder_case(double D, double r, bool quick, double gamma_s) {
+  CaseSpec c;
+  c.kind = CaseKind::cylinder;
+  c.scenario = "validation/cases/cylinder.toml";
+  c.D = D;
+  c.yield_ratio = r;
+  c.id = fmt::format("cylinder_D{}_r{}", num(D), ratio_text(r));
+  const double L = quick ? 120.0 : std::max(160.0, 12.8 * D);
+  const double W = quick ? std::max(40.0, 3.2 * D) : std::max(50.0, 3.2 * D);
+  const double notch = std::max(10.0, 1.5 * D);
+  c.sets = {"sheet.length=" + num(L),
+            "sheet.width=" + num(W),
+            "sheet.notch_length=" + num(notch),
+            "tool.diameter=" + num(D),
+            fmt::format("tool.start=[{},0.0,0.0]", num(-(0.5 * D + 1.0))),
+            "tool.travel=" + num(L - 2.8 * D),
+            "material.yield_strain=" + (std::isinf(r) ? std::string("inf") : num(r * gamma_s))};
+  if (!quick) c.sets.push_back("tool.speed=0.02");
+  c.paper_morphology = to_string(paper_cylinder_morphology(D, r));
+  c.title = fmt::format("cylinder D = {} h, σ_y/E = {}", num(D),
+                        std::isinf(r) ? std::string("inf (brittle)") : fmt::format("{} γ_s", ratio_text(r)));
+  return c;
+}
+
+CaseSpec blade_case(double w, bool quick, double gamma_s) {
+  CaseSpec c;
+  c.kind = CaseKind::blade;
+  c.scenario = "validation/cases/blade.toml";
+  c.D = w;
+  c.yield_ratio = 1.0 / 20.0;
+  c.id = fmt::format("blade_w{}", num(w));
+  c.sets = {"tool.blade_width=" + num(w), "sheet.notch_width=" + num(w),
+            "material.yield_strain=" + num(c.yield_ratio * gamma_s)};
+  if (!quick)
+    for (const char* s : {"sheet.length=240", "sheet.width=100", "sheet.notch_length=20", "tool.start=[18.0,0.0,-1.0]",
+                          "tool.travel=180", "tool.speed=0.02"})
+      c.sets.emplace_back(s);
+  c.paper_morphology = "concertina";
+  c.title = fmt::format("blade {} h wide, tilted 45° over a substrate, σ_y/E = γ_s/20", num(w));
+  return c;
+}
+
+CaseSpec cone_case(double r, bool quick, double gamma_s) {
+  CaseSpec c;
+  c.kind = CaseKind::cone;
+  c.scenario = "validation/cases/cone.toml";
+  c.D = 0.0;
+  c.yield_ratio = r;
+  c.id = fmt::format("cone_r{}", ratio_text(r));
+  c.sets = {"material.yield_strain=" + (std::isinf(r) ? std::string("inf") : num(r * gamma_s))};
+  if (!quick)
+    for (const char* s : {"sheet.length=100", "sheet.width=100", "tool.start=[50.0,0.0,5.0]", "tool.travel=40",
+                          "tool.speed=0.02"})
+      c.sets.emplace_back(s);
+  c.paper_morphology = "petals";
+  c.title = std::isinf(r) ? std::string("cone through a brittle sheet (perforation force)")
+                          : fmt::format("cone through a ductile sheet, σ_y/E = {} γ_s (four petals)", ratio_text(r));
+  return c;
+}
+
+}  // namespace
+
+std::string ratio_text(double r) {
+  if (std::isinf(r)) return "inf";
+  return fmt::format("{:g}", r);
+}
+
+Morphology paper_cylinder_morphology(double D, double r) {
+  if (D <= 10.0) return Morphology::straight;
+  if (r >= 0.5) return Morphology::oscillatory;
+  if (r <= 1.0 / 20.0) return Morphology::concertina;
+  return Morphology::two_crack_tongue;
+}
+
+Plan validation_plan(bool quick) {
+  Plan p;
+  p.quick = quick;
+  const double g = p.fracture_strain;
+  p.morphology_D = quick ? 12.0 : 25.0;
+  if (quick) {
+    p.phase_D = {6.0, 12.0};
+    p.phase_ratio = {1.0, 0.25};
+    p.blade_widths = {10.0, 15.0};
+  } else {
+    p.phase_D = {6.0, 12.0, 25.0, 50.0};
+    p.phase_ratio = {std::numeric_limits<double>::infinity(), 1.0, 0.5, 0.25, 0.1, 0.025};
+    p.blade_widths = {10.0, 15.0, 20.0, 30.0};
+  }
+  auto find = [&](const std::string& id) -> CaseSpec* {
+    for (auto& c : p.cases)
+      if (c.id == id) return &c;
+    return nullptr;
+  };
+  for (double r : {std::numeric_limits<double>::infinity(), 0.25, 0.025}) {
+    CaseSpec c = cylinder_case(p.morphology_D, r, quick, g);
+    c.morphology_case = true;
+    c.golden = quick;
+    p.cases.push_back(std::move(c));
+  }
+  for (double D : p.phase_D)
+    for (double r : p.phase_ratio) {
+      CaseSpec c = cylinder_case(D, r, quick, g);
+      if (CaseSpec* e = find(c.id)) {
+        e->phase_cell = true;
+        continue;
+      }
+      c.phase_cell = true;
+      c.golden = quick && D <= 10.0 && r == 1.0;
+      p.cases.push_back(std::move(c));
+    }
+  for (double w : p.blade_widths) {
+    CaseSpec c = blade_case(w, quick, g);
+    c.morphology_case = w == 15.0;
+    c.golden = quick && w == 15.0;
+    p.cases.push_back(std::move(c));
+  }
+  {
+    CaseSpec c = cone_case(1.0 / 20.0, quick, g);
+    c.morphology_case = true;
+    c.golden = quick;
+    p.cases.push_back(std::move(c));
+    p.cases.push_back(cone_case(std::numeric_limits<double>::infinity(), quick, g));
+  }
+  return p;
+}
+
+}  // namespace tearlab::validation

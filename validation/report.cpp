@@ -1,0 +1,693 @@
+#include "validation/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+
+#include <fmt/format.h>
+
+namespace tearlab::validation {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+/// Brittle toughness measured by trouser tearing: Γ / (E h γ_s²) (docs/results.md).
+constexpr double kTrouserToughness = 2.26;
+
+json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+std::string g3(double v) { return std::isfinite(v) ? fmt::format("{:.3g}", v) : std::string("—"); }
+
+const char* status_text(SolverOutcome::Status s) {
+  switch (s) {
+    case SolverOutcome::Status::ok: return "ok";
+    case SolverOutcome::Status::not_run: return "not run";
+    case SolverOutcome::Status::failed: return "failed";
+  }
+  return "unknown";
+}
+
+std::string missing_text(const SolverOutcome& o) {
+  return fmt::format("{}: {}", status_text(o.status), o.reason.empty() ? std::string("no reason given") : o.reason);
+}
+
+const RunMetrics* metrics_of(const CaseOutcome& c, std::size_t s) {
+  if (s >= c.solvers.size()) return nullptr;
+  const SolverOutcome& o = c.solvers[s];
+  return o.status == SolverOutcome::Status::ok && o.run ? &o.run->metrics : nullptr;
+}
+
+std::string percent(double v, double ref) {
+  if (!std::isfinite(v) || !std::isfinite(ref) || ref == 0.0) return "";
+  return fmt::format("{:+.0f} %", 100.0 * (v - ref) / std::abs(ref));
+}
+
+TableCell not_run_cell(const std::vector<const CaseOutcome*>& cases, std::size_t s) {
+  for (const auto* c : cases)
+    if (s < c->solvers.size() && c->solvers[s].status != SolverOutcome::Status::ok)
+      return {missing_text(c->solvers[s]), "not run", ""};
+  return {"not run: no case", "not run", ""};
+}
+
+/// A numeric cell: value v against paper p with |v − p| <= tol.
+TableCell numeric_cell(double v, double paper, double tol, const std::string& extra = "") {
+  TableCell c;
+  c.text = g3(v) + (extra.empty() ? "" : " " + extra);
+  if (!std::isfinite(v)) {
+    c.verdict = "no";
+    c.miss = "not measurable" + (extra.empty() ? std::string() : " " + extra);
+    return c;
+  }
+  const bool ok = std::abs(v - paper) <= tol;
+  c.verdict = ok ? "yes" : "no";
+  if (!ok) c.miss = fmt::format("{} against {} ({}; tolerance ± {})", g3(v), g3(paper), percent(v, paper), g3(tol));
+  return c;
+}
+
+double tan_deg(double deg) { return std::tan(deg * kPi / 180.0); }
+
+}  // namespace
+
+PowerLawFit power_law_fit(const std::vector<double>& x, const std::vector<double>& y, double fixed_exponent) {
+  PowerLawFit f;
+  std::vector<double> lx, ly;
+  for (std::size_t i = 0; i < x.size() && i < y.size(); ++i)
+    if (x[i] > 0.0 && y[i] > 0.0 && std::isfinite(x[i]) && std::isfinite(y[i])) {
+      lx.push_back(std::log(x[i]));
+      ly.push_back(std::log(y[i]));
+    }
+  f.points = lx.size();
+  if (lx.empty()) return f;
+  const double n = static_cast<double>(lx.size());
+  double mx = 0.0, my = 0.0, mr = 0.0;
+  for (std::size_t i = 0; i < lx.size(); ++i) {
+    mx += lx[i];
+    my += ly[i];
+    mr += ly[i] - fixed_exponent * lx[i];
+  }
+  mx /= n;
+  my /= n;
+  f.prefactor_fixed = std::exp(mr / n);
+  double sxx = 0.0, sxy = 0.0, syy = 0.0;
+  for (std::size_t i = 0; i < lx.size(); ++i) {
+    sxx += (lx[i] - mx) * (lx[i] - mx);
+    sxy += (lx[i] - mx) * (ly[i] - my);
+    syy += (ly[i] - my) * (ly[i] - my);
+  }
+  if (lx.size() < 2 || !(sxx > 1e-24)) return f;
+  f.exponent = sxy / sxx;
+  f.prefactor = std::exp(my - f.exponent * mx);
+  f.r2 = syy > 0.0 ? (sxy * sxy) / (sxx * syy) : 1.0;
+  return f;
+}
+
+PerforationForce perforation_force(const History& hist, const Setup& setup, double half_angle_deg) {
+  PerforationForce p;
+  const Eigen::Vector3d d = unit_tool_direction(setup);
+  const std::size_t n = hist.rows();
+  std::vector<double> push(n);
+  double peak = 0.0, u_end = -std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    push[i] = -hist.force[i].dot(d);
+    if (std::isfinite(push[i])) peak = std::max(peak, push[i]);
+    u_end = std::max(u_end, hist.tool_displacement[i]);
+  }
+  if (!(peak > 0.0)) return p;
+  for (std::size_t i = 0; i < n; ++i)
+    if (push[i] > 0.01 * peak) {
+      p.contact_displacement = hist.tool_displacement[i];
+      break;
+    }
+  const double from = p.contact_displacement + 0.5 * (u_end - p.contact_displacement);
+  double s = 0.0;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (hist.tool_displacement[i] >= from && std::isfinite(push[i])) {
+      s += push[i];
+      ++k;
+    }
+  if (k == 0) return p;
+  p.mean_push = s / static_cast<double>(k);
+  const double t = tan_deg(half_angle_deg);
+  if (t > 0.0) p.radial_force = p.mean_push / t;
+  return p;
+}
+
+ValidationReport build_report(const Plan& plan, const std::vector<std::string>& solvers, std::vector<CaseOutcome> cases) {
+  ValidationReport r;
+  r.plan = plan;
+  r.solvers = solvers;
+  r.cases = std::move(cases);
+  const std::size_t ns = solvers.size();
+  const double gs = plan.fracture_strain;
+  auto select = [&](const std::function<bool(const CaseSpec&)>& pred) {
+    std::vector<const CaseOutcome*> v;
+    for (const auto& c : r.cases)
+      if (pred(c.spec)) v.push_back(&c);
+    return v;
+  };
+
+  // ---- morphology rows
+  auto label_row = [&](const std::string& quantity, const std::string& paper,
+                       const std::function<bool(const CaseSpec&)>& pred) {
+    TableRow row{quantity, paper, "exact", {}};
+    const auto cs = select(pred);
+    for (std::size_t s = 0; s < ns; ++s) {
+      const RunMetrics* m = cs.empty() ? nullptr : metrics_of(*cs.front(), s);
+      if (!m) {
+        row.cells.push_back(not_run_cell(cs, s));
+        continue;
+      }
+      TableCell c;
+      c.text = to_string(m->morphology.label);
+      c.verdict = c.text == paper ? "yes" : "no";
+      if (c.verdict == "no")
+        c.miss = fmt::format("labelled {} instead of {} ({}; {} crack(s))", c.text, paper, m->morphology.reason,
+                             m->crack_count);
+      row.cells.push_back(std::move(c));
+    }
+    r.table.push_back(std::move(row));
+  };
+  const double Dm = plan.morphology_D;
+  auto morph_cyl = [&](double ratio) {
+    return [=](const CaseSpec& c) {
+      return c.kind == CaseKind::cylinder && c.morphology_case && c.D == Dm &&
+             (std::isinf(ratio) ? std::isinf(c.yield_ratio) : std::abs(c.yield_ratio - ratio) < 1e-12);
+    };
+  };
+  label_row(fmt::format("Fig. 2a: brittle sheet, cylinder D = {:g} h", Dm), "oscillatory",
+            morph_cyl(std::numeric_limits<double>::infinity()));
+  label_row(fmt::format("Fig. 2b: σ_y/E = γ_s/4, D = {:g} h", Dm), "two_crack_tongue", morph_cyl(0.25));
+  label_row(fmt::format("Fig. 2c: σ_y/E = γ_s/40, D = {:g} h", Dm), "concertina", morph_cyl(0.025));
+
+  // ---- transition rows (all cylinder cases)
+  auto count_row = [&](const std::string& quantity, const std::string& paper,
+                       const std::function<bool(const CaseSpec&)>& pred,
+                       const std::function<bool(Morphology)>& agrees) {
+    TableRow row{quantity, paper, "every case", {}};
+    const auto cs = select(pred);
+    for (std::size_t s = 0; s < ns; ++s) {
+      std::size_t ran = 0, ok = 0, missing = 0;
+      std::vector<std::string> misses;
+      for (const auto* c : cs) {
+        const RunMetrics* m = metrics_of(*c, s);
+        if (!m) {
+          ++missing;
+          continue;
+        }
+        ++ran;
+        if (agrees(m->morphology.label))
+          ++ok;
+        else
+          misses.push_back(fmt::format("{} → {}", c->spec.id, to_string(m->morphology.label)));
+      }
+      if (cs.empty()) {
+        row.cells.push_back({"no case in this plan", "n/a", ""});
+        continue;
+      }
+      if (ran == 0) {
+        row.cells.push_back(not_run_cell(cs, s));
+        continue;
+      }
+      TableCell c;
+      c.text = fmt::format("{}/{} cases agree", ok, ran) + (missing ? fmt::format(" ({} not run)", missing) : "");
+      c.verdict = ok == ran ? "yes" : "no";
+      if (ok != ran) {
+        std::string l;
+        for (const auto& x : misses) l += (l.empty() ? "" : ", ") + x;
+        c.miss = fmt::format("{} of {} cases disagree: {}", ran - ok, ran, l);
+      }
+      row.cells.push_back(std::move(c));
+    }
+    r.table.push_back(std::move(row));
+  };
+  count_row("transition: one crack for σ_y/E ≥ γ_s/2 (D > 10 h)", "oscillatory",
+            [](const CaseSpec& c) { return c.kind == CaseKind::cylinder && c.D > 10.0 && c.yield_ratio >= 0.5; },
+            [](Morphology m) { return m == Morphology::oscillatory; });
+  count_row("transition: two cracks for σ_y/E < γ_s/2 (D > 10 h)", "two_crack_tongue or concertina",
+            [](const CaseSpec& c) { return c.kind == CaseKind::cylinder && c.D > 10.0 && c.yield_ratio < 0.5; },
+            [](Morphology m) { return m == Morphology::two_crack_tongue || m == Morphology::concertina; });
+  count_row("straight cracks for D ≲ 10 h", "straight",
+            [](const CaseSpec& c) { return c.kind == CaseKind::cylinder && c.D <= 10.0; },
+            [](Morphology m) { return m == Morphology::straight; });
+
+  // ---- concertina (blade cases)
+  label_row("Fig. 3: blade 15 h over a substrate", "concertina",
+            [](const CaseSpec& c) { return c.kind == CaseKind::blade && c.morphology_case; });
+  const auto blades = select([](const CaseSpec& c) { return c.kind == CaseKind::blade; });
+  TableRow lw_exp{"Fig. 3d: exponent of λ(w)", "2/3", "± 0.15", {}};
+  TableRow lw_c{"Fig. 3d: c_λ in λ = c_λ w^{2/3} h^{1/3}", "2.1 ± 0.1", "± 0.3", {}};
+  TableRow wx_exp{"Fig. 3e: exponent of w(x)", "3/4", "± 0.15", {}};
+  TableRow wx_c{"Fig. 3e: c_θ in w = c_θ h^{1/4} x^{3/4}", "2.4", "± 0.4", {}};
+  json derived_solvers = json::object();
+  for (std::size_t s = 0; s < ns; ++s) {
+    std::vector<double> w, lam, px, pw;
+    json pts = json::array();
+    std::size_t ran = 0;
+    double h = 1.0;
+    for (const auto* c : blades) {
+      const RunMetrics* m = metrics_of(*c, s);
+      if (!m) continue;
+      ++ran;
+      h = m->setup.thickness;
+      const auto& cc = m->concertina;
+      pts.push_back({{"case", c->spec.id},
+                     {"blade_width", c->spec.D},
+                     {"mean_tongue_width", num(cc.mean_tongue_width)},
+                     {"fold_wavelength", num(cc.fold_wavelength)},
+                     {"morphology", to_string(m->morphology.label)}});
+      if (std::isfinite(cc.mean_tongue_width) && std::isfinite(cc.fold_wavelength)) {
+        w.push_back(cc.mean_tongue_width);
+        lam.push_back(cc.fold_wavelength);
+      }
+      if (m->tongue.valid)
+        for (std::size_t i = 0; i < m->tongue.x.size(); ++i)
+          if (m->tongue.x[i] > 0.0 && m->tongue.w[i] >= m->options.tongue_min_width) {
+            px.push_back(m->tongue.x[i]);
+            pw.push_back(m->tongue.w[i]);
+          }
+    }
+    const PowerLawFit flw = power_law_fit(w, lam, 2.0 / 3.0);
+    const PowerLawFit fwx = power_law_fit(px, pw, 0.75);
+    const double c_lambda = flw.prefactor_fixed / std::cbrt(h);
+    const double c_theta = fwx.prefactor_fixed / std::pow(h, 0.25);
+    json jc = {{"points", pts},
+               {"lambda_w", {{"points", flw.points}, {"exponent", num(flw.exponent)}, {"prefactor", num(flw.prefactor)},
+                             {"r2", num(flw.r2)}, {"c_lambda", num(c_lambda)}}},
+               {"w_x", {{"points", fwx.points}, {"exponent", num(fwx.exponent)}, {"prefactor", num(fwx.prefactor)},
+                        {"r2", num(fwx.r2)}, {"c_theta", num(c_theta)}, {"x", px}, {"w", pw}}}};
+    derived_solvers[solvers[s]]["concertina"] = jc;
+    if (ran == 0) {
+      for (TableRow* row : {&lw_exp, &lw_c, &wx_exp, &wx_c}) row->cells.push_back(not_run_cell(blades, s));
+      continue;
+    }
+    const std::string pts_lw = fmt::format("({} case(s) with a fold period and a tongue)", flw.points);
+    lw_exp.cells.push_back(numeric_cell(flw.exponent, 2.0 / 3.0, 0.15, pts_lw));
+    lw_c.cells.push_back(numeric_cell(c_lambda, 2.1, 0.3, pts_lw));
+    const std::string pts_wx = fmt::format("({} tongue points)", fwx.points);
+    wx_exp.cells.push_back(numeric_cell(fwx.exponent, 0.75, 0.15, pts_wx));
+    wx_c.cells.push_back(numeric_cell(c_theta, 2.4, 0.4, pts_wx));
+  }
+  for (TableRow* row : {&lw_exp, &lw_c, &wx_exp, &wx_c}) r.table.push_back(std::move(*row));
+
+  // ---- perforation
+  label_row("Fig. 4: ductile cone, σ_y/E = γ_s/20", "petals",
+            [](const CaseSpec& c) { return c.kind == CaseKind::cone && !std::isinf(c.yield_ratio); });
+  {
+    TableRow petals{"Fig. 4: number of petals", "4", "exact", {}};
+    const auto cones = select([](const CaseSpec& c) { return c.kind == CaseKind::cone && !std::isinf(c.yield_ratio); });
+    for (std::size_t s = 0; s < ns; ++s) {
+      const RunMetrics* m = cones.empty() ? nullptr : metrics_of(*cones.front(), s);
+      if (!m) {
+        petals.cells.push_back(not_run_cell(cones, s));
+        continue;
+      }
+      TableCell c{fmt::format("{}", m->petals.count), m->petals.count == 4 ? "yes" : "no", ""};
+      if (m->petals.count != 4) c.miss = fmt::format("{} petals instead of 4", m->petals.count);
+      petals.cells.push_back(std::move(c));
+    }
+    r.table.push_back(std::move(petals));
+  }
+  {
+    TableRow force{"perforation force F/(Γ h), brittle cone", "5.66 (n = 4)", "± 15 %", {}};
+    const auto cones = select([](const CaseSpec& c) { return c.kind == CaseKind::cone && std::isinf(c.yield_ratio); });
+    for (std::size_t s = 0; s < ns; ++s) {
+      const RunMetrics* m = cones.empty() ? nullptr : metrics_of(*cones.front(), s);
+      if (!m) {
+        force.cells.push_back(not_run_cell(cones, s));
+        continue;
+      }
+      const SolverOutcome& o = cones.front()->solvers[s];
+      const io::Scenario& sc = o.run->scenario;
+      const History hist = read_history(o.run->dir / "history.csv");
+      const PerforationForce pf = perforation_force(hist, m->setup, sc.tool.half_angle_deg);
+      const double h = m->setup.thickness, E = sc.material.E;
+      const double gamma_ref = kTrouserToughness * E * h * gs * gs;
+      const double ratio_ref = pf.radial_force / (gamma_ref * h);
+      const double ratio_run = pf.radial_force / (m->toughness.Gamma * h);
+      const int n = m->petals.count;
+      const double n_rule = n >= 3 ? n / std::cos(kPi / n) : kNaN;
+      derived_solvers[solvers[s]]["perforation"] = {
+          {"case", cones.front()->spec.id},     {"contact_displacement", num(pf.contact_displacement)},
+          {"mean_push", num(pf.mean_push)},     {"radial_force", num(pf.radial_force)},
+          {"Gamma_trouser", num(gamma_ref)},    {"Gamma_run", num(m->toughness.Gamma)},
+          {"F_over_Gamma_h", num(ratio_ref)},   {"F_over_Gamma_run_h", num(ratio_run)},
+          {"cracks", n},                        {"n_over_cos_pi_n", num(n_rule)}};
+      force.cells.push_back(numeric_cell(
+          ratio_ref, 5.66, 0.15 * 5.66,
+          fmt::format("(Γ = 2.26 E h γ_s²; with the run's Γ = {} E h: {}; {} cracks, n/cos(π/n) = {})",
+                      g3(m->toughness.Gamma), g3(ratio_run), n, g3(n_rule))));
+    }
+    r.table.push_back(std::move(force));
+  }
+
+  // ---- brittle cylinder numbers
+  {
+    const auto br = select(morph_cyl(std::numeric_limits<double>::infinity()));
+    TableRow tough{"brittle toughness Γ/(E h), γ_s = 0.4", "~0.1", "factor 2", {}};
+    TableRow lam{"brittle oscillation λ/D", "∝ D (no value)", "—", {}};
+    TableRow amp{"brittle oscillation A/D", "∝ D (no value)", "—", {}};
+    for (std::size_t s = 0; s < ns; ++s) {
+      const RunMetrics* m = br.empty() ? nullptr : metrics_of(*br.front(), s);
+      if (!m) {
+        for (TableRow* row : {&tough, &lam, &amp}) row->cells.push_back(not_run_cell(br, s));
+        continue;
+      }
+      const double G = m->toughness.Gamma;
+      TableCell c{g3(G), "", ""};
+      const bool ok = std::isfinite(G) && G >= 0.05 && G <= 0.2;
+      c.verdict = ok ? "yes" : "no";
+      if (!ok) c.miss = fmt::format("Γ/(E h) = {} (outside [0.05, 0.2])", g3(G));
+      tough.cells.push_back(std::move(c));
+      lam.cells.push_back({g3(m->oscillation.wavelength_over_D), "n/a", ""});
+      amp.cells.push_back({g3(m->oscillation.amplitude_over_D), "n/a", ""});
+    }
+    for (TableRow* row : {&tough, &lam, &amp}) r.table.push_back(std::move(*row));
+  }
+
+  // ---- phase diagram data
+  for (std::size_t s = 0; s < ns; ++s) {
+    json cells = json::array();
+    for (const auto& c : r.cases) {
+      if (c.spec.kind != CaseKind::cylinder) continue;
+      const RunMetrics* m = metrics_of(c, s);
+      cells.push_back({{"case", c.spec.id},
+                       {"D", c.spec.D},
+                       {"yield_ratio", std::isinf(c.spec.yield_ratio) ? json("inf") : json(c.spec.yield_ratio)},
+                       {"paper", c.spec.paper_morphology},
+                       {"label", m ? json(to_string(m->morphology.label)) : json(nullptr)},
+                       {"status", status_text(c.solvers[s].status)}});
+    }
+    derived_solvers[solvers[s]]["phase_diagram"] = cells;
+  }
+  r.derived = {{"solvers", derived_solvers}};
+  return r;
+}
+
+json report_json(const ValidationReport& r) {
+  json j;
+  j["quick"] = r.plan.quick;
+  j["fracture_strain"] = r.plan.fracture_strain;
+  j["solvers"] = r.solvers;
+  j["phase_D"] = r.plan.phase_D;
+  json pr = json::array();
+  for (double x : r.plan.phase_ratio) pr.push_back(std::isinf(x) ? json("inf") : json(x));
+  j["phase_ratio"] = pr;
+  json cases = json::array();
+  for (const auto& c : r.cases) {
+    json jc = {{"id", c.spec.id},
+               {"kind", c.spec.kind == CaseKind::cylinder ? "cylinder" : (c.spec.kind == CaseKind::blade ? "blade" : "cone")},
+               {"title", c.spec.title},
+               {"scenario", c.spec.scenario},
+               {"sets", c.spec.sets},
+               {"D", c.spec.D},
+               {"yield_ratio", std::isinf(c.spec.yield_ratio) ? json("inf") : json(c.spec.yield_ratio)},
+               {"morphology_case", c.spec.morphology_case},
+               {"phase_cell", c.spec.phase_cell},
+               {"golden", c.spec.golden},
+               {"paper_morphology", c.spec.paper_morphology}};
+    json runs = json::object();
+    for (const auto& o : c.solvers) {
+      json jo = {{"status", status_text(o.status)}, {"reason", o.reason}, {"reused", o.reused}, {"wall_s", num(o.wall_s)}};
+      if (o.run) {
+        const RunMetrics& m = o.run->metrics;
+        jo["dir"] = o.run->dir.string();
+        jo["morphology"] = to_string(m.morphology.label);
+        jo["morphology_reason"] = m.morphology.reason;
+        jo["crack_count"] = m.crack_count;
+        jo["crack_length"] = num(m.total_crack_length);
+        jo["wavelength"] = num(m.oscillation.wavelength);
+        jo["amplitude"] = num(m.oscillation.amplitude);
+        jo["tongue_mean_width"] = num(m.tongue.mean_width);
+        jo["fold_wavelength"] = num(m.concertina.fold_wavelength);
+        jo["petals"] = m.petals.count;
+        jo["petal_angles_deg"] = m.petals.angles_deg;
+        jo["peak_force"] = num(m.force.peak_push);
+        jo["mean_force"] = num(m.force.mean_push);
+        jo["Gamma"] = num(m.toughness.Gamma);
+        json trace = json::array();
+        for (const auto& c2 : m.fronts.cracks) {
+          json l = json::array();
+          for (const auto& p : c2.path) l.push_back({p.x, p.y});
+          trace.push_back(std::move(l));
+        }
+        jo["fronts"] = std::move(trace);
+      }
+      if (o.has_reference) {
+        jo["reference"] = {{"file", o.reference_file.string()}, {"ok", o.reference.ok},
+                           {"failures", o.reference.failures()}};
+      }
+      runs[o.solver] = std::move(jo);
+    }
+    jc["runs"] = std::move(runs);
+    cases.push_back(std::move(jc));
+  }
+  j["cases"] = std::move(cases);
+  json table = json::array();
+  for (const auto& row : r.table) {
+    json cells = json::object();
+    for (std::size_t s = 0; s < row.cells.size() && s < r.solvers.size(); ++s)
+      cells[r.solvers[s]] = {{"text", row.cells[s].text}, {"verdict", row.cells[s].verdict}, {"miss", row.cells[s].miss}};
+    table.push_back({{"quantity", row.quantity}, {"paper", row.paper}, {"tolerance", row.tolerance}, {"cells", cells}});
+  }
+  j["table"] = std::move(table);
+  j["derived"] = r.derived;
+  return j;
+}
+
+namespace {
+
+std::string solver_title(const std::string& s) {
+  if (s == "fem") return "FEM";
+  return s;
+}
+
+std::string md_escape(std::string s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '|') o += "\\|";
+    else if (c == '\n') o += ' ';
+    else o += c;
+  }
+  return o;
+}
+
+}  // namespace
+
+std::string report_markdown(const ValidationReport& r, const std::vector<std::pair<std::string, std::string>>& figures,
+                            const std::vector<std::string>& header) {
+  auto figure = [&](const std::string& role, const std::string& caption) -> std::string {
+    for (const auto& [k, f] : figures)
+      if (k == role) return fmt::format("![{}]({})\n\n", caption, f);
+    return fmt::format("(figure `{}` not drawn: see the log of the plotting step)\n\n", role);
+  };
+  std::string s;
+  s += fmt::format("# tearlab validation report ({})\n\n", r.plan.quick ? "quick" : "full");
+  for (const auto& l : header) s += l + "  \n";
+  s += "\nReference: T. Tallinen & L. Mahadevan, PRL 107, 245502 (2011). Rules, distances and tolerances: "
+       "docs/validation.md. Lengths in h, forces in E h², energies in E h³.\n\n";
+  if (r.plan.quick)
+    s += "**Quick plan**: reduced sheets and tool sizes (D = 6–12 h instead of the paper's 100 h), so that every "
+         "case runs in well under two minutes on one thread. Disagreements at these sizes are not a verdict on the "
+         "paper-scale behaviour; the full plan (`tearlab validate`) runs larger cases.\n\n";
+
+  // summary table
+  s += "## Summary\n\n| quantity | paper |";
+  for (const auto& sv : r.solvers) s += " " + solver_title(sv) + " |";
+  s += " tolerance | within tolerance? |\n|---|---|";
+  for (std::size_t i = 0; i < r.solvers.size(); ++i) s += "---|";
+  s += "---|---|\n";
+  for (const auto& row : r.table) {
+    s += fmt::format("| {} | {} |", md_escape(row.quantity), md_escape(row.paper));
+    std::string verdicts;
+    for (std::size_t i = 0; i < r.solvers.size(); ++i) {
+      const TableCell& c = row.cells[i];
+      s += " " + md_escape(c.text) + " |";
+      verdicts += (i ? "; " : "") + solver_title(r.solvers[i]) + ": " + c.verdict;
+    }
+    s += fmt::format(" {} | {} |\n", md_escape(row.tolerance), verdicts);
+  }
+  s += "\n## Where a solver misses\n\n";
+  for (std::size_t i = 0; i < r.solvers.size(); ++i) {
+    std::vector<std::string> misses;
+    std::string not_run;
+    for (const auto& row : r.table) {
+      const TableCell& c = row.cells[i];
+      if (c.verdict == "no") misses.push_back(fmt::format("{}: {}", row.quantity, c.miss));
+      if (c.verdict == "not run" && not_run.empty()) not_run = c.text;
+    }
+    std::size_t total = 0, yes = 0;
+    for (const auto& row : r.table)
+      if (row.cells[i].verdict == "yes" || row.cells[i].verdict == "no") {
+        ++total;
+        if (row.cells[i].verdict == "yes") ++yes;
+      }
+    s += fmt::format("**{}**: {} of {} checked quantities within tolerance.", solver_title(r.solvers[i]), yes, total);
+    if (!not_run.empty()) s += fmt::format(" Some quantities were not measured ({}).", md_escape(not_run));
+    s += "\n\n";
+    for (const auto& m : misses) s += "- " + md_escape(m) + "\n";
+    if (!misses.empty()) s += "\n";
+  }
+
+  // morphology cases
+  s += "## Morphologies (Fig. 2a–c, 3, 4)\n\n";
+  s += figure("morphologies", "crack paths of the morphology cases");
+  s += figure("forces", "pushing force against tool displacement");
+  s += "| case | paper |";
+  for (const auto& sv : r.solvers) s += " " + solver_title(sv) + " |";
+  s += "\n|---|---|";
+  for (std::size_t i = 0; i < r.solvers.size(); ++i) s += "---|";
+  s += "\n";
+  for (const auto& c : r.cases) {
+    if (!c.spec.morphology_case) continue;
+    s += fmt::format("| {} ({}) | {} |", c.spec.id, md_escape(c.spec.title), c.spec.paper_morphology);
+    for (std::size_t i = 0; i < r.solvers.size(); ++i) {
+      const RunMetrics* m = metrics_of(c, i);
+      if (!m) {
+        s += " " + md_escape(missing_text(c.solvers[i])) + " |";
+        continue;
+      }
+      std::string t = fmt::format("**{}**, {} crack(s), length {} h", to_string(m->morphology.label), m->crack_count,
+                                  g3(m->total_crack_length));
+      if (m->perforation)
+        t += fmt::format(", {} petals", m->petals.count);
+      else if (m->oscillation.valid)
+        t += fmt::format(", λ/D = {}, A/D = {}", g3(m->oscillation.wavelength_over_D),
+                         g3(m->oscillation.amplitude_over_D));
+      if (m->tongue.valid) t += fmt::format(", tongue w̄ = {} h", g3(m->tongue.mean_width));
+      t += fmt::format(", peak force {}, Γ = {} E h", g3(m->force.peak_push), g3(m->toughness.Gamma));
+      s += " " + md_escape(t) + " |";
+    }
+    s += "\n";
+  }
+  s += "\n";
+
+  // phase diagram
+  s += "## Transition and phase diagram (Fig. 2d)\n\n";
+  s += figure("phase_diagram", "phase diagram: morphology label of each cylinder case");
+  for (std::size_t i = 0; i < r.solvers.size(); ++i) {
+    s += fmt::format("{} (label / paper's expectation):\n\n| D [h] \\ σ_y/(E γ_s) |", solver_title(r.solvers[i]));
+    std::vector<double> Ds, rs;
+    for (const auto& c : r.cases)
+      if (c.spec.kind == CaseKind::cylinder) {
+        if (std::find(Ds.begin(), Ds.end(), c.spec.D) == Ds.end()) Ds.push_back(c.spec.D);
+        if (std::find(rs.begin(), rs.end(), c.spec.yield_ratio) == rs.end()) rs.push_back(c.spec.yield_ratio);
+      }
+    std::sort(Ds.begin(), Ds.end());
+    std::sort(rs.begin(), rs.end(), std::greater<double>());
+    for (double x : rs) s += " " + ratio_text(x) + " |";
+    s += "\n|---|";
+    for (std::size_t k = 0; k < rs.size(); ++k) s += "---|";
+    s += "\n";
+    for (double D : Ds) {
+      s += fmt::format("| {:g} |", D);
+      for (double x : rs) {
+        const CaseOutcome* found = nullptr;
+        for (const auto& c : r.cases)
+          if (c.spec.kind == CaseKind::cylinder && c.spec.D == D && c.spec.yield_ratio == x) found = &c;
+        if (!found) {
+          s += " |";
+          continue;
+        }
+        const RunMetrics* m = metrics_of(*found, i);
+        s += fmt::format(" {} / {} |", m ? to_string(m->morphology.label) : status_text(found->solvers[i].status),
+                         found->spec.paper_morphology);
+      }
+      s += "\n";
+    }
+    s += "\n";
+  }
+
+  // concertina
+  s += "## Concertina tearing (Fig. 3d, 3e)\n\n";
+  s += figure("concertina_lambda_w", "fold wavelength against tongue width, log-log");
+  s += figure("concertina_w_x", "tongue width against tongue length, log-log");
+  s += "| case | solver | morphology | mean tongue width w̄ [h] | fold wavelength λ [h] | λ/(w̄^{2/3} h^{1/3}) | "
+       "w(x) exponent (single run) |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& c : r.cases) {
+    if (c.spec.kind != CaseKind::blade) continue;
+    for (std::size_t i = 0; i < r.solvers.size(); ++i) {
+      const RunMetrics* m = metrics_of(c, i);
+      if (!m) {
+        s += fmt::format("| {} | {} | {} | | | | |\n", c.spec.id, solver_title(r.solvers[i]),
+                         md_escape(missing_text(c.solvers[i])));
+        continue;
+      }
+      s += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", c.spec.id, solver_title(r.solvers[i]),
+                       to_string(m->morphology.label), g3(m->concertina.mean_tongue_width),
+                       g3(m->concertina.fold_wavelength), g3(m->concertina.c_lambda), g3(m->tongue.exponent));
+    }
+  }
+  s += "\n";
+
+  // perforation
+  s += "## Perforation (Fig. 4)\n\n";
+  s += figure("perforation", "broken bonds around the cone axis");
+  for (std::size_t i = 0; i < r.solvers.size(); ++i) {
+    const auto& d = r.derived["solvers"][r.solvers[i]];
+    if (!d.contains("perforation")) continue;
+    const auto& p = d["perforation"];
+    auto v = [&](const char* k) { return p[k].is_number() ? g3(p[k].get<double>()) : std::string("—"); };
+    s += fmt::format("{}: brittle cone, contact at u = {} h, mean pushing force over the second half of the travel "
+                     "P = {} E h², F = P / tan α = {} E h²; Γ = 2.26 E h γ_s² = {} E h gives F/(Γ h) = {} (paper 5.66); "
+                     "the run's own Γ = {} E h gives {}; {} crack(s), n/cos(π/n) = {}.\n\n",
+                     solver_title(r.solvers[i]), v("contact_displacement"), v("mean_push"), v("radial_force"),
+                     v("Gamma_trouser"), v("F_over_Gamma_h"), v("Gamma_run"), v("F_over_Gamma_run_h"),
+                     p["cracks"].get<int>(), v("n_over_cos_pi_n"));
+  }
+
+  // golden references
+  s += "## Golden references (validation/reference/)\n\n| case | solver | reference | result |\n|---|---|---|---|\n";
+  for (const auto& c : r.cases)
+    for (const auto& o : c.solvers) {
+      if (!c.spec.golden) continue;
+      std::string res;
+      if (!o.has_reference)
+        res = "no reference file";
+      else if (o.status != SolverOutcome::Status::ok)
+        res = missing_text(o);
+      else if (o.reference.ok)
+        res = fmt::format("pass ({} checks)", o.reference.lines.size());
+      else {
+        res = fmt::format("**FAIL** ({} of {}):", o.reference.failures(), o.reference.lines.size());
+        for (const auto& l : o.reference.lines)
+          if (!l.ok) res += fmt::format(" {} = {} (expected {} {});", l.key, l.measured, l.expected, l.tolerance);
+      }
+      s += fmt::format("| {} | {} | {} | {} |\n", c.spec.id, solver_title(o.solver),
+                       o.has_reference ? o.reference_file.filename().string() : "—", md_escape(res));
+    }
+  s += "\n";
+
+  // runs
+  s += "## Runs\n\n| case | solver | status | wall time [s] | directory or reason |\n|---|---|---|---|---|\n";
+  for (const auto& c : r.cases)
+    for (const auto& o : c.solvers)
+      s += fmt::format("| {} | {} | {}{} | {} | {} |\n", c.spec.id, solver_title(o.solver), status_text(o.status),
+                       o.reused ? " (reused)" : "", std::isfinite(o.wall_s) ? fmt::format("{:.1f}", o.wall_s) : "—",
+                       md_escape(o.run ? o.run->dir.string() : o.reason));
+  return s;
+}
+
+std::string table_csv(const ValidationReport& r) {
+  auto q = [](const std::string& v) {
+    std::string o = "\"";
+    for (char c : v) o += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return o + "\"";
+  };
+  std::string s = "# " + std::string("units: non-dimensional (h = 1, E = 1, rho = 1)") + "\n";
+  s += "# tearlab validate summary table: one row per quantity; values as text\n";
+  s += "quantity,paper,tolerance";
+  for (const auto& sv : r.solvers) s += "," + sv + "," + sv + "_within_tolerance";
+  s += "\n";
+  for (const auto& row : r.table) {
+    s += q(row.quantity) + "," + q(row.paper) + "," + q(row.tolerance);
+    for (const auto& c : row.cells) s += "," + q(c.text) + "," + q(c.verdict);
+    s += "\n";
+  }
+  return s;
+}
+
+}  // namespace tearlab::validation
