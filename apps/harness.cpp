@@ -285,7 +285,10 @@ bool finish(SolverRun& r) {
     r.reason.clear();
     return false;
   }
-  const std::string err = last_error_line(j.log);
+  std::string err = last_error_line(j.log);
+  // "/abs/path/validation/cases/x.toml: key ..." -> "x.toml: key ..."
+  if (!r.scenario.empty() && err.rfind(r.scenario, 0) == 0)
+    err = fs::path(r.scenario).filename().string() + err.substr(r.scenario.size());
   if (j.exit_code == 2 && r.action == SolverRun::Action::resume) return true;
   if (j.exit_code == 2) {
     r.status = SolverRun::Status::not_run;

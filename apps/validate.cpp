@@ -41,6 +41,13 @@ const std::vector<std::pair<std::string, std::string>> kFigures = {
     {"phase_diagram", "figures/phase_diagram.png"},         {"concertina_lambda_w", "figures/concertina_lambda_w.png"},
     {"concertina_w_x", "figures/concertina_w_x.png"},       {"perforation", "figures/perforation.png"}};
 
+/// `s` padded with spaces to `width` characters (UTF-8 code points, not bytes).
+std::string pad(const std::string& s, std::size_t width) {
+  std::size_t n = 0;
+  for (unsigned char c : s) n += (c & 0xC0) != 0x80;
+  return n >= width ? s : s + std::string(width - n, ' ');
+}
+
 }  // namespace
 
 CLI::App* add_validate_command(CLI::App& app, ValidateOptions& o) {
@@ -240,11 +247,11 @@ int cmd_validate(const ValidateOptions& o, const char* argv0) {
   io::atomic_write_file(out / "report.md", v::report_markdown(report, figures, header));
 
   if (!o.quiet || reference_failed) {
-    std::printf("\n%-58s %s\n", "quantity", join(o.solvers, " | ").c_str());
+    std::printf("\n%s %s\n", pad("quantity", 56).c_str(), join(o.solvers, " | ").c_str());
     for (const auto& row : report.table) {
       std::string cells;
       for (const auto& c : row.cells) cells += (cells.empty() ? "" : " | ") + c.verdict;
-      std::printf("%-58s %s\n", row.quantity.c_str(), cells.c_str());
+      std::printf("%s %s\n", pad(row.quantity, 56).c_str(), cells.c_str());
     }
   }
   for (const auto& m : reference_messages) std::printf("reference: %s\n", m.c_str());

@@ -525,7 +525,10 @@ std::string report_markdown(const ValidationReport& r, const std::vector<std::pa
         ++total;
         if (row.cells[i].verdict == "yes") ++yes;
       }
-    s += fmt::format("**{}**: {} of {} checked quantities within tolerance.", solver_title(r.solvers[i]), yes, total);
+    if (total == 0)
+      s += fmt::format("**{}**: no quantity measured.", solver_title(r.solvers[i]));
+    else
+      s += fmt::format("**{}**: {} of {} checked quantities within tolerance.", solver_title(r.solvers[i]), yes, total);
     if (!not_run.empty()) s += fmt::format(" Some quantities were not measured ({}).", md_escape(not_run));
     s += "\n\n";
     for (const auto& m : misses) s += "- " + md_escape(m) + "\n";

@@ -1,0 +1,139 @@
+// `tearlab compare` and `tearlab validate` as a user runs them: two finished directories compared,
+// a scenario run by both solvers (the FEM may refuse: the command says so, keeps the lattice run
+// and reuses it on the next call), bad options with exit code 2.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "io/json_summary.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+Result run_cli(const std::string& args, const fs::path& scratch) {
+  fs::create_directories(scratch);
+  const fs::path o = scratch / "stdout.txt", e = scratch / "stderr.txt";
+  const std::string cmd = std::string(TEARLAB_BIN) + " " + args + " > " + o.string() + " 2> " + e.string();
+  const int st = std::system(cmd.c_str());
+  Result r;
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.out = slurp(o);
+  r.err = slurp(e);
+  return r;
+}
+
+class CompareCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("tearlab_test_compare_" + std::string(info->name()) + "_" +
+                                        std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  fs::path dir_;
+};
+
+// A tiny lattice run: 30 h x 16 h sheet, D = 4 h, 6 h of travel (about a second on one thread).
+const std::string kTiny = std::string(TEARLAB_SOURCE_DIR) +
+                          "/validation/cases/cylinder.toml --set sheet.length=30 --set sheet.width=16 "
+                          "--set sheet.notch_length=8 --set tool.diameter=4 --set tool.start=[-3.0,0.0,0.0] "
+                          "--set tool.travel=6";
+
+TEST_F(CompareCli, TwoRunDirectoriesOfOneSolver) {
+  for (const char* seed : {"1", "2"}) {
+    const Result r = run_cli("run " + kTiny + " --set sheet.seed=" + seed + " --threads 1 --quiet --out " +
+                                 (dir_ / (std::string("seed") + seed)).string(),
+                             dir_ / "cli");
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  const fs::path out = dir_ / "cmp";
+  const Result r = run_cli("compare " + (dir_ / "seed1").string() + " " + (dir_ / "seed2").string() + " --out " +
+                               out.string() + " --no-plots",
+                           dir_ / "cli");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("crack-path distance: mean"), std::string::npos) << r.out;
+  const auto j = tearlab::io::read_json_file(out / "comparison.json");
+  EXPECT_EQ(j["a"]["label"], "lattice (seed1)");
+  EXPECT_EQ(j["b"]["label"], "lattice (seed2)");
+  EXPECT_TRUE(j["a"]["energy"].contains("tool_work")) << j["a"]["energy"].dump();
+  EXPECT_TRUE(fs::exists(out / "comparison.csv"));
+  EXPECT_NE(slurp(out / "comparison.md").find("| morphology |"), std::string::npos);
+  // the inputs are only read
+  EXPECT_FALSE(fs::exists(dir_ / "seed1" / "metrics.json"));
+}
+
+TEST_F(CompareCli, ScenarioWithBothSolvers) {
+  const fs::path out = dir_ / "both";
+  const Result r = run_cli("compare " + kTiny + " --out " + out.string() + " --no-plots", dir_ / "cli");
+  EXPECT_TRUE(fs::exists(out / "lattice" / "summary.json"));
+  EXPECT_EQ(tearlab::io::read_json_file(out / "lattice" / "summary.json")["exit_status"], "ok");
+  const std::string md = slurp(out / "comparison.md");
+  if (r.code == 2) {
+    // the FEM refused the scenario: said on stderr and in comparison.md, lattice run kept
+    EXPECT_NE(r.err.find("tearlab: error: compare: the fem run"), std::string::npos) << r.err;
+    EXPECT_NE(md.find("- fem: not run: "), std::string::npos) << md;
+    EXPECT_NE(md.find("- lattice: ok"), std::string::npos) << md;
+    EXPECT_FALSE(fs::exists(out / "comparison.json"));
+  } else {
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = tearlab::io::read_json_file(out / "comparison.json");
+    EXPECT_EQ(j["a"]["solver"], "lattice");
+    EXPECT_EQ(j["b"]["solver"], "fem");
+  }
+  // a second call reuses the finished lattice run
+  const Result again = run_cli("compare " + kTiny + " --out " + out.string() + " --no-plots", dir_ / "cli");
+  EXPECT_EQ(again.code, r.code);
+  EXPECT_NE(again.out.find("lattice: reusing the finished run"), std::string::npos) << again.out;
+  // another override is another run
+  const Result other =
+      run_cli("compare " + kTiny + " --set tool.friction=0.1 --out " + out.string() + " --no-plots", dir_ / "cli");
+  EXPECT_EQ(other.out.find("lattice: reusing"), std::string::npos) << other.out;
+}
+
+TEST_F(CompareCli, BadInputIsExitCodeTwo) {
+  Result r = run_cli("compare " + (dir_ / "missing").string() + " " + dir_.string(), dir_ / "cli");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("not a directory"), std::string::npos) << r.err;
+  r = run_cli("compare " + dir_.string(), dir_ / "cli");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("give one scenario file"), std::string::npos) << r.err;
+  r = run_cli("compare " + (dir_ / "none.toml").string(), dir_ / "cli");
+  EXPECT_EQ(r.code, 2) << r.err;
+  r = run_cli("validate --quick --cases no_such_case --out " + (dir_ / "v").string(), dir_ / "cli");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("no case 'no_such_case' in the quick plan"), std::string::npos) << r.err;
+  r = run_cli("validate --quick --solvers lattice,abaqus", dir_ / "cli");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("unknown solver 'abaqus'"), std::string::npos) << r.err;
+  r = run_cli("validate --quick --list", dir_ / "cli");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("cylinder_D12_rinf"), std::string::npos);
+  EXPECT_NE(r.out.find("[golden]"), std::string::npos);
+}
+
+}  // namespace
