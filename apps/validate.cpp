@@ -59,6 +59,7 @@ CLI::App* add_validate_command(CLI::App& app, ValidateOptions& o) {
   c->add_option("--solvers", o.solvers, "solvers to run (default: lattice fem)")->delimiter(',');
   c->add_option("--cases", o.cases, "only these case ids ('golden': the golden-reference cases); see --list")
       ->delimiter(',');
+  c->add_option("--set", o.sets, "an extra override for every case: section.key=value (repeatable)");
   c->add_option("--case-timeout", o.case_timeout_s, "wall-clock limit of each run in seconds (default: none)")
       ->check(CLI::NonNegativeNumber);
   c->add_option("--reference-dir", o.reference_dir, "golden files (default: validation/reference of the source tree)");
@@ -125,6 +126,7 @@ int cmd_validate(const ValidateOptions& o, const char* argv0) {
       r.name = c.id + "." + solver;
       r.scenario = (src / c.scenario).string();
       r.sets = c.sets;
+      r.sets.insert(r.sets.end(), o.sets.begin(), o.sets.end());
       r.solver = solver;
       r.dir = out / "runs" / c.id / solver;
       r.log_dir = out / "logs";
@@ -181,7 +183,7 @@ int cmd_validate(const ValidateOptions& o, const char* argv0) {
                                                                  {"solver", r.solver},
                                                                  {"plan", o.quick ? "quick" : "full"},
                                                                  {"scenario", c.scenario},
-                                                                 {"sets", join(c.sets, " ")},
+                                                                 {"sets", join(r.sets, " ")},
                                                                  {"threads", std::to_string(o.threads)}}));
           reference_messages.push_back("wrote " + so.reference_file.string());
         }
@@ -239,8 +241,9 @@ int cmd_validate(const ValidateOptions& o, const char* argv0) {
   const std::time_t now = std::time(nullptr);
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M", std::localtime(&now));
   std::vector<std::string> header = {
-      fmt::format("Command: `tearlab validate{} --jobs {} --threads {} --solvers {}`, {}.", o.quick ? " --quick" : "",
-                  o.jobs, o.threads, join(o.solvers, ","), date),
+      fmt::format("Command: `tearlab validate{} --jobs {} --threads {} --solvers {}{}`, {}.", o.quick ? " --quick" : "",
+                  o.jobs, o.threads, join(o.solvers, ","), o.sets.empty() ? "" : " --set " + join(o.sets, " --set "),
+                  date),
       fmt::format("{} cases × {} solvers; wall time of this validate {:.0f} s; sum of the run times {:.0f} s.",
                   plan.cases.size(), o.solvers.size(), wall, run_total)};
   if (!plot_note.empty()) header.push_back(plot_note);

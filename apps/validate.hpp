@@ -10,6 +10,7 @@
 // time; a second call resumes: finished runs are reused, interrupted ones continued (--fresh
 // reruns everything). A solver other than the lattice that refuses or fails a case is reported
 // ("not run: <reason>") without failing the command.
+// --set k=v adds an override to every case (e.g. sheet.seed=2: an independent measurement).
 // Golden references (quick plan): validation/reference/<case>.<solver>.ref. --check-reference
 // compares each golden case to its file (exit code 1 on a mismatch or a missing lattice file);
 // --update-reference rewrites the files of the runs that finished.
@@ -30,6 +31,7 @@ struct ValidateOptions {
   std::string out;
   std::vector<std::string> solvers{"lattice", "fem"};
   std::vector<std::string> cases;   ///< ids; "golden" selects the golden cases; empty: all
+  std::vector<std::string> sets;    ///< extra overrides for every case (e.g. sheet.seed=2)
   double case_timeout_s = 0.0;
   std::string reference_dir;        ///< default: <source>/validation/reference
   bool check_reference = false, update_reference = false, fresh = false, no_plots = false, quiet = false;

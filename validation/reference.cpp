@@ -147,27 +147,27 @@ MeasuredValue measured_value(const RunMetrics& m, const std::string& key) {
 std::vector<ReferenceEntry> reference_keys(const RunMetrics& m) {
   auto e = [](const char* key, ToleranceKind k, double tol) { return ReferenceEntry{key, "", k, tol}; };
   using K = ToleranceKind;
+  const bool single = m.crack_count <= 1;
   std::vector<ReferenceEntry> keys = {e("morphology", K::exact, 0.0),
-                                      e("crack.count", K::absolute, m.crack_count <= 1 ? 0.0 : 1.0)};
+                                      e("crack.count", K::absolute, single ? 0.0 : 1.0),
+                                      e("crack.total_length", K::relative, single ? 0.25 : 0.5)};
   switch (m.morphology.label) {
     case Morphology::oscillatory:
-      keys.push_back(e("oscillation.wavelength", K::relative, 0.3));
-      keys.push_back(e("oscillation.amplitude", K::relative, 0.4));
+      keys.push_back(e("oscillation.wavelength", K::relative, m.oscillation.side_changes >= 4 ? 0.5 : 1.0));
+      keys.push_back(e("oscillation.amplitude", K::relative, 0.5));
       break;
-    case Morphology::straight: keys.push_back(e("crack.total_length", K::relative, 0.2)); break;
     case Morphology::two_crack_tongue:
     case Morphology::concertina:
-      keys.push_back(e("tongue.mean_width", K::relative, 0.3));
-      keys.push_back(e("concertina.fold_wavelength", K::relative, 0.35));
+      keys.push_back(e("tongue.mean_width", K::relative, 0.35));
+      keys.push_back(e("concertina.fold_wavelength", K::relative, 0.5));
       break;
-    case Morphology::petals:
-      keys.push_back(e("petals.count", K::absolute, 0.0));
-      keys.push_back(e("crack.total_length", K::relative, 0.3));
-      break;
+    case Morphology::petals: keys.push_back(e("petals.count", K::absolute, 0.0)); break;
+    case Morphology::straight:
     case Morphology::no_crack: break;
   }
-  keys.push_back(e("force.peak_push", K::relative, 0.3));
-  keys.push_back(e("force.mean_push", K::relative, 0.25));
+  keys.push_back(e("force.peak_push", K::relative, 0.25));
+  keys.push_back(e("force.mean_push", K::relative, 0.2));
+  keys.push_back(e("toughness.Gamma", K::relative, single ? 0.25 : 0.5));
   return keys;
 }
 

@@ -12,16 +12,18 @@
 // column name of the flat metrics (analysis.hpp flat_metrics(): crack.count, force.peak_push,
 // oscillation.wavelength, ...).
 //
-// Keys recorded by make_reference() (reference_keys()), by the run's morphology label:
-//   every run:            morphology (exact), crack.count (abs 0 if <= 1, else abs 1),
-//                         force.peak_push (rel 0.3), force.mean_push (rel 0.25)
-//   oscillatory:          oscillation.wavelength (rel 0.3), oscillation.amplitude (rel 0.4)
-//   straight:             crack.total_length (rel 0.2)
-//   two_crack_tongue:     tongue.mean_width (rel 0.3), concertina.fold_wavelength (rel 0.35)
-//   concertina:           the same as two_crack_tongue
-//   petals:               petals.count (abs 0), crack.total_length (rel 0.3)
-// The tolerances cover the spread between lattice seeds measured in docs/validation.md; a run
-// with the same seed, thread count and build reproduces its file exactly.
+// Keys recorded by make_reference() (reference_keys()), with n = crack.count of the run:
+//   every run:         morphology (exact); crack.count (abs 0 if n <= 1, else abs 1);
+//                      crack.total_length and toughness.Gamma (rel 0.25 if n <= 1, else rel 0.5);
+//                      force.peak_push (rel 0.25); force.mean_push (rel 0.2)
+//   oscillatory:       oscillation.amplitude (rel 0.5); oscillation.wavelength (rel 0.5 with >= 4
+//                      side changes, else rel 1: λ from two or three crossings is a rough number)
+//   two_crack_tongue,
+//   concertina:        tongue.mean_width (rel 0.35), concertina.fold_wavelength (rel 0.5)
+//   petals:            petals.count (abs 0)
+// The tolerances cover the spread between two lattice seeds measured in docs/validation.md (a
+// proxy for the trajectory changes a different compiler or CPU brings); a run with the same seed,
+// thread count and build reproduces its file exactly.
 
 #include <filesystem>
 #include <string>

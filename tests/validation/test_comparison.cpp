@@ -322,6 +322,7 @@ TEST(Reference, MadeFromMetricsByMorphology) {
   EXPECT_EQ(r.value("morphology"), "petals");
   EXPECT_EQ(r.value("petals.count"), "4");
   EXPECT_EQ(r.value("crack.total_length"), "80");
+  EXPECT_EQ(r.value("toughness.Gamma"), "none");
   EXPECT_EQ(r.value("force.peak_push"), "2");
   EXPECT_TRUE(r.value("oscillation.wavelength").empty());
   EXPECT_TRUE(check_reference(r, m).ok);
@@ -334,9 +335,22 @@ TEST(Reference, MadeFromMetricsByMorphology) {
   o.morphology.label = Morphology::oscillatory;
   o.crack_count = 1;
   std::vector<std::string> keys;
-  for (const auto& e : reference_keys(o)) keys.push_back(e.key);
-  EXPECT_EQ(keys, (std::vector<std::string>{"morphology", "crack.count", "oscillation.wavelength",
-                                            "oscillation.amplitude", "force.peak_push", "force.mean_push"}));
+  o.oscillation.side_changes = 3;
+  std::vector<double> tol;
+  for (const auto& e : reference_keys(o)) {
+    keys.push_back(e.key);
+    tol.push_back(e.tolerance);
+  }
+  EXPECT_EQ(keys, (std::vector<std::string>{"morphology", "crack.count", "crack.total_length", "oscillation.wavelength",
+                                            "oscillation.amplitude", "force.peak_push", "force.mean_push",
+                                            "toughness.Gamma"}));
+  EXPECT_EQ(tol[1], 0.0);   // one crack: the count is exact
+  EXPECT_EQ(tol[3], 1.0);   // wavelength from 3 side changes: loose
+  o.oscillation.side_changes = 6;
+  o.crack_count = 2;
+  const auto k2 = reference_keys(o);
+  EXPECT_EQ(k2[1].tolerance, 1.0);
+  EXPECT_EQ(k2[3].tolerance, 0.5);
 }
 
 // ---------------------------------------------------------------- report pieces
