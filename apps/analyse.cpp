@@ -6,22 +6,11 @@
 #include <cstdio>
 
 #include "validation/analysis.hpp"
+#include "validation/run_record.hpp"
 
 namespace tearlab::app {
 
-validation::Setup validation_setup(const io::Scenario& s) {
-  validation::Setup v;
-  v.sheet_length = s.sheet.length;
-  v.sheet_width = s.sheet.width;
-  v.thickness = s.sheet.thickness;
-  v.notch_length = s.sheet.notch_length;
-  v.notch_width = s.sheet.notch_width;
-  v.notch_y = s.sheet.notch_y;
-  v.tool_start = Eigen::Vector3d(s.tool.start[0], s.tool.start[1], s.tool.start[2]);
-  v.tool_direction = Eigen::Vector3d(s.tool.direction[0], s.tool.direction[1], s.tool.direction[2]);
-  v.tool_diameter = s.tool.shape == "cylinder" ? s.tool.diameter : (s.tool.shape == "blade" ? s.tool.blade_width : 0.0);
-  return v;
-}
+validation::Setup validation_setup(const io::Scenario& s) { return validation::setup_from_scenario(s); }
 
 int cmd_analyse(const std::filesystem::path& out_dir, bool quiet) {
   const std::filesystem::path resolved = out_dir / "scenario.resolved.toml";

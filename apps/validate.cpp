@@ -220,6 +220,7 @@ int cmd_validate(const ValidateOptions& o, const char* argv0) {
   std::vector<std::pair<std::string, std::string>> figures;
   std::string plot_note;
   if (!o.no_plots) {
+    for (const auto& f : kFigures) fs::remove(out / f.second, ec);  // no stale figure in the report
     const fs::path script = src / "scripts" / "plot_validation.py";
     std::vector<ChildJob> jobs(1);
     jobs[0].argv = {python_interpreter(), script.string(), out.string()};
