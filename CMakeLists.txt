@@ -12,7 +12,33 @@ endif()
 option(TEARLAB_TESTS "Build the test suite" ON)
 option(TEARLAB_BENCH "Build the benchmarks" ON)
 option(TEARLAB_NATIVE "Compile for the host CPU (-march=native)" ON)
-option(TEARLAB_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(TEARLAB_SANITIZE "Build with AddressSanitizer and UBSan (scripts/sanitize.sh, build-asan/)" OFF)
+option(TEARLAB_FUZZ "Build only the scenario parser and its libFuzzer target (clang; scripts/fuzz.sh, build-fuzz/)" OFF)
+
+# ---------------------------------------------------------------- fuzz build
+# The scenario parser (io/spec.cpp, io/scenario.cpp) with toml++ and fmt compiled in (header
+# only), all instrumented for libFuzzer, ASan and UBSan; nothing else of the project is built.
+if(TEARLAB_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "TEARLAB_FUZZ needs clang++ (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(TOMLPP REQUIRED tomlplusplus)
+  find_package(fmt REQUIRED)
+  add_library(tearlab_warnings INTERFACE)
+  target_compile_options(tearlab_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+  add_library(tearlab_flags INTERFACE)
+  set(TEARLAB_SAN -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_compile_options(tearlab_flags INTERFACE ${TEARLAB_SAN} -fsanitize=fuzzer-no-link -g)
+  target_link_options(tearlab_flags INTERFACE ${TEARLAB_SAN})
+  add_library(tearlab_toml INTERFACE)
+  target_include_directories(tearlab_toml SYSTEM INTERFACE ${TOMLPP_INCLUDE_DIRS})
+  target_compile_definitions(tearlab_toml INTERFACE TOML_HEADER_ONLY=1)
+  add_library(tearlab_fmt ALIAS fmt::fmt-header-only)
+  add_subdirectory(io)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 # ---------------------------------------------------------------- dependencies
 find_package(PkgConfig REQUIRED)
@@ -42,9 +68,22 @@ if(TEARLAB_NATIVE)
   target_compile_options(tearlab_flags INTERFACE -march=native)
 endif()
 if(TEARLAB_SANITIZE)
-  target_compile_options(tearlab_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  # every UBSan finding aborts (a report fails the test); ASan aborts by default
+  target_compile_options(tearlab_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                 -fno-sanitize-recover=undefined)
   target_link_options(tearlab_flags INTERFACE -fsanitize=address,undefined)
+  target_compile_definitions(tearlab_flags INTERFACE TEARLAB_SANITIZE=1)
 endif()
+# toml++: the shared library of the distribution, or (sanitizer build) compiled in from its
+# headers so that the parser is instrumented too.
+add_library(tearlab_toml INTERFACE)
+if(TEARLAB_SANITIZE)
+  target_include_directories(tearlab_toml SYSTEM INTERFACE ${TOMLPP_INCLUDE_DIRS})
+  target_compile_definitions(tearlab_toml INTERFACE TOML_HEADER_ONLY=1)
+else()
+  target_link_libraries(tearlab_toml INTERFACE PkgConfig::TOMLPP)
+endif()
+add_library(tearlab_fmt ALIAS fmt::fmt)
 
 # One library per folder; dependencies point one way:
 #   io, meshing, contact  <-  lattice, fem  <-  validation  <-  apps

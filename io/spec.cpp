@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <set>
 #include <sstream>
+#include <string>
 #include <toml++/toml.h>
 
 namespace tearlab::io {
@@ -28,12 +30,30 @@ std::string unit_of(Dim d, bool si) {
   return "-";
 }
 
+namespace {
+// The message of a SpecError is one line: control characters that come from the input (a key
+// or a string value with a newline in it, a file name) are written as C escapes.
+std::string one_line(const std::string& s) {
+  std::string o;
+  o.reserve(s.size());
+  for (const char ch : s) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (ch == '\n') o += "\\n";
+    else if (ch == '\r') o += "\\r";
+    else if (ch == '\t') o += "\\t";
+    else if (u < 0x20 || u == 0x7f) o += fmt::format("\\x{:02x}", u);
+    else o += ch;
+  }
+  return o;
+}
+}  // namespace
+
 SpecError::SpecError(std::string file, int line, std::string key, std::string reason)
     : std::runtime_error([&] {
         std::string loc = file;
         if (line > 0) loc += fmt::format(":{}", line);
-        if (key.empty()) return fmt::format("{}: {}", loc, reason);
-        return fmt::format("{}: key '{}': {}", loc, key, reason);
+        if (key.empty()) return one_line(fmt::format("{}: {}", loc, reason));
+        return one_line(fmt::format("{}: key '{}': {}", loc, key, reason));
       }()),
       file_(std::move(file)),
       line_(line),
@@ -254,6 +274,199 @@ std::string value_to_toml(const Value& v) {
   return std::visit(V{}, v);
 }
 
+// ------------------------------------------------------------------ ASCII view of the TOML text
+namespace {
+
+// toml++ 3.3.0 (Debian 12) has undefined behaviour on some non-ASCII code points: its
+// is_non_ascii_horizontal_whitespace() reaches __builtin_unreachable() for e.g. U+00A1-U+0499,
+// U+2E0E-U+3207 and U+FB06-U+FEFE wherever the parser asks whether the character is whitespace
+// (after '=', in table headers, after a line-ending backslash of a multi-line string, ...;
+// upstream marzer/tomlplusplus#190, #295). The parser is therefore only ever given ASCII: this
+// pass rewrites the text into an equivalent ASCII TOML document, line for line, so that the line
+// numbers of messages are unchanged:
+//   * in basic strings ("..." and """...""") every non-ASCII character becomes its escape
+//     \uXXXX or \UXXXXXXXX (same value);
+//   * a literal string ('...' or '''...''') that holds non-ASCII characters becomes the basic
+//     string of the same value (\ and " escaped, the others as above);
+//   * in comments non-ASCII characters become '?' (comments carry no value);
+//   * a leading byte-order mark is dropped;
+//   * anywhere else (bare keys, values) a non-ASCII character is an error, as it is in TOML, and
+//     so are invalid UTF-8 and a backslash followed by a non-ASCII character.
+// Throws SpecError naming the line.
+class AsciiToml {
+ public:
+  AsciiToml(const std::string& text, const std::string& file) : t_(text), file_(file) {}
+
+  std::string run() {
+    out_.reserve(t_.size() + 16);
+    if (t_.compare(0, 3, "\xEF\xBB\xBF") == 0) p_ = 3;
+    while (p_ < t_.size()) {
+      const char ch = t_[p_];
+      if (ch == '#') {
+        comment();
+      } else if (ch == '"') {
+        basic(starts("\"\"\""));
+      } else if (ch == '\'') {
+        literal(starts("'''"));
+      } else if (static_cast<unsigned char>(ch) >= 0x80) {
+        const std::uint32_t c = decode();
+        throw error(fmt::format("TOML syntax error: character U+{:04X} outside a string or comment (keys and values "
+                                "are ASCII; quote them)",
+                                c));
+      } else {
+        put(ch);
+      }
+    }
+    return out_;
+  }
+
+ private:
+  bool starts(const char* s) const { return t_.compare(p_, std::char_traits<char>::length(s), s) == 0; }
+  void put(char ch) {
+    if (ch == '\n') ++line_;
+    out_ += ch;
+    ++p_;
+  }
+  SpecError error(const std::string& why) const { return SpecError(file_, line_, "", why); }
+
+  // Decodes the UTF-8 sequence at p_ (strict: no overlong forms, surrogates or values above
+  // U+10FFFF) and advances past it.
+  std::uint32_t decode() {
+    const auto b = [&](std::size_t i) { return p_ + i < t_.size() ? static_cast<unsigned char>(t_[p_ + i]) : 0u; };
+    const unsigned b0 = b(0);
+    int n = 0;
+    std::uint32_t c = 0;
+    unsigned lo = 0x80, hi = 0xBF;
+    if (b0 >= 0xC2 && b0 <= 0xDF) {
+      n = 1;
+      c = b0 & 0x1F;
+    } else if (b0 >= 0xE0 && b0 <= 0xEF) {
+      n = 2;
+      c = b0 & 0x0F;
+      if (b0 == 0xE0) lo = 0xA0;
+      if (b0 == 0xED) hi = 0x9F;
+    } else if (b0 >= 0xF0 && b0 <= 0xF4) {
+      n = 3;
+      c = b0 & 0x07;
+      if (b0 == 0xF0) lo = 0x90;
+      if (b0 == 0xF4) hi = 0x8F;
+    } else {
+      throw error(fmt::format("invalid UTF-8 (byte 0x{:02X})", b0));
+    }
+    for (int i = 1; i <= n; ++i) {
+      const unsigned bi = b(static_cast<std::size_t>(i));
+      if (bi < (i == 1 ? lo : 0x80u) || bi > (i == 1 ? hi : 0xBFu))
+        throw error(fmt::format("invalid UTF-8 (byte 0x{:02X} after 0x{:02X})", bi, b0));
+      c = (c << 6) | (bi & 0x3F);
+    }
+    p_ += static_cast<std::size_t>(n) + 1;
+    return c;
+  }
+  static std::string escape(std::uint32_t c) {
+    return c <= 0xFFFF ? fmt::format("\\u{:04X}", c) : fmt::format("\\U{:08X}", c);
+  }
+
+  void comment() {
+    while (p_ < t_.size() && t_[p_] != '\n') {
+      if (static_cast<unsigned char>(t_[p_]) >= 0x80) {
+        decode();
+        out_ += '?';
+      } else {
+        put(t_[p_]);
+      }
+    }
+  }
+
+  // "..." or """...""" (p_ at the opening quote).
+  void basic(bool multi) {
+    out_.append(multi ? "\"\"\"" : "\"");
+    p_ += multi ? 3 : 1;
+    while (p_ < t_.size()) {
+      const char ch = t_[p_];
+      if (ch == '\\') {
+        put(ch);
+        if (p_ < t_.size()) {
+          if (static_cast<unsigned char>(t_[p_]) >= 0x80)
+            throw error("TOML syntax error: a backslash followed by a non-ASCII character is no escape sequence");
+          put(t_[p_]);
+        }
+      } else if (ch == '"') {
+        if (!multi) {
+          put(ch);
+          return;
+        }
+        std::size_t n = 0;
+        while (p_ + n < t_.size() && t_[p_ + n] == '"') ++n;
+        for (std::size_t i = 0; i < n; ++i) put('"');
+        if (n >= 3) return;  // the closing delimiter (up to two quotes before it belong to the string)
+      } else if (ch == '\n' && !multi) {
+        return;  // unterminated: the TOML parser reports it
+      } else if (static_cast<unsigned char>(ch) >= 0x80) {
+        out_ += escape(decode());
+      } else {
+        put(ch);
+      }
+    }
+  }
+
+  // '...' or '''...''' (p_ at the opening quote): copied as it is when ASCII, else rewritten as
+  // the basic string of the same value.
+  void literal(bool multi) {
+    const std::size_t open = multi ? 3 : 1;
+    std::size_t q = p_ + open, end = std::string::npos, close = 0;
+    while (q < t_.size()) {
+      if (t_[q] == '\'') {
+        if (!multi) {
+          end = q;
+          close = 1;
+          break;
+        }
+        std::size_t n = 0;
+        while (q + n < t_.size() && t_[q + n] == '\'') ++n;
+        if (n >= 3) {
+          end = q + n - 3;  // up to two quotes before the closing delimiter belong to the string
+          close = 3;
+          break;
+        }
+        q += n;
+        continue;
+      }
+      if (t_[q] == '\n' && !multi) break;
+      ++q;
+    }
+    if (end == std::string::npos) end = q;  // unterminated: copied for the TOML parser to report
+    bool ascii = true;
+    for (std::size_t i = p_ + open; i < end && ascii; ++i) ascii = static_cast<unsigned char>(t_[i]) < 0x80;
+    if (ascii) {
+      while (p_ < end + close) put(t_[p_]);
+      return;
+    }
+    out_.append(multi ? "\"\"\"" : "\"");
+    p_ += open;
+    while (p_ < end) {
+      const char ch = t_[p_];
+      if (ch == '\\' || ch == '"') {
+        out_ += '\\';
+        put(ch);
+      } else if (static_cast<unsigned char>(ch) >= 0x80) {
+        out_ += escape(decode());
+      } else {
+        put(ch);
+      }
+    }
+    if (close > 0) out_.append(multi ? "\"\"\"" : "\"");
+    p_ = end + close;
+  }
+
+  const std::string& t_;
+  const std::string& file_;
+  std::string out_;
+  std::size_t p_ = 0;
+  int line_ = 1;
+};
+
+}  // namespace
+
 // ------------------------------------------------------------------ Spec
 Spec::Spec(std::vector<KeyDef> keys) : keys_(std::move(keys)) {
   for (std::size_t i = 0; i < keys_.size(); ++i) {
@@ -282,8 +495,9 @@ std::string Spec::suggest(const std::string& path) const {
 Resolved Spec::resolve(const std::string& toml_text, const std::string& file,
                        const std::vector<std::string>& overrides) const {
   toml::table root;
+  const std::string ascii = AsciiToml(toml_text, file).run();
   try {
-    root = toml::parse(std::string_view(toml_text), std::string_view(file));
+    root = toml::parse(std::string_view(ascii), std::string_view(file));
   } catch (const toml::parse_error& e) {
     throw SpecError(file, static_cast<int>(e.source().begin.line), "",
                     fmt::format("TOML syntax error: {}", e.description()));
@@ -359,9 +573,11 @@ Resolved Spec::resolve(const std::string& toml_text, const std::string& file,
     toml::table t;
     bool parsed = true;
     try {
-      t = toml::parse(std::string_view("v = " + text), std::string_view("--set"));
+      t = toml::parse(std::string_view(AsciiToml("v = " + text, "--set").run()), std::string_view("--set"));
     } catch (const toml::parse_error&) {
       parsed = false;
+    } catch (const SpecError&) {
+      parsed = false;  // not ASCII TOML: a bare word
     }
     if (!parsed) {
       if (def->type == ValueType::String || def->type == ValueType::Enum)

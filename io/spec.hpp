@@ -9,7 +9,8 @@
 // component is the key, the rest names the (sub-)table it lives in.
 //
 // Errors are reported as a single SpecError carrying file, line (0 when unknown),
-// key and reason; `what()` is the full one-line message.
+// key and reason; `what()` is the full one-line message (control characters of the input, e.g. a
+// newline in a key or a string value, are written as C escapes: \n, \r, \t, \xNN).
 
 #include <cstdint>
 #include <map>

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian packages tearlab needs, idempotently.
+# Installs the Debian packages tearlab needs, idempotently. Extra package names given as
+# arguments are installed too (scripts/fuzz.sh: clang and the libFuzzer runtime).
 # Checks each package with dpkg-query first; runs `apt-get update` only when
 # the package lists are missing, a package is unknown, or the first install fails.
 set -euo pipefail
@@ -12,6 +13,7 @@ PKGS=(
   libgtest-dev libbenchmark-dev
   python3-numpy python3-matplotlib python3-vtk9
 )
+PKGS+=("$@")
 
 missing=()
 for p in "${PKGS[@]}"; do

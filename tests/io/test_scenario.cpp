@@ -169,3 +169,70 @@ TEST(Scenario, SpecIsComplete) {
     EXPECT_NE(k.path.find('.'), std::string::npos);
   }
 }
+
+// A SpecError is one line whatever the input holds (control characters are escaped).
+TEST(Scenario, MessagesStayOnOneLine) {
+  for (const char* text : {"[sheet]\n\"len\\ngth\" = 1.0\n", "[sheet]\nclamped = [\"y0\\n\"]\n",
+                           "[tool]\nshape = \"cyl\\r\\u0001inder\"\n", "[sheet]\nclamped = [\"\\ty0\"]\n"}) {
+    SCOPED_TRACE(text);
+    try {
+      parse_scenario(text, "f.toml");
+      ADD_FAILURE() << "accepted";
+    } catch (const SpecError& e) {
+      const std::string msg = e.what();
+      EXPECT_EQ(msg.find_first_of("\n\r\x01"), std::string::npos) << msg;
+      EXPECT_EQ(msg.rfind("f.toml:2: key '", 0), 0u) << msg;
+    }
+  }
+}
+
+// The TOML parser (toml++ 3.3.0) is given ASCII only (io/spec.cpp): non-ASCII text keeps its
+// value in every kind of string, is ignored in comments and refused, with its line, elsewhere.
+TEST(Scenario, NonAsciiTextInStringsAndComments) {
+  const std::string e_acute = "\xC3\xA9", gamma = "\xCE\xB3", cjk = "\xE3\x80\x81", emoji = "\xF0\x9F\x98\x80";
+  const std::string text = "\xEF\xBB\xBF# \xCE\xB3 = fracture strain, \xC2\xA7 3\n"
+                           "[output]\n"
+                           "directory = \"r" + e_acute + "sultats/" + gamma + cjk + emoji + "\"\n"
+                           "[solver.fem]\n"
+                           "petsc_options = '''\n-a " + e_acute + "\\ 'x' ''\n" + gamma + "'''  # " + gamma + "\n"
+                           "[sheet]\n"
+                           "mesh_file = ''\n";
+  const auto s = parse_scenario(text, "u.toml");
+  EXPECT_EQ(s.output.directory, "r" + e_acute + "sultats/" + gamma + cjk + emoji);
+  EXPECT_EQ(s.fem.petsc_options, "-a " + e_acute + "\\ 'x' ''\n" + gamma);
+  EXPECT_EQ(s.resolved.line("solver.fem.petsc_options"), 5);
+  // a literal string, and the line-ending backslash of a multi-line basic string (toml++ #190)
+  EXPECT_EQ(parse_scenario("[output]\ndirectory = 'C:\\" + e_acute + "t\"e'\n", "u.toml").output.directory,
+            "C:\\" + e_acute + "t\"e");
+  EXPECT_EQ(parse_scenario("[output]\ndirectory = \"\"\"\\\n   \xC2\xA7x\"\"\"\n", "u.toml").output.directory, "\xC2\xA7x");
+  // the round trip through the resolved file
+  EXPECT_EQ(parse_scenario(tearlab::io::resolved_toml(s), "u.toml").resolved.values, s.resolved.values);
+  // refused: outside strings, invalid UTF-8, an escape of a non-ASCII character
+  const std::vector<std::pair<std::string, int>> bad = {
+      {"[sheet]\nlength = " + e_acute + "\n", 2},
+      {"[sheet]\n" + e_acute + " = 1\n", 2},
+      {"[outp\xEF\xBB\xB6]\n", 1},
+      {"\n\n[output]\ndirectory = \"a\xC3\"\n", 4},
+      {"# \xED\xA0\x80 (a surrogate)\n", 1},
+      {"[output]\ndirectory = \"\"\"\\" + e_acute + "\"\"\"\n", 2},
+  };
+  for (const auto& [t, line] : bad) {
+    SCOPED_TRACE(t);
+    try {
+      parse_scenario(t, "u.toml");
+      ADD_FAILURE() << "accepted";
+    } catch (const SpecError& e) {
+      EXPECT_EQ(e.line(), line) << e.what();
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+    }
+  }
+  // --set: a non-ASCII bare word is a string
+  EXPECT_EQ(parse_scenario("", "u.toml", {"output.directory=" + e_acute}).output.directory, e_acute);
+}
+
+// The fuzz dictionary (tests/fuzz/scenario.dict) knows every key of the spec.
+TEST(Scenario, FuzzDictionaryListsEveryKey) {
+  const std::string dict = slurp(fs::path(TEARLAB_SOURCE_DIR) / "tests" / "fuzz" / "scenario.dict");
+  for (const auto& k : tearlab::io::scenario_spec().keys())
+    EXPECT_NE(dict.find("\"" + k.path + "\""), std::string::npos) << k.path;
+}
