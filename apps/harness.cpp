@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -81,8 +82,21 @@ pid_t spawn(const ChildJob& job) {
   ::_exit(127);
 }
 
+// FNV-1a, 64 bit: a change of the base scenario file changes the identity of its runs.
+std::uint64_t fnv1a(const std::string& bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string read_text(const fs::path& p);
+
 std::string identity(const SolverRun& r) {
   std::string s = "scenario " + fs::absolute(r.scenario).lexically_normal().string() + "\n";
+  s += fmt::format("scenario_fnv1a {:016x}\n", fnv1a(read_text(r.scenario)));
   for (const auto& x : r.sets) s += "set " + x + "\n";
   s += "solver " + r.solver + "\nthreads " + std::to_string(r.threads) + "\n";
   return s;
@@ -280,7 +294,10 @@ bool finish(SolverRun& r) {
     r.reason = "not started (the harness was stopped)";
     return false;
   }
-  if (j.exit_code == 0 && summary_status(r.dir) == "ok") {
+  // exit 0 and a summary that does not say otherwise (a solver may leave exit_status out)
+  const std::string st = summary_status(r.dir);
+  std::error_code ec;
+  if (j.exit_code == 0 && fs::exists(r.dir / "history.csv", ec) && (st == "ok" || st.empty())) {
     r.status = SolverRun::Status::ok;
     r.reason.clear();
     return false;
@@ -301,7 +318,8 @@ bool finish(SolverRun& r) {
   else if (j.signal != 0)
     r.reason = fmt::format("killed by signal {}", j.signal);
   else if (j.exit_code == 0)
-    r.reason = "exit code 0 but summary.json does not say exit_status \"ok\"";
+    r.reason = !fs::exists(r.dir / "history.csv", ec) ? std::string("exit code 0 but no history.csv")
+                                                      : "exit code 0 but summary.json says exit_status \"" + st + "\"";
   else
     r.reason = fmt::format("exit code {}{}", j.exit_code, err.empty() ? "" : ": " + err);
   return false;

@@ -5,14 +5,15 @@
 //
 // Layout under a harness directory H:
 //   H/logs/<name>.log   stdout and stderr of the child
-//   H/logs/<name>.cmd   the run's identity: scenario, overrides, solver, threads (one per line)
+//   H/logs/<name>.cmd   the run's identity: scenario path and a hash of its content, overrides,
+//                       solver, threads (one per line)
 //   <run dir>           the output directory of `tearlab run` (README.md "Outputs")
 // Reuse (without --fresh): a run whose <name>.cmd equals the new identity is
 //   * reused as it is when its summary.json says exit_status "ok";
 //   * continued with `tearlab resume` when it says "interrupted" and checkpoint.bin exists
 //     (a resume refused as bad input falls back to a fresh run);
 //   * run again with --overwrite otherwise.
-// Outcome of a child: exit 0 with summary "ok": ok; exit 2 (bad input, e.g. a solver that this
+// Outcome of a child: exit 0 with history.csv and a summary.json exit_status "ok" (or none): ok; exit 2 (bad input, e.g. a solver that this
 // build refuses): not run, with the child's one-line error as the reason; anything else
 // (another exit code, a signal, the time limit): failed, with the reason.
 // Signals: SIGINT/SIGTERM to the harness start no new child, pass SIGTERM on once to each running

@@ -15,7 +15,7 @@
 //       quick: D ∈ {6, 12} h × r ∈ {1, 1/4}
 //       full : D ∈ {6, 12, 25, 50} h × r ∈ {inf, 1, 1/2, 1/4, 1/10, 1/40}
 //   blade (Fig. 3): validation/cases/blade.toml, σ_y/E = γ_s/20, blade tilted 45° over a substrate,
-//     notch as wide as the blade; widths quick {10, 15} h (sheet 120 h × 50 h),
+//     notch as wide as the blade; widths quick {10, 15} h (sheet 120 h × 50 h, travel 70 h),
 //     full {10, 15, 20, 30} h (sheet 240 h × 100 h, notch 20 h, travel 180 h, speed 0.02 c).
 //   cone (Fig. 4): validation/cases/cone.toml, frictionless 45° cone, clamped sheet;
 //     r = 1/20 (four petals) and r = inf (brittle perforation force F = 5.66 Γ h);

@@ -167,7 +167,7 @@ std::vector<ReferenceEntry> reference_keys(const RunMetrics& m) {
   }
   keys.push_back(e("force.peak_push", K::relative, 0.25));
   keys.push_back(e("force.mean_push", K::relative, 0.2));
-  keys.push_back(e("toughness.Gamma", K::relative, single ? 0.25 : 0.5));
+  keys.push_back(e("toughness.Gamma", K::relative, single ? 0.35 : 0.5));
   return keys;
 }
 

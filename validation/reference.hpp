@@ -14,7 +14,9 @@
 //
 // Keys recorded by make_reference() (reference_keys()), with n = crack.count of the run:
 //   every run:         morphology (exact); crack.count (abs 0 if n <= 1, else abs 1);
-//                      crack.total_length and toughness.Gamma (rel 0.25 if n <= 1, else rel 0.5);
+//                      crack.total_length (rel 0.25 if n <= 1, else rel 0.5);
+//                      toughness.Gamma (rel 0.35 if n <= 1, else rel 0.5: Γ = dissipation / ℓ h
+//                      carries the spread of ℓ);
 //                      force.peak_push (rel 0.25); force.mean_push (rel 0.2)
 //   oscillatory:       oscillation.amplitude (rel 0.5); oscillation.wavelength (rel 0.5 with >= 4
 //                      side changes, else rel 1: λ from two or three crossings is a rough number)

@@ -136,4 +136,30 @@ TEST_F(CompareCli, BadInputIsExitCodeTwo) {
   EXPECT_NE(r.out.find("[golden]"), std::string::npos);
 }
 
+TEST_F(CompareCli, ValidateStopsAtTheTimeLimitAndResumes) {
+  // the brittle cone case (seconds) with a 2 s limit: SIGTERM, the lattice checkpoints and stops
+  const std::string v = "validate --quick --cases cone_rinf --solvers lattice --no-plots --out " + (dir_ / "v").string();
+  const Result first = run_cli(v + " --case-timeout 2", dir_ / "cli");
+  EXPECT_EQ(first.code, 1) << first.out << first.err;  // a lattice run failed
+  EXPECT_NE(first.out.find("stopped at the time limit of 2 s"), std::string::npos) << first.out;
+  const fs::path run = dir_ / "v" / "runs" / "cone_rinf" / "lattice";
+  const bool interrupted =
+      fs::exists(run / "summary.json") &&
+      tearlab::io::read_json_file(run / "summary.json").value("exit_status", "") == "interrupted";
+  // the next call continues (or, stopped before the first step, reruns) it to the end
+  const Result second = run_cli(v, dir_ / "cli");
+  EXPECT_EQ(second.code, 0) << second.out << second.err;
+  EXPECT_EQ(tearlab::io::read_json_file(run / "summary.json")["exit_status"], "ok");
+  const std::string log = slurp(dir_ / "v" / "logs" / "cone_rinf.lattice.log");
+  if (interrupted) {
+    EXPECT_NE(log.find("tearlab resume"), std::string::npos) << log;
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "v" / "report.md"));
+  EXPECT_TRUE(fs::exists(run / "metrics.json"));
+  // a third call reuses the finished run
+  const Result third = run_cli(v, dir_ / "cli");
+  EXPECT_EQ(third.code, 0);
+  EXPECT_NE(third.out.find("cone_rinf.lattice: reusing the finished run"), std::string::npos) << third.out;
+}
+
 }  // namespace
