@@ -6,6 +6,7 @@ add_library(tearlab_lattice
   dynamics.cpp
   solver.cpp
   checkpoint.cpp
+  guards.cpp
 )
 add_library(tearlab::lattice ALIAS tearlab_lattice)
 target_include_directories(tearlab_lattice PUBLIC ${PROJECT_SOURCE_DIR})

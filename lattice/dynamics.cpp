@@ -143,6 +143,7 @@ EnergyBudget Dynamics::budget() const {
   b.friction = tool_r_.friction_loss + sub_r_.friction_loss;
   b.contact_damping = tool_r_.damping_loss + sub_r_.damping_loss;
   b.tool_work = tool_r_.work;
+  b.substrate_work = sub_r_.work;
   b.initial = initial_;
   return b;
 }

@@ -18,9 +18,10 @@
 // The energy it removes is booked exactly (the drop of kinetic energy).
 //
 // Energy budget (all cumulative from t = 0, [E h^3]):
-//   tool work W_tool = E_elastic (bonds + repulsion + contact springs) + E_kinetic
+//   tool work W_tool (+ substrate work, 0 for the static substrate)
+//                    = E_elastic (bonds + repulsion + contact springs) + E_kinetic
 //                      + W_plastic + E_fracture + W_damping + W_friction (+ contact dashpots)
-// balance error = E_stored(0) + W_tool - (right-hand side), reported relative to W_tool.
+// balance error = E_stored(0) + W_tool (+ W_substrate) - (right-hand side), reported relative to W_tool.
 
 #include <Eigen/Core>
 #include <optional>
@@ -51,10 +52,12 @@ struct EnergyBudget {
   double repulsion = 0, contact_stored = 0, kinetic = 0;
   double plastic = 0, fracture = 0, damping = 0, friction = 0, contact_damping = 0;
   double tool_work = 0;
+  double substrate_work = 0;  ///< work of the substrate on the sheet (0: it does not move)
   double initial = 0;  ///< stored energy at t = 0 (e.g. a tool placed touching the sheet)
   double stored() const { return elastic.total() + repulsion + contact_stored + kinetic; }
   double dissipated() const { return plastic + fracture + damping + friction + contact_damping; }
-  double balance_error() const { return initial + tool_work - stored() - dissipated(); }
+  double external_work() const { return tool_work + substrate_work; }
+  double balance_error() const { return initial + external_work() - stored() - dissipated(); }
 };
 
 struct BreakEvent {

@@ -7,6 +7,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <optional>
+#include <vector>
+#include <stdexcept>
 #include <string_view>
 
 #include "io/csv_writer.hpp"
@@ -74,6 +77,43 @@ DynamicsParams dynamics_from_scenario(const io::Scenario& s, const Model& m) {
   const double extra = 6 * p.k_rep + p.tool_contact.kn + p.substrate_contact.kn;
   p.dt = s.lattice.dt_factor * critical_time_step(m, extra);
   return p;
+}
+
+BlowUpError::BlowUpError(const std::string& what, BlowUp blow_up, fs::path last_good_frame,
+                         std::int64_t last_good_step, double last_good_time)
+    : std::runtime_error(what),
+      blow_up_(std::move(blow_up)),
+      last_good_frame_(std::move(last_good_frame)),
+      last_good_step_(last_good_step),
+      last_good_time_(last_good_time) {}
+
+FaultInjection parse_fault_injection(const std::string& text) {
+  auto bad = [&text]() {
+    return std::invalid_argument("TEARLAB_TEST_FAULT: '" + text +
+                                 "' is not one of dt_scale=X (X > 0), energy@STEP, nan@STEP (STEP >= 0)");
+  };
+  auto number = [&](const std::string& t, bool integer) {
+    if (t.empty()) throw bad();
+    char* end = nullptr;
+    const double v = integer ? static_cast<double>(std::strtoll(t.c_str(), &end, 10)) : std::strtod(t.c_str(), &end);
+    if (end == t.c_str() || *end != '\0' || !std::isfinite(v)) throw bad();
+    return v;
+  };
+  FaultInjection f;
+  if (text.rfind("dt_scale=", 0) == 0) {
+    f.kind = FaultInjection::Kind::dt_scale;
+    f.dt_scale = number(text.substr(9), false);
+    if (!(f.dt_scale > 0)) throw bad();
+  } else if (text.rfind("energy@", 0) == 0 || text.rfind("nan@", 0) == 0) {
+    const bool energy = text[0] == 'e';
+    f.kind = energy ? FaultInjection::Kind::energy : FaultInjection::Kind::nan_velocity;
+    const double step = number(text.substr(energy ? 7 : 4), true);
+    if (step < 0) throw bad();
+    f.step = static_cast<std::int64_t>(step);
+  } else {
+    throw bad();
+  }
+  return f;
 }
 
 namespace {
@@ -189,13 +229,102 @@ void keep_crack_rows_until(const fs::path& path, double t_keep) {
   if (dropped) io::atomic_write_file(path, kept);
 }
 
+// Removes OUT/frames/last_good_*.vtu left by an earlier run of the directory.
+void remove_last_good_frames(const fs::path& frames_dir) {
+  std::error_code ec;
+  if (!fs::is_directory(frames_dir, ec)) return;
+  std::vector<fs::path> old;
+  for (const auto& e : fs::directory_iterator(frames_dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("last_good_", 0) == 0 && e.path().extension() == ".vtu") old.push_back(e.path());
+  }
+  for (const fs::path& f : old) fs::remove(f, ec);
+}
+
+// The state of the last check that passed, enough to write its frame (make_frame) once a later
+// check fails: the sites' X, V, W, Q (104 bytes per site) and, when the material can yield, a
+// copy of the bonds (plastic flow moves their rest state; ~210 bytes per bond). Without
+// plasticity the bonds change only by breaking, which does not touch their rest state: the
+// bonds of the last good state are then the current ones with the breaks after it undone.
+struct LastGoodState {
+  std::int64_t step = -1;
+  double time = 0;
+  Eigen::Matrix3Xd X, V, W;
+  Eigen::Matrix4Xd Q;
+  std::vector<Bond> bonds;
+  bool copy_bonds = false;
+
+  explicit LastGoodState(const Model& m) : copy_bonds(std::isfinite(m.limits.yield_strain)) {}
+  void capture(const Model& m, std::int64_t at_step, double at_time) {
+    step = at_step;
+    time = at_time;
+    X = m.X;
+    V = m.V;
+    W = m.W;
+    Q = m.Q;
+    if (copy_bonds) bonds = m.bonds;
+  }
+  // Puts the captured state back into `m` (the run is over when this is called).
+  void restore_into(Model& m) const {
+    m.X = X;
+    m.V = V;
+    m.W = W;
+    m.Q = Q;
+    update_rotation_cache(m);
+    if (copy_bonds) {
+      m.bonds = bonds;
+    } else {
+      for (Bond& b : m.bonds)
+        if (b.broken() && b.break_time > time) {
+          b.mode = 0;
+          b.break_time = -1;
+        }
+    }
+  }
+};
+
+// Applies an energy or NaN fault (FaultInjection) to the model of `dyn`.
+void apply_fault(const FaultInjection& f, Dynamics& dyn) {
+  Model& m = dyn.model();
+  if (f.kind == FaultInjection::Kind::nan_velocity) {
+    for (int k = m.n / 2; k < m.n; ++k)
+      if (!m.fixed[static_cast<std::size_t>(k)]) {
+        m.V(0, k) = std::numeric_limits<double>::quiet_NaN();
+        return;
+      }
+    return;
+  }
+  if (f.kind != FaultInjection::Kind::energy) return;
+  const EnergyBudget b = dyn.budget();
+  const double h = m.material.h;
+  const double target = 10 * (std::abs(b.stored()) + std::abs(b.external_work()) + std::abs(b.initial)) +
+                        1e-3 * m.material.E * h * h * h * m.n;
+  double mass = 0, pz = 0;
+  for (int k = 0; k < m.n; ++k)
+    if (!m.fixed[static_cast<std::size_t>(k)]) {
+      mass += m.mass[k];
+      pz += m.mass[k] * m.V(2, k);
+    }
+  if (!(mass > 0)) return;
+  // 1/2 M u^2 = target and u along the momentum: the kinetic energy rises by at least `target`
+  const double u = std::copysign(std::sqrt(2 * target / mass), pz);
+  for (int k = 0; k < m.n; ++k)
+    if (!m.fixed[static_cast<std::size_t>(k)]) m.V(2, k) += u;
+}
+
 }  // namespace
 
 LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat, const fs::path& out_dir,
                              io::RunLog& log, const LatticeRunOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
+  FaultInjection fault = opt.fault;
+  if (fault.kind == FaultInjection::Kind::none)
+    if (const char* env = std::getenv("TEARLAB_TEST_FAULT"); env != nullptr && *env != '\0')
+      fault = parse_fault_injection(env);
   Model m = model_from_scenario(s, lat);
-  Dynamics dyn(m, dynamics_from_scenario(s, m));
+  DynamicsParams params = dynamics_from_scenario(s, m);
+  if (fault.kind == FaultInjection::Kind::dt_scale) params.dt *= fault.dt_scale;
+  Dynamics dyn(m, std::move(params));
   const DynamicsParams& p = dyn.params();
   const double c = std::sqrt(s.material.E / s.material.density);
   const double h = s.sheet.thickness;
@@ -228,6 +357,12 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
                        p.dt * c / h, u_time(s), s.lattice.dt_factor, s.lattice.damping, total_steps, s.tool.travel,
                        s.tool.speed / c));
   log.info(fmt::format("OpenMP threads: {}", omp_get_max_threads()));
+  if (fault.kind != FaultInjection::Kind::none)
+    log.warn(fmt::format("fault injection active (TEARLAB_TEST_FAULT / LatticeRunOptions::fault: {}): this run "
+                         "tests the blow-up guards",
+                         fault.kind == FaultInjection::Kind::dt_scale ? fmt::format("dt_scale={}", fault.dt_scale)
+                         : fault.kind == FaultInjection::Kind::energy ? fmt::format("energy@{}", fault.step)
+                                                                      : fmt::format("nan@{}", fault.step)));
 
   // On resume the outputs keep what they hold up to the checkpoint time and grow from there.
   const double keep_until = opt.resume ? dyn.time() : std::numeric_limits<double>::infinity();
@@ -250,9 +385,9 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
                       crack_comments, opt.resume);
   io::PvdSeries series = opt.resume ? io::PvdSeries::reopen(out_dir, "series", keep_until)
                                     : io::PvdSeries(out_dir, "series");
+  remove_last_good_frames(series.frames_dir());
 
-  auto write_history = [&]() {
-    const EnergyBudget b = dyn.budget();
+  auto write_history = [&](const EnergyBudget& b) {
     const Eigen::Vector3d F = dyn.tool_reaction().force;
     hist.write_row({dyn.time(), p.tool->travelled(dyn.time()), F.x(), F.y(), F.z(), b.elastic.axial, b.elastic.shear,
                     b.elastic.bending, b.elastic.torsion, b.repulsion, b.contact_stored, b.kinetic, b.plastic,
@@ -266,20 +401,58 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
       crack.write_row({mid.x(), mid.y(), mid.z(), e.time, p.tool->travelled(e.time), static_cast<double>(e.mode)});
     }
   };
-  auto check_state = [&]() {
-    for (int k = 0; k < m.n; ++k) {
-      if (!m.X.col(k).allFinite() || !m.V.col(k).allFinite())
-        throw std::runtime_error(fmt::format("blow-up at step {} (t = {:.6g}): site {} has a non-finite {}",
-                                             dyn.steps(), dyn.time(), k,
-                                             m.X.col(k).allFinite() ? "velocity" : "position"));
-      if ((m.X.col(k) - m.X_ref.col(k)).norm() > 10 * (s.sheet.length + s.sheet.width))
-        throw std::runtime_error(fmt::format("blow-up at step {} (t = {:.6g}): site {} moved {:.3g} from its reference",
-                                             dyn.steps(), dyn.time(), k, (m.X.col(k) - m.X_ref.col(k)).norm()));
+  // Blow-up guards (lattice/guards.hpp) and the frame of the last state that passed.
+  GuardLimits limits = default_guard_limits(m, s.sheet.length, s.sheet.width);
+  limits.length_unit = ul;
+  limits.energy_unit = ue;
+  limits.time_unit = ut;
+  BlowUpGuard guard(limits);
+  LastGoodState last_good(m);
+  std::int64_t checked_step = -1;
+  bool fault_pending = fault.kind == FaultInjection::Kind::energy || fault.kind == FaultInjection::Kind::nan_velocity;
+  auto fail = [&](const BlowUp& bad) {
+    log.end_progress();
+    fs::path frame;
+    std::string where = "; no earlier state passed the checks, no last good frame";
+    if (last_good.step >= 0) {
+      const fs::path f = series.frames_dir() / fmt::format("last_good_{:06d}.vtu", guard.last_good_step());
+      try {
+        last_good.restore_into(m);
+        io::write_vtu(f, make_frame(s, m, last_good.time));
+        frame = f;
+        where = fmt::format("; last good state (step {}, t = {:.6g} {}) written to {}", guard.last_good_step(),
+                            guard.last_good_time(), ut, f.string());
+        log.warn(fmt::format("blow-up: the last state that passed the checks (step {}, t = {:.6g} {}) is in {}",
+                             guard.last_good_step(), guard.last_good_time(), ut, f.string()));
+      } catch (const std::exception& e) {
+        where = fmt::format("; the last good frame could not be written: {}", e.what());
+      }
     }
+    throw BlowUpError(bad.message + where, bad, frame, guard.last_good_step(), guard.last_good_time());
+  };
+  // Checks the current state once per step; returns its budget. A state that passes becomes the
+  // last good frame.
+  EnergyBudget checked_budget;
+  double guard_s = 0;  // wall time of the checks (budget, guards, snapshot)
+  auto guard_check = [&]() -> const EnergyBudget& {
+    if (checked_step == dyn.steps()) return checked_budget;
+    if (fault_pending && dyn.steps() >= fault.step) {
+      fault_pending = false;
+      apply_fault(fault, dyn);
+      log.warn(fmt::format("fault injected at step {}", dyn.steps()));
+    }
+    const auto c0 = std::chrono::steady_clock::now();
+    checked_budget = dyn.budget();
+    if (const std::optional<BlowUp> bad = guard.check(dyn, checked_budget)) fail(*bad);
+    checked_step = dyn.steps();
+    last_good.capture(m, dyn.steps(), dyn.time());
+    guard_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+    return checked_budget;
   };
   const double ckpt_wall_s = s.output.checkpoint_minutes * 60.0;
   auto last_ckpt = std::chrono::steady_clock::now();
   auto write_ckpt = [&](const char* why) {
+    guard_check();  // never checkpoint a state that fails
     const auto w0 = std::chrono::steady_clock::now();
     write_checkpoint(opt.checkpoint_file, opt.scenario_hash, dyn, loop);
     last_ckpt = std::chrono::steady_clock::now();
@@ -289,9 +462,12 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
                          opt.checkpoint_file.string(), std::chrono::duration<double>(last_ckpt - w0).count()));
   };
 
-  if (!opt.resume) {
-    series.add(make_frame(s, m, 0));
-    write_history();
+  {
+    const EnergyBudget& b0 = guard_check();  // the first state: the energy reference, the first good frame
+    if (!opt.resume) {
+      series.add(make_frame(s, m, dyn.time()));
+      write_history(b0);
+    }
   }
   const auto loop0 = std::chrono::steady_clock::now();
   const std::int64_t updates0 = loop.intact_bond_updates;
@@ -304,22 +480,36 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
       if (checkpointing) write_ckpt("stop requested");
       break;
     }
-    dyn.step();
+    try {
+      dyn.step();
+    } catch (const std::exception& e) {
+      // A step that fails on a wild state (the neighbour search refuses non-finite or
+      // astronomically spread positions) is a blow-up when the guards see one: report it as such.
+      if (std::optional<BlowUp> bad = guard.check(dyn, dyn.budget())) {
+        bad->message += fmt::format(" (the time step itself failed: {})", e.what());
+        fail(*bad);
+      }
+      throw;
+    }
     loop.intact_bond_updates += static_cast<std::int64_t>(m.bonds.size()) - dyn.broken_count();
     write_breaks();
     const double trav = p.tool->travelled(dyn.time());
     const bool last = dyn.steps() >= total_steps;
-    if (trav >= loop.next_history - 1e-12 || last) {
-      check_state();
-      write_history();
+    const bool history_due = trav >= loop.next_history - 1e-12 || last;
+    const bool frame_due = trav >= loop.next_frame - 1e-12 || last;
+    if (history_due || frame_due) {
+      const EnergyBudget& b = guard_check();
+      if (history_due) write_history(b);
+    }
+    if (history_due) {
       loop.next_history = (std::floor(trav / s.output.history_interval + 1e-9) + 1) * s.output.history_interval;
       const Eigen::Vector3d F = dyn.tool_reaction().force;
       log.progress(static_cast<std::uint64_t>(dyn.steps()), static_cast<std::uint64_t>(total_steps),
                    fmt::format("travel {:.1f} F = ({:.3g}, {:.3g}, {:.3g}) broken {}", trav, F.x(), F.y(), F.z(),
                                dyn.broken_count()));
     }
-    if (trav >= loop.next_frame - 1e-12 || last) {
-      series.add(make_frame(s, m, dyn.time()));
+    if (frame_due) {
+      series.add(make_frame(s, m, dyn.time()));  // a state that has just passed the checks
       loop.next_frame = (std::floor(trav / s.output.frame_interval + 1e-9) + 1) * s.output.frame_interval;
     }
     if (checkpointing && !last) {
@@ -350,6 +540,7 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
   r.budget = dyn.budget();
   r.balance_error_relative =
       r.budget.tool_work != 0 ? std::abs(r.budget.balance_error()) / std::abs(r.budget.tool_work) : 0;
+  r.energy_guard = guard.energy_stats();
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (r.interrupted) {
     log.warn(fmt::format("stopped by signal {} at step {} of {} (t = {:.6g} {}); continue with: tearlab resume {}",
@@ -368,6 +559,9 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
       "plastic {:.6g} + fracture {:.6g} + damping {:.6g} + friction {:.6g}; error {:.3g} ({:.2f} % of the tool work)",
       ue, b.tool_work, b.elastic.total(), b.repulsion, b.contact_stored, b.kinetic, b.plastic, b.fracture, b.damping,
       b.friction + b.contact_damping, b.balance_error(), 100 * r.balance_error_relative));
+  log.info(fmt::format("blow-up guards: {} energy checks, largest rise of the mechanical energy above the work put "
+                       "in {:.3g} of the tolerance (step {}); checks and last-good snapshots {:.2f} s",
+                       r.energy_guard.checks, r.energy_guard.max_ratio, r.energy_guard.max_ratio_step, guard_s));
   if (r.balance_error_relative > 0.01)
     log.warn(fmt::format("energy balance error {:.2f} % exceeds 1 % of the tool work", 100 * r.balance_error_relative));
   return r;

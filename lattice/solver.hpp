@@ -8,6 +8,21 @@
 // (lattice/checkpoint.hpp) every output.checkpoint_interval of tool travel or
 // output.checkpoint_minutes of wall-clock time, whichever comes first, and when asked to stop.
 //
+// Blow-up guards (lattice/guards.hpp): at every history row, every frame and before every
+// checkpoint the state is checked for non-finite values, an energy jump (mechanical energy rising
+// by more than the tool and external forces put in, plus a tolerance) and a runaway displacement.
+// The state of the last check that passed is kept in memory (positions, velocities and
+// rotations: 104 bytes per site, a copy at each check; with a finite yield strain also the bonds,
+// ~210 bytes per bond, since plastic flow changes them; without, the bonds of that state are the
+// current ones with the later breaks undone). When a check fails, the frame of that state is
+// written to OUT/frames/last_good_<step, 6 digits>.vtu, beside the series (not listed in
+// series.pvd), the log says where, and run_lattice throws BlowUpError, whose one-line message
+// names the step, the quantity, its value, the site with its position and the last good frame.
+// A step that throws on a state the guards then refuse (e.g. the neighbour search on
+// astronomically spread positions) is reported the same way. A fresh or resumed run first
+// removes last_good_*.vtu files of an earlier run. Checkpoints are only written of states that
+// pass.
+//
 // Restart (LatticeRunOptions::resume): the run continues from the checkpoint bitwise identically
 // to the uninterrupted run (same OpenMP thread count); series.pvd is reopened keeping the frames
 // up to the checkpoint time, history.csv and crack_path.csv keep their rows up to it (time is
@@ -22,6 +37,7 @@
 #include "io/run_log.hpp"
 #include "io/scenario.hpp"
 #include "lattice/dynamics.hpp"
+#include "lattice/guards.hpp"
 
 namespace tearlab::meshing {
 struct Lattice;
@@ -40,7 +56,48 @@ struct LatticeRunResult {
   std::int64_t resumed_from_step = -1;  // step of the checkpoint it continued from (-1: fresh run)
   bool interrupted = false;           // stopped by the stop flag (a checkpoint was written)
   int stop_signal = 0;                // the flag's value then (the signal number)
+  EnergyGuardStats energy_guard;      // margin of the energy-jump check (lattice/guards.hpp)
 };
+
+/// A run stopped by a blow-up guard. what() is the one-line message (BlowUp::message plus where
+/// the last good frame went).
+class BlowUpError : public std::runtime_error {
+ public:
+  BlowUpError(const std::string& what, BlowUp blow_up, std::filesystem::path last_good_frame,
+              std::int64_t last_good_step, double last_good_time);
+  const BlowUp& blow_up() const { return blow_up_; }
+  /// The frame of the last state that passed (OUT/frames/last_good_NNNNNN.vtu); empty when none
+  /// could be written.
+  const std::filesystem::path& last_good_frame() const { return last_good_frame_; }
+  std::int64_t last_good_step() const { return last_good_step_; }
+  double last_good_time() const { return last_good_time_; }
+
+ private:
+  BlowUp blow_up_;
+  std::filesystem::path last_good_frame_;
+  std::int64_t last_good_step_;
+  double last_good_time_;
+};
+
+/// Fault injection, for the tests of the blow-up guards only (tests/lattice, tests/app). Set by
+/// LatticeRunOptions::fault or, when that is `none`, by the environment variable
+/// TEARLAB_TEST_FAULT (so that the tests can reach the command line tool):
+///   dt_scale=X   the time step is X times the scenario's from the start (X > 1: a genuinely
+///                unstable integration once X dt exceeds the stability limit);
+///   energy@N     at the first check at or after step N, every free site gets the same extra
+///                velocity along z, adding kinetic energy 10 (|E_mech| + |W_ext| + |E_stored(0)|)
+///                + 1e-3 E h^3 per site: an energy jump with finite, bounded state;
+///   nan@N        at the first check at or after step N, the velocity of a free site near the
+///                middle of the site list becomes NaN.
+/// A run with a fault says so in its log.
+struct FaultInjection {
+  enum class Kind { none, dt_scale, energy, nan_velocity };
+  Kind kind = Kind::none;
+  double dt_scale = 1;
+  std::int64_t step = 0;
+};
+/// Parses the TEARLAB_TEST_FAULT syntax above; throws std::invalid_argument naming the text.
+FaultInjection parse_fault_injection(const std::string& text);
 
 struct LatticeRunOptions {
   /// Checkpoint file (normally OUT/checkpoint.bin); empty: no checkpoints.
@@ -53,6 +110,8 @@ struct LatticeRunOptions {
   /// Polled at every step boundary (e.g. set by a SIGINT/SIGTERM handler to the signal number):
   /// when non-zero the run writes a checkpoint and returns with `interrupted` set.
   const volatile std::sig_atomic_t* stop_flag = nullptr;
+  /// Test hook (see FaultInjection); `none`: read TEARLAB_TEST_FAULT.
+  FaultInjection fault;
 };
 
 /// Model and dynamics parameters of a scenario (used by the solver and by tests).
@@ -60,7 +119,8 @@ Model model_from_scenario(const io::Scenario& s, const meshing::Lattice& lat);
 DynamicsParams dynamics_from_scenario(const io::Scenario& s, const Model& m);
 
 /// Runs the scenario to the end of the tool's travel (or until opt.stop_flag is set). Throws
-/// std::runtime_error on a blow-up, CheckpointError for a checkpoint that cannot be resumed.
+/// BlowUpError (a std::runtime_error) on a blow-up, CheckpointError for a checkpoint that cannot
+/// be resumed.
 /// A run that completes removes its checkpoint file (nothing is left to resume).
 LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
                              const std::filesystem::path& out_dir, io::RunLog& log,
