@@ -12,5 +12,5 @@ add_executable(tearlab
 target_include_directories(tearlab PRIVATE ${PROJECT_SOURCE_DIR})
 # compare / validate find validation/cases, validation/reference and scripts/ here (or $TEARLAB_SOURCE_DIR)
 target_compile_definitions(tearlab PRIVATE TEARLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(tearlab PRIVATE tearlab::io tearlab::meshing tearlab::lattice tearlab::validation
+target_link_libraries(tearlab PRIVATE tearlab::io tearlab::meshing tearlab::lattice tearlab::fem tearlab::validation
   CLI11::CLI11 fmt::fmt OpenMP::OpenMP_CXX tearlab_warnings tearlab_flags)

@@ -13,6 +13,8 @@
 #include "apps/sheet_setup.hpp"
 #include "io/json_summary.hpp"
 #include "io/vtk_writer.hpp"
+#include "fem/petsc_newton.hpp"
+#include "fem/scenario_run.hpp"
 #include "lattice/checkpoint.hpp"
 #include "lattice/solver.hpp"
 #include "meshing/stats.hpp"
@@ -55,12 +57,24 @@ class StopSignals {
 
 }  // namespace
 
-// What the lattice solver cannot run: bad input (exit code 2) naming the key.
+namespace {
+
+// What the FEM solver cannot run: bad input (exit code 2) naming the key.
+void check_fem_scenario(const io::Scenario& s) {
+  if (s.fem.quadrature == "simpson" && s.fem.layers % 2 == 0)
+    throw io::SpecError(s.source_file, s.resolved.line("solver.fem.layers"), "solver.fem.layers",
+                        fmt::format("Simpson's rule through the thickness needs an odd number of layers, got {}",
+                                    s.fem.layers));
+}
+
+}  // namespace
+
+// What the scenario's solver cannot run: bad input (exit code 2) naming the key.
 void check_lattice_scenario(const io::Scenario& s) {
-  if (s.solver_kind != "lattice")
-    throw io::SpecError(s.source_file, s.resolved.line("solver.kind"), "solver.kind",
-                        fmt::format("the \"{}\" solver is not part of this build of tearlab (available: lattice)",
-                                    s.solver_kind));
+  if (s.solver_kind == "fem") {
+    check_fem_scenario(s);
+    return;
+  }
   if (s.material.nu < 0.227 || s.material.nu > 0.415)
     throw io::SpecError(s.source_file, s.resolved.line("material.nu"), "material.nu",
                         fmt::format("the random beam lattice represents Poisson ratios in [0.227, 0.415] "
@@ -194,9 +208,71 @@ int cmd_mesh(const io::Scenario& s, const RunDirOptions& opt) {
   }
 }
 
+namespace {
+
+// Runs the FEM solver in `dir` and writes dir/summary.json ("ok" or "failed", rethrowing).
+int run_fem_in(const io::Scenario& s, const std::filesystem::path& dir, io::RunLog& log,
+               std::chrono::steady_clock::time_point t0) {
+  nlohmann::json j;
+  j["command"] = "run";
+  j["solver"] = "fem";
+  j["scenario"] = s.source_file;
+  j["units"] = io::units_banner(s);
+  j["threads"] = omp_get_max_threads();
+  try {
+    const fem::PetscSession petsc(s.fem.petsc_options);
+    j["ranks"] = fem::PetscSession::world_size();
+    const meshing::TriMesh mesh = build_fem_mesh(s, log);
+    fem::FemRunResult r;
+    try {
+      r = fem::run_fem(s, mesh, dir, log);
+    } catch (const std::exception& e) {
+      j["error"] = e.what();
+      throw;
+    }
+    j["nodes"] = r.nodes;
+    j["elements"] = r.faces;
+    j["deleted_elements"] = r.deleted;
+    j["steps"] = r.steps;
+    j["newton_iterations"] = r.newton_iterations;
+    j["cutbacks"] = r.cutbacks;
+    j["assembly_s"] = r.assembly_s;
+    j["linear_solve_s"] = r.solve_s;
+    j["time"] = r.time;
+    j["tool_travel"] = r.tool_travel;
+    j["frames"] = r.frames;
+    j["energy"] = {{"tool_work", r.tool_work},   {"external_work", r.external_work},
+                   {"elastic", r.elastic},       {"plastic", r.plastic},
+                   {"fracture", r.deleted_energy}, {"contact", r.contact},
+                   {"friction", r.friction},     {"regularisation", r.regularisation},
+                   {"kinetic", r.kinetic},       {"balance_error", r.balance_error},
+                   {"balance_error_relative", r.balance_error_relative}};
+    j["energy_balance_ok"] = r.balance_error_relative <= 0.01;
+    j["wall_time_s"] = seconds_since(t0);
+    j["exit_status"] = "ok";
+    if (fem::PetscSession::world_rank() == 0) io::write_json_summary(dir / "summary.json", j);
+    log.info(fmt::format("wrote {}", dir.string()));
+    return 0;
+  } catch (const std::exception& e) {
+    log.error(e.what());
+    j["wall_time_s"] = seconds_since(t0);
+    j["exit_status"] = "failed";
+    if (!j.contains("error")) j["error"] = e.what();
+    io::write_json_summary(dir / "summary.json", j);
+    throw;
+  }
+}
+
+}  // namespace
+
 int cmd_run(const io::Scenario& s, const RunDirOptions& opt) {
-  check_lattice_scenario(s);
   const auto t0 = std::chrono::steady_clock::now();
+  if (s.solver_kind == "fem") {
+    check_lattice_scenario(s);
+    RunDir dir(s, opt, "run");
+    return run_fem_in(s, dir.path(), dir.log(), t0);
+  }
+  check_lattice_scenario(s);
   RunDir dir(s, opt, "run");
   return run_lattice_in(s, dir.path(), dir.log(), "run", false, t0);
 }
@@ -225,6 +301,10 @@ int cmd_resume(const std::string& out_dir, int threads, bool quiet) {
     throw io::SpecError(ckpt.string(), 0, "",
                         "no checkpoint to resume from (the run stopped before it wrote its first one)");
   const io::Scenario s = io::load_scenario(toml.string());
+  if (s.solver_kind != "lattice")
+    throw io::SpecError(toml.string(), s.resolved.line("solver.kind"), "solver.kind",
+                        fmt::format("resume continues lattice runs; a \"{}\" run is restarted with tearlab run",
+                                    s.solver_kind));
   check_lattice_scenario(s);
   lattice::CheckpointInfo info;
   try {

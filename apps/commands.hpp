@@ -17,6 +17,7 @@ int cmd_mesh(const io::Scenario& s, const RunDirOptions& opt);
 /// Throws io::SpecError (exit code 2) for a valid scenario that this build cannot run: a solver
 /// that is not built, a Poisson ratio outside the lattice's measured range. `check` and `run`
 /// call it.
+/// What the scenario's solver (solver.kind) cannot run: io::SpecError naming the key.
 void check_lattice_scenario(const io::Scenario& s);
 
 /// `tearlab run`: runs the solver named by solver.kind. The lattice solver checkpoints to

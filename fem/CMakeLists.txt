@@ -8,6 +8,7 @@ add_library(tearlab_fem
   forms.cpp
   petsc_newton.cpp
   shell_solver.cpp
+  scenario_run.cpp
 )
 add_library(tearlab::fem ALIAS tearlab_fem)
 target_include_directories(tearlab_fem PUBLIC ${PROJECT_SOURCE_DIR})

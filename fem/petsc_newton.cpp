@@ -31,7 +31,7 @@ struct PetscNewton::Impl {
   Mat J = nullptr;
   SNES snes = nullptr;
   const NonlinearProblem* problem = nullptr;
-  Eigen::VectorXd xe, ge;
+  Eigen::VectorXd xe, ge, x_target;
   std::vector<PetscInt> all_idx;
   NewtonReport* report = nullptr;
 
@@ -67,9 +67,10 @@ struct PetscNewton::Impl {
       self->gather(X);
       self->ge.setZero();
       self->problem->gradient(self->xe, self->ge);
+      // constrained rows: F_c = x_c - (prescribed value), the value the solve started from
       const auto& mask = self->problem->constrained();
       for (int i = 0; i < self->n; ++i)
-        if (mask[i]) self->ge[i] = 0.0;
+        if (mask[i]) self->ge[i] = self->xe[i] - self->x_target[i];
       ok = self->ge.allFinite();
     } catch (const std::exception&) {
       ok = false;
@@ -91,17 +92,24 @@ struct PetscNewton::Impl {
   class MatSink : public HessianSink {
    public:
     MatSink(Mat A, const std::vector<char>& mask) : A_(A), mask_(mask) {}
+    // Rows of constrained DOFs are dropped (they become identity rows); their columns are kept, so
+    // that J is the exact derivative of F (-snes_test_jacobian) and the Newton update of a
+    // constrained DOF is -F_c = 0.
     void add(const int* dofs, int n, const double* block) override {
-      idx_.resize(static_cast<std::size_t>(n));
-      for (int k = 0; k < n; ++k) idx_[k] = (dofs[k] >= 0 && !mask_[dofs[k]]) ? dofs[k] : -1;
+      rows_.resize(static_cast<std::size_t>(n));
+      cols_.resize(static_cast<std::size_t>(n));
+      for (int k = 0; k < n; ++k) {
+        cols_[k] = dofs[k];
+        rows_[k] = (dofs[k] >= 0 && !mask_[dofs[k]]) ? dofs[k] : -1;
+      }
       // symmetric block: column-major storage equals row-major storage
-      check(MatSetValues(A_, n, idx_.data(), n, idx_.data(), block, ADD_VALUES), "MatSetValues");
+      check(MatSetValues(A_, n, rows_.data(), n, cols_.data(), block, ADD_VALUES), "MatSetValues");
     }
 
    private:
     Mat A_;
     const std::vector<char>& mask_;
-    std::vector<PetscInt> idx_;
+    std::vector<PetscInt> rows_, cols_;
   };
 
   static PetscErrorCode jacobian(SNES, Vec X, Mat, Mat P, void* ctx) {
@@ -161,7 +169,6 @@ PetscNewton::PetscNewton(bool distributed, int nodes, const std::vector<std::vec
   else
     check(MatCreateAIJ(m.comm, nloc, nloc, m.n, m.n, 0, d_nnz.data(), 0, o_nnz.data(), &m.J), "MatCreateAIJ");
   check(MatSetOption(m.J, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE), "MatSetOption");
-  check(MatSetOption(m.J, MAT_SYMMETRIC, PETSC_TRUE), "MatSetOption");
   m.xe = Eigen::VectorXd::Zero(m.n);
   m.ge = Eigen::VectorXd::Zero(m.n);
   m.all_idx.resize(static_cast<std::size_t>(m.n));
@@ -206,6 +213,7 @@ NewtonReport PetscNewton::solve(const NonlinearProblem& p, Eigen::VectorXd& x) {
   NewtonReport rep;
   m.problem = &p;
   m.report = &rep;
+  m.x_target = x;
   const double t0 = now_s();
   PetscInt lo = 0, hi = 0;
   check(VecGetOwnershipRange(m.x, &lo, &hi), "VecGetOwnershipRange");

@@ -3,9 +3,10 @@
 // petsc_newton.cpp and petsc_session.cpp, that includes PETSc).
 //
 //   SNES newtonls, line search bt on the objective (SNESSetObjective: the total potential Pi, so
-//   the step length is chosen on the energy, not on |F|^2), function F = dPi/dx with constrained
-//   DOFs zeroed, Jacobian = the assembled Hessian with constrained rows and columns replaced by the
-//   identity; KSP preonly + LU through MUMPS by default.
+//   the step length is chosen on the energy, not on |F|^2), function F = dPi/dx on free DOFs and
+//   F_c = x_c - (the value x_c had when the solve started) on constrained ones, Jacobian = its exact
+//   derivative: the assembled Hessian with constrained rows replaced by identity rows (columns kept,
+//   so J is not symmetric); KSP preonly + LU through MUMPS by default.
 //   Every knob through the options database under the prefix (default "fem_"), e.g.
 //   -fem_snes_rtol 1e-10, -fem_snes_monitor, -fem_snes_test_jacobian, -fem_pc_factor_mat_solver_type superlu.
 //   Defaults (set before SNESSetFromOptions, so options override them): rtol 1e-9, atol from the

@@ -62,6 +62,7 @@ ShellModel::ShellModel(ShellMesh mesh, ShellParams params, std::vector<Support> 
           break;
         case SupportKind::Displacement:
           for (int c = 0; c < 3; ++c) {
+            if (!s.components[c]) continue;
             fixed_mask_[3 * v + c] = 1;
             fixed_dir_[3 * v + c] = s.vec[c];
           }

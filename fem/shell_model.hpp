@@ -11,7 +11,7 @@
 //   Symmetry:     the component along the plane normal p (a coordinate axis) is fixed and the
 //                 group's boundary edges get the Symmetry rule with p;
 //   Fix:          the components whose entry in `vec` is non-zero are fixed (e.g. a rigid diaphragm);
-//   Displacement: x_i = X_i + lambda vec (all three components), lambda the load factor;
+//   Displacement: x_i = X_i + lambda vec on the selected components, lambda the load factor;
 //   Rotation:     the group's boundary edges get the Clamped rule with the reference normal rotated
 //                 by lambda * angle about `vec` (a prescribed edge rotation; nodes stay free).
 // Loads (dead, i.e. fixed direction, scaled by the load factor lambda):
@@ -45,6 +45,8 @@ struct Support {
   SupportKind kind = SupportKind::Pinned;
   Eigen::Vector3d vec = Eigen::Vector3d::Zero();  ///< see the file comment
   double angle = 0.0;                              ///< Rotation: angle at lambda = 1 [rad]
+  /// Displacement: which components are prescribed (the others stay free).
+  std::array<bool, 3> components{true, true, true};
 };
 
 enum class LoadKind { PointForce, EdgeForce, Pressure, BodyForce };

@@ -83,7 +83,7 @@ Eigen::VectorXd ShellSolver::reactions() const {
   ShellForm(model_, c, Partition{}).add_gradient(x_, g);
   LoadForm(model_, c, Partition{}).add_gradient(x_, g);
   for (const auto& ob : obstacles_) ContactForm(model_, ob, Partition{}).add_gradient(x_, g);
-  return -g;  // force the supports exert on the sheet
+  return g;  // force the supports exert on the sheet (it balances the internal forces there)
 }
 
 void ShellSolver::face_fields(std::vector<Voigt>& eps_m, std::vector<Voigt>& kappa) const {
@@ -100,11 +100,11 @@ void ShellSolver::face_fields(std::vector<Voigt>& eps_m, std::vector<Voigt>& kap
 bool ShellSolver::try_step(double lambda, StepReport& rep) {
   const double dl = lambda - lambda_;
   ctx_.lambda = lambda;
+  // predictor: the secant extrapolation of the last committed increment (a jump of the prescribed
+  // DOFs alone would kink the elements next to them), then the prescribed values at lambda
   Eigen::VectorXd x = x_;
-  // prescribed displacements move with lambda: start from the committed shape plus the increment
-  Eigen::VectorXd xd = x_;
-  model_.apply_dirichlet(lambda, xd);
-  x = xd;
+  if (dl_prev_ > 0 && dl > 0 && x_prev_.size() == x_.size()) x += (dl / dl_prev_) * (x_ - x_prev_);
+  model_.apply_dirichlet(lambda, x);
   // obstacles at the end of the step; friction lagged from the committed state
   for (std::size_t k = 0; k < obstacles_.size(); ++k) {
     Obstacle& ob = obstacles_[k];
@@ -187,6 +187,10 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
     const Eigen::VectorXd a1 = (x - xhat_) / (kBeta * dt * dt);
     v_ = v_ + dt * ((1.0 - kGamma) * a_ + kGamma * a1);
     a_ = a1;
+  }
+  if (dl > 0) {
+    x_prev_ = x_;
+    dl_prev_ = dl;
   }
   x_ = x;
   commit(lambda);
@@ -277,6 +281,38 @@ StepReport ShellSolver::resolve() {
   StepReport rep;
   const double before = book_.balance_error();
   rep.converged = try_step(lambda_, rep);
+  // The crack's advance releases energy in a burst that a static Newton step may not follow from
+  // the pre-deletion shape. Relax it through a ladder of implicit steps with strong nodal springs
+  // to the last positions (pseudo-viscous damping of the burst, booked as regularisation
+  // dissipation), softening the springs tenfold per rung, then solve with the normal ones.
+  const double k0 = opt_.regularisation;
+  const double k_strong = 1e-2 * model_.params().material.E * model_.params().thickness;
+  double k = k_strong;
+  for (int rung = 0; !rep.converged && rung < 300 && k <= 1e3 * k_strong; ++rung) {
+    opt_.regularisation = k;
+    StepReport sub;
+    const bool ok = try_step(lambda_, sub);
+    rep.newton_iterations += sub.newton_iterations;
+    ++rep.substeps;
+    if (!ok) {
+      k *= 10;  // stiffer springs: a smaller pseudo-time step
+      continue;
+    }
+    if (sub.newton_iterations > 2) continue;  // still moving under this spring
+    k *= 0.1;                                 // at rest: soften
+    if (k < std::max(k0, 1e-10 * k_strong)) {
+      opt_.regularisation = k0;
+      StepReport fin;
+      rep.converged = try_step(lambda_, fin);
+      rep.newton_iterations += fin.newton_iterations;
+      rep.residuals = fin.residuals;
+      if (!rep.converged) {
+        rep.message = fin.message;
+        k = 1e-3 * k_strong;
+      }
+    }
+  }
+  opt_.regularisation = k0;
   rep.lambda = lambda_;
   // energy released by the crack's advance at fixed load: into the fracture account
   if (rep.converged) book_.deleted += book_.balance_error() - before;

@@ -4,7 +4,8 @@
 // element deletion between converged steps, energy bookkeeping.
 //
 // One step from the committed state (x_n, layer states, lambda_n) to lambda:
-//   1. x = x_n (+ the prescribed displacements at lambda); obstacles at their end-of-step
+//   1. x = x_n + (d lambda / d lambda_prev)(x_n - x_{n-1}) (secant predictor), prescribed DOFs at
+//      their values at lambda; obstacles at their end-of-step
 //      positions; friction lagged from x_n (normal force, tangent basis, reference point moved
 //      with the obstacle);
 //   2. Newton (fem/petsc_newton.hpp) on Pi = shell + load + contact + friction + springs;
@@ -74,7 +75,9 @@ class ShellSolver {
   /// the committed state is unchanged and the report says why.
   StepReport advance(double lambda, double first_increment = -1);
 
-  /// Re-solves at the committed load factor (after deletions), committing the result.
+  /// Re-solves at the committed load factor (after deletions), committing the result; when the
+  /// static solve fails, relaxes the released energy through implicit steps with strong nodal
+  /// springs softened step by step (see shell_solver.cpp).
   StepReport resolve();
 
   const Eigen::VectorXd& x() const { return x_; }
@@ -110,6 +113,8 @@ class ShellSolver {
   std::unique_ptr<PetscNewton> newton_;
   Eigen::VectorXd x_, v_, a_, xhat_, k_nodal_;
   double lambda_ = 0.0, last_inc_ = -1.0;
+  Eigen::VectorXd x_prev_;  // committed positions before the last increment (predictor)
+  double dl_prev_ = 0.0;
   EnergyBook book_;
   int newton_total_ = 0;
 };

@@ -152,7 +152,15 @@ std::vector<KeyDef> make_keys() {
       Pos("solver.fem.band_size", 1, Dim::Length, "element size in the refined band along the expected crack path"),
       NonNeg("solver.fem.band_halfwidth", 0, Dim::Length, "half-width of the refined band (0: the tool diameter)"),
       I("solver.fem.layers", 5, 5, 99, "integration layers through the thickness"),
-      S("solver.fem.petsc_options", "", "extra PETSc options (prefix tearlab_), e.g. \"-tearlab_snes_monitor\""),
+      S("solver.fem.petsc_options", "", "extra PETSc options database entries (solver prefix fem_), e.g. \"-fem_snes_monitor -fem_snes_rtol 1e-10\""),
+      E("solver.fem.quadrature", "simpson", {"simpson", "gauss", "midpoint"}, "rule through the thickness (simpson: odd layers, exact elastic bending and fully plastic moment when layers - 1 is a multiple of 4)"),
+      Pos("solver.fem.step", 1, Dim::Length, "tool travel per load step (the first; adaptive after)"),
+      Pos("solver.fem.min_step", 1e-4, Dim::Length, "smallest tool-travel increment before the run gives up"),
+      NonNeg("solver.fem.regularisation", 1e-6, Dim::Ratio, "nodal spring to the last converged positions, in units of E h (keeps detached fragments non-singular; its work is booked as dissipation)"),
+      E("solver.fem.failure_regularisation", "crack_band", {"crack_band", "none"}, "element-size regularisation of the failure strain: crack_band: gamma_s sqrt(h / l_e) (equal fracture energy per crack length at any element size l_e); none: gamma_s"),
+      I("solver.fem.max_deletion_passes", 30, 1, 100000, "deletion and re-solve passes per load step at most"),
+      I("solver.fem.deletions_per_pass", 8, 1, 100000, "most-strained failing elements deleted per pass"),
+      B("solver.fem.dynamic", false, "implicit Newmark inertia (trapezoidal) instead of quasi-static steps"),
 
       S("output.directory", "", "output directory (default: out/<scenario name>); relative to the working directory"),
       Pos("output.frame_interval", 20, Dim::Length, "tool travel between VTK frames"),
@@ -387,6 +395,14 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.fem.band_halfwidth = r.get_double("solver.fem.band_halfwidth");
   s.fem.layers = r.get_int("solver.fem.layers");
   s.fem.petsc_options = r.get_string("solver.fem.petsc_options");
+  s.fem.quadrature = r.get_string("solver.fem.quadrature");
+  s.fem.step = r.get_double("solver.fem.step");
+  s.fem.min_step = r.get_double("solver.fem.min_step");
+  s.fem.regularisation = r.get_double("solver.fem.regularisation");
+  s.fem.failure_regularisation = r.get_string("solver.fem.failure_regularisation");
+  s.fem.max_deletion_passes = r.get_int("solver.fem.max_deletion_passes");
+  s.fem.deletions_per_pass = r.get_int("solver.fem.deletions_per_pass");
+  s.fem.dynamic = r.get_bool("solver.fem.dynamic");
 
   s.output.directory = r.get_string("output.directory");
   if (s.output.directory.empty()) s.output.directory = "out/" + s.name;

@@ -64,6 +64,10 @@ struct FemSolverParams {
   double mesh_size = 0, band_size = 0, band_halfwidth = 0;
   std::int64_t layers = 5;
   std::string petsc_options;
+  std::string quadrature = "simpson", failure_regularisation = "crack_band";
+  double step = 1, min_step = 1e-4, regularisation = 1e-6;
+  std::int64_t max_deletion_passes = 30, deletions_per_pass = 8;
+  bool dynamic = false;
 };
 
 struct OutputParams {

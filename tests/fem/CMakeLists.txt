@@ -17,3 +17,11 @@ function(tearlab_add_fem_test name)
 endfunction()
 
 tearlab_add_fem_test(test_fem_kernels SOURCES test_kernels.cpp)
+tearlab_add_fem_test(test_fem_benchmarks SOURCES test_benchmarks.cpp)
+
+# Serial vs 2 ranks: the binary runs under mpiexec -n 2 (root and oversubscription allowed).
+tearlab_add_fem_test(test_fem_mpi SOURCES test_mpi.cpp)
+add_test(NAME FemMpi.TwoRanks
+         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:test_fem_mpi>)
+set_tests_properties(FemMpi.TwoRanks PROPERTIES LABELS "fem;mpi" TIMEOUT 600
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")

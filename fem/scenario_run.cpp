@@ -1,0 +1,325 @@
+#include "fem/scenario_run.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "contact/tool.hpp"
+#include "fem/shell_solver.hpp"
+#include "io/csv_writer.hpp"
+#include "io/vtk_writer.hpp"
+
+namespace tearlab::fem {
+
+namespace {
+
+std::string u_len(const io::Scenario& s) { return s.si_units ? "m" : "h"; }
+std::string u_time(const io::Scenario& s) { return s.si_units ? "s" : "h/c"; }
+std::string u_force(const io::Scenario& s) { return s.si_units ? "N" : "E h^2"; }
+std::string u_energy(const io::Scenario& s) { return s.si_units ? "J" : "E h^3"; }
+
+ThicknessRule quadrature_rule(const std::string& q) {
+  if (q == "gauss") return ThicknessRule::Gauss;
+  if (q == "midpoint") return ThicknessRule::Midpoint;
+  return ThicknessRule::Simpson;
+}
+
+contact::Tool scenario_tool(const io::Scenario& s) {
+  contact::ToolSpec ts;
+  ts.shape = s.tool.shape;
+  ts.diameter = s.tool.diameter;
+  ts.blade_width = s.tool.blade_width;
+  ts.blade_thickness = s.tool.blade_thickness;
+  ts.tilt_rad = s.tool.tilt_deg * M_PI / 180.0;
+  ts.half_angle_rad = s.tool.half_angle_deg * M_PI / 180.0;
+  ts.height = s.tool.height;
+  ts.start = Eigen::Vector3d(s.tool.start[0], s.tool.start[1], s.tool.start[2]);
+  ts.direction = Eigen::Vector3d(s.tool.direction[0], s.tool.direction[1], s.tool.direction[2]);
+  ts.speed = s.tool.speed;
+  ts.travel = s.tool.travel;
+  return contact::make_tool(ts);
+}
+
+// Failure test of one face (see the header): returns 0 (intact), 1 (tension) or 2 (shear), and
+// the largest strain ratio over the thickness points in `score`.
+int face_failure(const FaceReference& ref, const ThicknessQuadrature& q, const Voigt& em, const Voigt& k,
+                 double gamma, double* score) {
+  int failed = 0;
+  double best = 0;
+  int mid_mode = 0;
+  const std::size_t mid = q.z.size() / 2;
+  for (std::size_t i = 0; i < q.z.size(); ++i) {
+    const auto [e1, e2] = principal_strains(em + q.z[i] * k);
+    const double rt = e1 / gamma, rs = 0.5 * (e1 - e2) / gamma;
+    best = std::max({best, rt, rs});
+    if (rt > 1 || rs > 1) {
+      ++failed;
+      if (i == mid) mid_mode = rt > 1 ? 1 : 2;
+    }
+  }
+  (void)ref;
+  *score = best;
+  if (2 * failed <= static_cast<int>(q.z.size())) return 0;
+  return mid_mode == 1 ? 1 : 2;
+}
+
+io::Frame make_frame(const io::Scenario& s, const ShellModel& m, const ShellSolver& sol, double time) {
+  io::Frame fr;
+  const int n = m.nodes();
+  fr.points = Eigen::Map<const Eigen::Matrix3Xd>(sol.x().data(), 3, n);
+  fr.time = time;
+  for (int f = 0; f < m.faces(); ++f) {
+    const auto& t = m.face(f);
+    fr.add_cell(5, {t[0], t[1], t[2]});  // VTK_TRIANGLE
+  }
+  const Eigen::Matrix3Xd U = fr.points - m.mesh().X;
+  fr.add_point_vector("displacement", U);
+  std::vector<Voigt> em, k;
+  sol.face_fields(em, k);
+  Eigen::MatrixXd E(3, m.faces()), K(3, m.faces());
+  Eigen::VectorXd eqp(m.faces()), ws(m.faces()), wb(m.faces());
+  std::vector<int> deleted(static_cast<std::size_t>(m.faces()));
+  const Voigt33 C = m.params().material.elastic_matrix();
+  const double h = m.params().thickness;
+  const ThicknessQuadrature& q = m.quadrature();
+  for (int f = 0; f < m.faces(); ++f) {
+    E.col(f) = em[f];
+    K.col(f) = k[f];
+    double e = 0;
+    Voigt ep_m = Voigt::Zero(), ep_k = Voigt::Zero();
+    for (std::size_t i = 0; i < q.z.size(); ++i) {
+      const PointState& st = m.state(f)[i];
+      e = std::max(e, st.eq_plastic);
+      ep_m += q.w[i] * st.eps_p / h;
+      ep_k += q.w[i] * q.z[i] * st.eps_p / (h * h * h / 12);
+    }
+    eqp[f] = e;
+    const Voigt a = em[f] - ep_m, b = k[f] - ep_k;
+    ws[f] = m.alive(f) ? 0.5 * h * a.dot(C * a) : 0.0;
+    wb[f] = m.alive(f) ? 0.5 * h * h * h / 12 * b.dot(C * b) : 0.0;
+    deleted[f] = m.alive(f) ? 0 : 1;
+  }
+  fr.add_cell_vector("membrane_strain", E);
+  fr.add_cell_vector("curvature", K);
+  fr.add_cell_scalar("eq_plastic_strain", eqp);
+  fr.add_cell_scalar("stretching_energy_density", ws);
+  fr.add_cell_scalar("bending_energy_density", wb);
+  fr.add_cell_int("deleted", deleted);
+  fr.add_string("units", io::units_banner(s));
+  fr.add_string("solver", "fem");
+  fr.add_string("strain_measure", "Green-Lagrange (membrane_strain: E11, E22, 2 E12 in the face's reference frame)");
+  return fr;
+}
+
+}  // namespace
+
+FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const std::filesystem::path& out_dir,
+                     io::RunLog& log) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FemRunResult res;
+  const double h = s.sheet.thickness, E = s.material.E, Eh = E * h;
+
+  ShellMesh sm;
+  sm.X = mesh.V;
+  sm.tris = mesh.F;
+  sm.groups = mesh.node_groups;
+  ShellParams par;
+  par.material = J2Material{E, s.material.nu,
+                            std::isfinite(s.material.yield_strain) ? s.material.yield_strain * E
+                                                                   : std::numeric_limits<double>::infinity()};
+  par.thickness = h;
+  par.rule = quadrature_rule(s.fem.quadrature);
+  par.points = static_cast<int>(s.fem.layers);
+  std::vector<Support> sup;
+  for (const std::string& edge : s.sheet.clamped) sup.push_back({edge, SupportKind::Clamped, {}, 0.0, {true, true, true}});
+  ShellModel model(std::move(sm), par, sup, {});
+  res.nodes = model.nodes();
+  res.faces = model.faces();
+
+  ShellSolverOptions so;
+  so.distributed = true;
+  so.newton.atol = 1e-9 * Eh * h;
+  so.newton.rtol = 1e-9;
+  so.regularisation = s.fem.regularisation * Eh;
+  so.min_increment = s.fem.min_step;
+  so.dynamic = s.fem.dynamic;
+  so.density = s.material.density;
+  so.time_scale = s.tool.speed > 0 ? 1.0 / s.tool.speed : 1.0;
+  ShellSolver solver(model, so);
+
+  const contact::Tool tool = scenario_tool(s);
+  Obstacle tob{"tool", tool, tool.start(), s.tool.stiffness * Eh, 0.5 * h, s.tool.friction, 1e-3 * h, {}};
+  solver.add_obstacle(tob, [tool](double sv) { return Eigen::Vector3d(tool.start() + tool.direction() * sv); });
+  if (s.substrate.enabled) {
+    const contact::Tool sub = contact::make_substrate(s.substrate.height);
+    Obstacle sob{"substrate", sub, Eigen::Vector3d::Zero(), s.substrate.stiffness * Eh, 0.5 * h, s.substrate.friction,
+                 1e-3 * h, {}};
+    solver.add_obstacle(sob, [](double) { return Eigen::Vector3d::Zero(); });
+  }
+
+  const bool root = solver.newton().rank() == 0;
+  const std::string ul = u_len(s), ut = u_time(s), uf = u_force(s), ue = u_energy(s);
+  const std::vector<std::string> comments = {io::units_banner(s), "tearlab fem solver: " + s.source_file};
+  std::unique_ptr<io::CsvWriter> hist, crack;
+  std::unique_ptr<io::PvdSeries> series;
+  if (root) {
+    hist = std::make_unique<io::CsvWriter>(
+        out_dir / "history.csv",
+        std::vector<io::CsvColumn>{{"time", ut},          {"tool_displacement", ul}, {"force_x", uf},
+                                   {"force_y", uf},       {"force_z", uf},           {"E_elastic", ue},
+                                   {"W_plastic", ue},     {"E_deleted", ue},         {"E_contact", ue},
+                                   {"W_friction", ue},    {"W_regularisation", ue},  {"E_kinetic", ue},
+                                   {"W_tool", ue},        {"W_external", ue},        {"balance_error", ue},
+                                   {"deleted_elements", "-"}, {"newton_iterations", "-"}},
+        comments);
+    std::vector<std::string> cc = comments;
+    cc.push_back("one row per deleted element: reference centroid, time, tool travel, mode (1 tensile, 2 shear)");
+    crack = std::make_unique<io::CsvWriter>(
+        out_dir / "crack_path.csv",
+        std::vector<io::CsvColumn>{{"x", ul}, {"y", ul}, {"z", ul}, {"time", ut}, {"tool_displacement", ul},
+                                   {"mode", "-"}},
+        cc);
+    series = std::make_unique<io::PvdSeries>(out_dir, "series");
+  }
+  const double speed = s.tool.speed > 0 ? s.tool.speed : 1.0;
+  auto write_history = [&](int newton) {
+    if (!root) return;
+    const EnergyBook& b = solver.energy();
+    const Eigen::Vector3d F = solver.obstacle_force(0);
+    hist->write_row({solver.lambda() / speed, solver.lambda(), F.x(), F.y(), F.z(), b.elastic, b.plastic, b.deleted,
+                     b.contact, b.friction, b.regularisation, b.kinetic, b.tool_work, b.external_work,
+                     b.balance_error(), static_cast<double>(res.deleted), static_cast<double>(newton)});
+  };
+  auto write_frame = [&]() {
+    if (!root) return;
+    series->add(make_frame(s, model, solver, solver.lambda() / speed));
+    ++res.frames;
+  };
+
+  log.info(fmt::format("fem: {} nodes, {} triangles, {} thickness points ({}), {} rank(s); tool travel {} {}",
+                       model.nodes(), model.faces(), par.points, s.fem.quadrature, solver.newton().size(),
+                       s.tool.travel, ul));
+  const double gamma_s = s.material.fracture_strain;
+  const bool band = s.fem.failure_regularisation == "crack_band";
+  std::vector<double> gamma(static_cast<std::size_t>(model.faces()));
+  for (int f = 0; f < model.faces(); ++f)
+    gamma[f] = band ? gamma_s * std::sqrt(h / model.reference(f).size) : gamma_s;
+
+  write_history(0);
+  write_frame();
+  const double travel = s.tool.travel;
+  double next_frame = s.output.frame_interval, next_hist = s.output.history_interval;
+  double inc = s.fem.step;
+  while (solver.lambda() < travel - 1e-12) {
+    const double target = std::min(travel, solver.lambda() + inc);
+    const StepReport r = solver.advance(target, inc);
+    res.newton_iterations += r.newton_iterations;
+    res.cutbacks += r.cutbacks;
+    res.assembly_s += r.assembly_s;
+    res.solve_s += r.solve_s;
+    if (!r.converged) {
+      res.message = fmt::format("fem: load stepping gave up at tool travel {:.6g} {}: {}", solver.lambda(), ul, r.message);
+      log.error(res.message);
+      write_history(r.newton_iterations);
+      write_frame();
+      break;
+    }
+    inc = std::max(s.fem.min_step, solver.last_increment());
+    ++res.steps;
+    int step_newton = r.newton_iterations;
+    // deletion passes
+    for (int pass = 0; pass < s.fem.max_deletion_passes; ++pass) {
+      std::vector<Voigt> em, k;
+      solver.face_fields(em, k);
+      std::vector<std::pair<double, int>> failing;
+      std::vector<int> mode(static_cast<std::size_t>(model.faces()), 0);
+      for (int f = 0; f < model.faces(); ++f) {
+        if (!model.alive(f)) continue;
+        double score = 0;
+        mode[f] = face_failure(model.reference(f), model.quadrature(), em[f], k[f], gamma[f], &score);
+        if (mode[f] != 0) failing.push_back({-score, f});
+      }
+      if (failing.empty()) break;
+      std::sort(failing.begin(), failing.end());
+      if (failing.size() > static_cast<std::size_t>(s.fem.deletions_per_pass))
+        failing.resize(static_cast<std::size_t>(s.fem.deletions_per_pass));
+      std::vector<int> del;
+      for (const auto& [sc, f] : failing) {
+        del.push_back(f);
+        if (root) {
+          const auto& t = model.face(f);
+          const Eigen::Vector3d c =
+              (model.mesh().X.col(t[0]) + model.mesh().X.col(t[1]) + model.mesh().X.col(t[2])) / 3.0;
+          crack->write_row({c.x(), c.y(), c.z(), solver.lambda() / speed, solver.lambda(), static_cast<double>(mode[f])});
+        }
+      }
+      solver.delete_faces(del);
+      res.deleted += static_cast<int>(del.size());
+      const StepReport rr = solver.resolve();
+      step_newton += rr.newton_iterations;
+      res.newton_iterations += rr.newton_iterations;
+      res.assembly_s += rr.assembly_s;
+      res.solve_s += rr.solve_s;
+      if (!rr.converged) {
+        res.message = fmt::format("fem: re-solve after deleting elements failed at tool travel {:.6g} {}: {}",
+                                  solver.lambda(), ul, rr.message);
+        break;
+      }
+    }
+    if (!res.message.empty()) {
+      log.error(res.message);
+      write_history(step_newton);
+      write_frame();
+      break;
+    }
+    const double sv = solver.lambda();
+    const bool last = sv >= travel - 1e-12;
+    if (sv >= next_hist - 1e-12 || last) {
+      write_history(step_newton);
+      next_hist = (std::floor(sv / s.output.history_interval + 1e-9) + 1) * s.output.history_interval;
+    }
+    if (sv >= next_frame - 1e-12 || last) {
+      write_frame();
+      next_frame = (std::floor(sv / s.output.frame_interval + 1e-9) + 1) * s.output.frame_interval;
+    }
+    log.progress(static_cast<std::uint64_t>(std::lround(1000 * sv / travel)), 1000,
+                 fmt::format("travel {:.2f} {}, {} deleted, Newton {} (step {})", sv, ul, res.deleted, step_newton,
+                             res.steps));
+  }
+  log.end_progress();
+  const EnergyBook& b = solver.energy();
+  res.tool_travel = solver.lambda();
+  res.time = solver.lambda() / speed;
+  res.elastic = b.elastic;
+  res.plastic = b.plastic;
+  res.deleted_energy = b.deleted;
+  res.contact = b.contact;
+  res.friction = b.friction;
+  res.regularisation = b.regularisation;
+  res.kinetic = b.kinetic;
+  res.tool_work = b.tool_work;
+  res.external_work = b.external_work;
+  res.balance_error = b.balance_error();
+  const double input = std::abs(b.tool_work) + std::abs(b.external_work);
+  res.balance_error_relative = input > 0 ? std::abs(res.balance_error) / input : 0.0;
+  res.completed = res.message.empty();
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  log.info(fmt::format("fem: {} steps, {} Newton iterations ({} cutbacks), {} elements deleted; assembly {:.1f} s, "
+                       "linear solves {:.1f} s, wall {:.1f} s",
+                       res.steps, res.newton_iterations, res.cutbacks, res.deleted, res.assembly_s, res.solve_s,
+                       res.wall_s));
+  log.info(fmt::format("energy: tool work {:.6g}, elastic {:.6g}, plastic {:.6g}, deleted/fracture {:.6g}, contact "
+                       "{:.6g}, friction {:.6g}, regularisation {:.6g}, kinetic {:.6g}; balance error {:.3g} ({:.2f} % "
+                       "of the input){}",
+                       b.tool_work, b.elastic, b.plastic, b.deleted, b.contact, b.friction, b.regularisation, b.kinetic,
+                       res.balance_error, 100 * res.balance_error_relative,
+                       res.balance_error_relative > 0.01 ? "  ** above 1 % **" : ""));
+  if (!res.completed) throw std::runtime_error(res.message);
+  return res;
+}
+
+}  // namespace tearlab::fem
