@@ -8,6 +8,7 @@ add_library(tearlab_fem
   forms.cpp
   petsc_newton.cpp
   shell_solver.cpp
+  failure.cpp
   scenario_run.cpp
 )
 add_library(tearlab::fem ALIAS tearlab_fem)

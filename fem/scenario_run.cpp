@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "contact/tool.hpp"
+#include "fem/failure.hpp"
 #include "fem/shell_solver.hpp"
 #include "io/csv_writer.hpp"
 #include "io/vtk_writer.hpp"
@@ -42,29 +43,6 @@ contact::Tool scenario_tool(const io::Scenario& s) {
   ts.speed = s.tool.speed;
   ts.travel = s.tool.travel;
   return contact::make_tool(ts);
-}
-
-// Failure test of one face (see the header): returns 0 (intact), 1 (tension) or 2 (shear), and
-// the largest strain ratio over the thickness points in `score`.
-int face_failure(const FaceReference& ref, const ThicknessQuadrature& q, const Voigt& em, const Voigt& k,
-                 double gamma, double* score) {
-  int failed = 0;
-  double best = 0;
-  int mid_mode = 0;
-  const std::size_t mid = q.z.size() / 2;
-  for (std::size_t i = 0; i < q.z.size(); ++i) {
-    const auto [e1, e2] = principal_strains(em + q.z[i] * k);
-    const double rt = e1 / gamma, rs = 0.5 * (e1 - e2) / gamma;
-    best = std::max({best, rt, rs});
-    if (rt > 1 || rs > 1) {
-      ++failed;
-      if (i == mid) mid_mode = rt > 1 ? 1 : 2;
-    }
-  }
-  (void)ref;
-  *score = best;
-  if (2 * failed <= static_cast<int>(q.z.size())) return 0;
-  return mid_mode == 1 ? 1 : 2;
 }
 
 io::Frame make_frame(const io::Scenario& s, const ShellModel& m, const ShellSolver& sol, double time) {
@@ -203,11 +181,8 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
   log.info(fmt::format("fem: {} nodes, {} triangles, {} thickness points ({}), {} rank(s); tool travel {} {}",
                        model.nodes(), model.faces(), par.points, s.fem.quadrature, solver.newton().size(),
                        s.tool.travel, ul));
-  const double gamma_s = s.material.fracture_strain;
-  const bool band = s.fem.failure_regularisation == "crack_band";
-  std::vector<double> gamma(static_cast<std::size_t>(model.faces()));
-  for (int f = 0; f < model.faces(); ++f)
-    gamma[f] = band ? gamma_s * std::sqrt(h / model.reference(f).size) : gamma_s;
+  const std::vector<double> gamma =
+      failure_strains(model, s.material.fracture_strain, s.fem.failure_regularisation == "crack_band");
 
   write_history(0);
   write_frame();
@@ -231,45 +206,22 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
     inc = std::max(s.fem.min_step, solver.last_increment());
     ++res.steps;
     int step_newton = r.newton_iterations;
-    // deletion passes
-    for (int pass = 0; pass < s.fem.max_deletion_passes; ++pass) {
-      std::vector<Voigt> em, k;
-      solver.face_fields(em, k);
-      std::vector<std::pair<double, int>> failing;
-      std::vector<int> mode(static_cast<std::size_t>(model.faces()), 0);
-      for (int f = 0; f < model.faces(); ++f) {
-        if (!model.alive(f)) continue;
-        double score = 0;
-        mode[f] = face_failure(model.reference(f), model.quadrature(), em[f], k[f], gamma[f], &score);
-        if (mode[f] != 0) failing.push_back({-score, f});
-      }
-      if (failing.empty()) break;
-      std::sort(failing.begin(), failing.end());
-      if (failing.size() > static_cast<std::size_t>(s.fem.deletions_per_pass))
-        failing.resize(static_cast<std::size_t>(s.fem.deletions_per_pass));
-      std::vector<int> del;
-      for (const auto& [sc, f] : failing) {
-        del.push_back(f);
-        if (root) {
+    // deletion passes between converged steps
+    const DeletionReport dr = delete_failed_faces(
+        solver, model, gamma, static_cast<int>(s.fem.max_deletion_passes), static_cast<int>(s.fem.deletions_per_pass),
+        [&](int f, int mode) {
+          if (!root) return;
           const auto& t = model.face(f);
           const Eigen::Vector3d c =
               (model.mesh().X.col(t[0]) + model.mesh().X.col(t[1]) + model.mesh().X.col(t[2])) / 3.0;
-          crack->write_row({c.x(), c.y(), c.z(), solver.lambda() / speed, solver.lambda(), static_cast<double>(mode[f])});
-        }
-      }
-      solver.delete_faces(del);
-      res.deleted += static_cast<int>(del.size());
-      const StepReport rr = solver.resolve();
-      step_newton += rr.newton_iterations;
-      res.newton_iterations += rr.newton_iterations;
-      res.assembly_s += rr.assembly_s;
-      res.solve_s += rr.solve_s;
-      if (!rr.converged) {
-        res.message = fmt::format("fem: re-solve after deleting elements failed at tool travel {:.6g} {}: {}",
-                                  solver.lambda(), ul, rr.message);
-        break;
-      }
-    }
+          crack->write_row({c.x(), c.y(), c.z(), solver.lambda() / speed, solver.lambda(), static_cast<double>(mode)});
+        });
+    res.deleted += dr.deleted;
+    step_newton += dr.newton_iterations;
+    res.newton_iterations += dr.newton_iterations;
+    if (!dr.converged)
+      res.message = fmt::format("fem: re-solve after deleting elements failed at tool travel {:.6g} {}: {}",
+                                solver.lambda(), ul, dr.message);
     if (!res.message.empty()) {
       log.error(res.message);
       write_history(step_newton);

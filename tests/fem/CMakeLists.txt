@@ -25,3 +25,4 @@ add_test(NAME FemMpi.TwoRanks
          COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:test_fem_mpi>)
 set_tests_properties(FemMpi.TwoRanks PROPERTIES LABELS "fem;mpi" TIMEOUT 600
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+tearlab_add_fem_test(test_fem_deletion SOURCES test_deletion.cpp)

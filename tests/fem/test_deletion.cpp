@@ -1,0 +1,75 @@
+// Element deletion: a strip pulled in tension deletes its elements when the Green–Lagrange strain
+// reaches gamma_s (no regularisation), carries no force after separation, and books the released
+// energy; the failure rule's thickness-majority and mode logic.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fem/failure.hpp"
+#include "strip_mesh.hpp"
+
+using namespace tearlab::fem;
+
+TEST(FemDeletion, FailureRuleNeedsMostOfTheThicknessAndNamesTheMode) {
+  const ThicknessQuadrature q = thickness_quadrature(ThicknessRule::Simpson, 5, 1.0);
+  double score = 0;
+  // pure bending with outer fibre strain 1.5 gamma: only the outer 2 of 5 points fail -> intact
+  EXPECT_EQ(face_failure(q, Voigt::Zero(), Voigt(3 * 0.1, 0, 0), 0.1, &score), 0);
+  EXPECT_NEAR(score, 1.5, 1e-12);
+  // uniaxial tension above gamma everywhere -> tension
+  EXPECT_EQ(face_failure(q, Voigt(0.11, -0.03, 0), Voigt::Zero(), 0.1, &score), 1);
+  // pure shear 2 E12 = 0.25: e1 = 0.125 > 0.1 -> tension first (e1 > gamma before (e1-e2)/2 > gamma)
+  EXPECT_EQ(face_failure(q, Voigt(0, 0, 0.25), Voigt::Zero(), 0.1, &score), 1);
+  // compression and shear: e1 small, (e1 - e2)/2 large -> shear
+  EXPECT_EQ(face_failure(q, Voigt(-0.3, -0.05, 0), Voigt::Zero(), 0.1, &score), 2);
+}
+
+TEST(FemDeletion, TensileStripBreaksAtGammaSAndUnloads) {
+  const double L = 10, b = 2, h = 0.2, gamma_s = 0.05;
+  ShellParams p;
+  p.material = J2Material{1.0, 0.3, std::numeric_limits<double>::infinity()};
+  p.thickness = h;
+  std::vector<Support> sup{{"x0", SupportKind::Pinned, {}, 0.0, {true, true, true}},
+                           {"x1", SupportKind::Displacement, Eigen::Vector3d(0.1 * L, 0, 0), 0.0, {true, false, true}}};
+  ShellModel model(tearlab::fem::testing::strip_mesh(L, b, 20, 4, -0.5 * b), p, sup, {});
+  ShellSolverOptions o;
+  o.newton.atol = 1e-12;
+  o.regularisation = 1e-8;
+  ShellSolver solver(model, o);
+  const std::vector<double> gamma = failure_strains(model, gamma_s, false);
+  // the strain is uniform except at the pinned end (lateral contraction held): the first deletion
+  // comes when the Green–Lagrange strain u/L + (u/L)^2/2 reaches gamma_s near the clamp corner
+  const double u_crit = L * (std::sqrt(1 + 2 * gamma_s) - 1);
+  double peak = 0, u_first = -1, F_after = -1;
+  int deleted = 0;
+  for (int k = 1; k <= 80 && F_after < 0; ++k) {
+    const double lam = k / 80.0 * 0.7;  // up to u = 0.07 L
+    const StepReport r = solver.advance(lam, 0.7 / 80);
+    ASSERT_TRUE(r.converged) << r.message;
+    double F = 0;
+    const Eigen::VectorXd R = solver.reactions();
+    for (int v : model.mesh().groups.at("x1")) F += R[3 * v];
+    peak = std::max(peak, F);
+    const DeletionReport d = delete_failed_faces(solver, model, gamma, 200, 4, nullptr);
+    ASSERT_TRUE(d.converged) << d.message;
+    if (d.deleted > 0 && u_first < 0) u_first = lam * L * 0.1;
+    deleted += d.deleted;
+    if (deleted > 0) {
+      double F1 = 0;
+      const Eigen::VectorXd R1 = solver.reactions();
+      for (int v : model.mesh().groups.at("x1")) F1 += R1[3 * v];
+      if (F1 < 0.05 * peak) F_after = F1;
+    }
+  }
+  std::printf("tensile strip: first deletion at u = %.4f (u_crit %.4f), %d faces deleted, F after %.3g (peak %.3g), "
+              "deleted energy %.4g\n",
+              u_first, u_crit, deleted, F_after, peak, solver.energy().deleted);
+  ASSERT_GT(u_first, 0) << "nothing was deleted";
+  EXPECT_GT(u_first, 0.9 * u_crit);
+  EXPECT_LT(u_first, 1.1 * u_crit);
+  EXPECT_GE(F_after, -0.05 * peak);
+  EXPECT_LT(F_after, 0.05 * peak);
+  EXPECT_GT(solver.energy().deleted, 0.0);
+  // energy: work in = elastic + deleted (+ tiny regularisation)
+  EXPECT_LT(std::abs(solver.energy().balance_error()), 0.01 * solver.energy().external_work);
+}
