@@ -1,6 +1,7 @@
 // `tearlab compare` and `tearlab validate` as a user runs them: two finished directories compared,
-// a scenario run by both solvers (the FEM may refuse: the command says so, keeps the lattice run
-// and reuses it on the next call), bad options with exit code 2.
+// a scenario run by both solvers (the FEM may refuse or fail: the command says so, keeps the
+// lattice run and reuses it on the next call), a run stopped at its time limit and resumed, bad
+// options with exit code 2.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -88,30 +89,33 @@ TEST_F(CompareCli, TwoRunDirectoriesOfOneSolver) {
 }
 
 TEST_F(CompareCli, ScenarioWithBothSolvers) {
+  // each solver run is limited to 15 s (the tiny lattice run takes a second or two)
   const fs::path out = dir_ / "both";
-  const Result r = run_cli("compare " + kTiny + " --out " + out.string() + " --no-plots", dir_ / "cli");
+  const std::string cmd = "compare " + kTiny + " --out " + out.string() + " --no-plots --timeout 15";
+  const Result r = run_cli(cmd, dir_ / "cli");
   EXPECT_TRUE(fs::exists(out / "lattice" / "summary.json"));
   EXPECT_EQ(tearlab::io::read_json_file(out / "lattice" / "summary.json")["exit_status"], "ok");
   const std::string md = slurp(out / "comparison.md");
-  if (r.code == 2) {
-    // the FEM refused the scenario: said on stderr and in comparison.md, lattice run kept
-    EXPECT_NE(r.err.find("tearlab: error: compare: the fem run"), std::string::npos) << r.err;
-    EXPECT_NE(md.find("- fem: not run: "), std::string::npos) << md;
-    EXPECT_NE(md.find("- lattice: ok"), std::string::npos) << md;
-    EXPECT_FALSE(fs::exists(out / "comparison.json"));
-  } else {
-    ASSERT_EQ(r.code, 0) << r.err;
+  if (r.code == 0) {
     const auto j = tearlab::io::read_json_file(out / "comparison.json");
     EXPECT_EQ(j["a"]["solver"], "lattice");
     EXPECT_EQ(j["b"]["solver"], "fem");
+  } else {
+    // the FEM refused (2) or failed (1): said on stderr and in comparison.md, the lattice run kept
+    EXPECT_TRUE(r.code == 1 || r.code == 2) << r.code << r.err;
+    EXPECT_NE(r.err.find("tearlab: error: compare: the fem run"), std::string::npos) << r.err;
+    EXPECT_NE(md.find(r.code == 2 ? "- fem: not run: " : "- fem: failed: "), std::string::npos) << md;
+    EXPECT_NE(md.find("- lattice: ok"), std::string::npos) << md;
+    EXPECT_FALSE(fs::exists(out / "comparison.json"));
   }
   // a second call reuses the finished lattice run
-  const Result again = run_cli("compare " + kTiny + " --out " + out.string() + " --no-plots", dir_ / "cli");
+  const Result again = run_cli(cmd, dir_ / "cli");
   EXPECT_EQ(again.code, r.code);
   EXPECT_NE(again.out.find("lattice: reusing the finished run"), std::string::npos) << again.out;
   // another override is another run
-  const Result other =
-      run_cli("compare " + kTiny + " --set tool.friction=0.1 --out " + out.string() + " --no-plots", dir_ / "cli");
+  const Result other = run_cli("compare " + kTiny + " --set tool.friction=0.1 --out " + out.string() +
+                                   " --no-plots --timeout 15",
+                               dir_ / "cli");
   EXPECT_EQ(other.out.find("lattice: reusing"), std::string::npos) << other.out;
 }
 
@@ -150,7 +154,7 @@ TEST_F(CompareCli, ValidateStopsAtTheTimeLimitAndResumes) {
   const Result second = run_cli(v, dir_ / "cli");
   EXPECT_EQ(second.code, 0) << second.out << second.err;
   EXPECT_EQ(tearlab::io::read_json_file(run / "summary.json")["exit_status"], "ok");
-  const std::string log = slurp(dir_ / "v" / "logs" / "cone_rinf.lattice.log");
+  const std::string log = slurp(run / "log.txt");  // the run log says how each part started
   if (interrupted) {
     EXPECT_NE(log.find("tearlab resume"), std::string::npos) << log;
   }
