@@ -1,5 +1,6 @@
 #include "apps/validate.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -107,6 +108,8 @@ int cmd_validate(const ValidateOptions& o, const char* argv0) {
                               .c_str());
     return 0;
   }
+  if (o.update_reference && std::none_of(plan.cases.begin(), plan.cases.end(), [](const v::CaseSpec& c) { return c.golden; }))
+    std::fprintf(stderr, "tearlab: warning: validate: no golden case in this plan (golden files belong to --quick)\n");
   const fs::path src = source_dir();
   if (!fs::is_directory(src / "validation" / "cases", ec))
     throw io::SpecError((src / "validation" / "cases").string(), 0, "",
