@@ -236,6 +236,7 @@ int run_fem_in(const io::Scenario& s, const std::filesystem::path& dir, io::RunL
     j["steps"] = r.steps;
     j["newton_iterations"] = r.newton_iterations;
     j["cutbacks"] = r.cutbacks;
+    j["relaxed_only_resolves"] = r.relaxed_only;
     j["assembly_s"] = r.assembly_s;
     j["linear_solve_s"] = r.solve_s;
     j["time"] = r.time;

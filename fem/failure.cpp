@@ -57,6 +57,7 @@ DeletionReport delete_failed_faces(ShellSolver& solver, ShellModel& model, const
     ++rep.passes;
     const StepReport rr = solver.resolve();
     rep.newton_iterations += rr.newton_iterations;
+    if (rr.relaxed_only) ++rep.relaxed_only;
     if (!rr.converged) {
       rep.converged = false;
       rep.message = rr.message;

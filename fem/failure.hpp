@@ -29,7 +29,7 @@ int face_failure(const ThicknessQuadrature& q, const Voigt& eps_m, const Voigt& 
 std::vector<double> failure_strains(const ShellModel& m, double gamma_s, bool crack_band);
 
 struct DeletionReport {
-  int deleted = 0, passes = 0, newton_iterations = 0;
+  int deleted = 0, passes = 0, newton_iterations = 0, relaxed_only = 0;
   bool converged = true;
   std::string message;
 };

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include <Eigen/Eigenvalues>
+
 #include "contact/penalty_potential.hpp"
 
 namespace tearlab::fem {
@@ -72,6 +74,10 @@ void ShellForm::add_hessian(const Eigen::VectorXd& x, HessianSink& sink) const {
       he[f - b0] = shell_element(m_.reference(f), m_.params().material, m_.quadrature(), m_.gather(f, x),
                                  m_.edge_bc(f, ctx_.lambda), m_.state(f), EvalLevel::Hessian)
                        .hess;
+      if (psd_) {
+        const Eigen::SelfAdjointEigenSolver<StencilMatrix> es(he[f - b0]);
+        he[f - b0] = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+      }
     }
     for (int f = b0; f < b1; ++f) {
       if (!m_.alive(f)) continue;

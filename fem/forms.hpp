@@ -69,7 +69,12 @@ class Form {
 
 class ShellForm : public Form {
  public:
-  ShellForm(const ShellModel& model, const StepContext& ctx, Partition part) : m_(model), ctx_(ctx), part_(part) {}
+  /// psd: project each face's 18 x 18 Hessian onto the PSD cone (eigenvalues clamped at 0) — the
+  /// projected Newton of IPC — so that the Newton direction is a descent direction of Pi where the
+  /// exact Hessian is indefinite (buckling, wrinkling ahead of a tool); quadratic convergence is lost
+  /// there, which is why it is the fallback and not the default.
+  ShellForm(const ShellModel& model, const StepContext& ctx, Partition part, bool psd = false)
+      : m_(model), ctx_(ctx), part_(part), psd_(psd) {}
   std::string name() const override { return "shell"; }
   double value(const Eigen::VectorXd& x) const override;
   void add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const override;
@@ -79,6 +84,7 @@ class ShellForm : public Form {
   const ShellModel& m_;
   const StepContext& ctx_;
   Partition part_;
+  bool psd_ = false;
 };
 
 class LoadForm : public Form {

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
 
 #include "contact/tool.hpp"
@@ -103,6 +104,12 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
 
   ShellMesh sm;
   sm.X = mesh.V;
+  // the stress-free out-of-plane imperfection (as the lattice's): uniform in [-a, a], seeded
+  if (s.sheet.imperfection > 0) {
+    std::mt19937_64 rng(s.sheet.seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (Eigen::Index v = 0; v < sm.X.cols(); ++v) sm.X(2, v) += s.sheet.imperfection * h * u(rng);
+  }
   sm.tris = mesh.F;
   sm.groups = mesh.node_groups;
   ShellParams par;
@@ -217,6 +224,10 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
           crack->write_row({c.x(), c.y(), c.z(), solver.lambda() / speed, solver.lambda(), static_cast<double>(mode)});
         });
     res.deleted += dr.deleted;
+    if (dr.relaxed_only > 0)
+      log.warn(fmt::format("fem: at tool travel {:.4g} {}: {} re-solve(s) after deletion ended on the spring-relaxed "
+                           "state, not a static equilibrium",
+                           solver.lambda(), ul, dr.relaxed_only));
     step_newton += dr.newton_iterations;
     res.newton_iterations += dr.newton_iterations;
     if (!dr.converged)
@@ -259,6 +270,7 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
   const double input = std::abs(b.tool_work) + std::abs(b.external_work);
   res.balance_error_relative = input > 0 ? std::abs(res.balance_error) / input : 0.0;
   res.completed = res.message.empty();
+  res.relaxed_only = solver.relaxed_only_resolves();
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   log.info(fmt::format("fem: {} steps, {} Newton iterations ({} cutbacks), {} elements deleted; assembly {:.1f} s, "
                        "linear solves {:.1f} s, wall {:.1f} s",

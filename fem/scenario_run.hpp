@@ -35,6 +35,7 @@ struct FemRunResult {
   double elastic = 0, plastic = 0, deleted_energy = 0, contact = 0, friction = 0, regularisation = 0, kinetic = 0;
   double tool_work = 0, external_work = 0, balance_error = 0, balance_error_relative = 0;
   bool completed = false;
+  int relaxed_only = 0;  ///< re-solves after deletion that ended on the spring-relaxed state
   std::string message;
 };
 

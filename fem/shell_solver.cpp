@@ -137,7 +137,7 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
   }
   auto p = std::make_unique<Problem>(model_.dofs(), model_.constrained_mask());
   const Partition part = newton_->partition();
-  p->forms.push_back(std::make_unique<ShellForm>(model_, ctx_, part));
+  p->forms.push_back(std::make_unique<ShellForm>(model_, ctx_, part, psd_));
   p->forms.push_back(std::make_unique<LoadForm>(model_, ctx_, part));
   for (const auto& ob : obstacles_) p->forms.push_back(std::make_unique<ContactForm>(model_, ob, part));
   if (k_nodal_.maxCoeff() > 0) p->forms.push_back(std::make_unique<NodalSpringForm>("springs", k_nodal_, xhat_, part));
@@ -249,7 +249,13 @@ StepReport ShellSolver::advance(double lambda, double first_increment) {
     inc = std::min(inc, lambda - lambda_);
     const double target = (lambda - lambda_ - inc) < 1e-12 * std::max(1.0, std::abs(lambda)) ? lambda : lambda_ + inc;
     StepReport sub;
-    if (try_step(target, sub)) {
+    bool ok = try_step(target, sub);
+    if (!ok && !psd_) {
+      psd_ = true;
+      ok = try_step(target, sub);
+      psd_ = false;
+    }
+    if (ok) {
       rep.newton_iterations += sub.newton_iterations;
       rep.residuals = sub.residuals;
       rep.assembly_s += sub.assembly_s;
@@ -281,19 +287,28 @@ StepReport ShellSolver::resolve() {
   StepReport rep;
   const double before = book_.balance_error();
   rep.converged = try_step(lambda_, rep);
+  if (!rep.converged) {
+    psd_ = true;
+    rep.converged = try_step(lambda_, rep);
+  }
   // The crack's advance releases energy in a burst that a static Newton step may not follow from
   // the pre-deletion shape. Relax it through a ladder of implicit steps with strong nodal springs
   // to the last positions (pseudo-viscous damping of the burst, booked as regularisation
   // dissipation), softening the springs tenfold per rung, then solve with the normal ones.
   const double k0 = opt_.regularisation;
   const double k_strong = 1e-2 * model_.params().material.E * model_.params().thickness;
-  double k = k_strong;
-  for (int rung = 0; !rep.converged && rung < 300 && k <= 1e3 * k_strong; ++rung) {
+  double k = k_strong, k_last = 0;
+  bool any_rung = false;
+  for (int rung = 0; !rep.converged && rung < 100 && k <= 1e3 * k_strong; ++rung) {
     opt_.regularisation = k;
     StepReport sub;
     const bool ok = try_step(lambda_, sub);
     rep.newton_iterations += sub.newton_iterations;
     ++rep.substeps;
+    if (ok) {
+      any_rung = true;
+      k_last = k;
+    }
     if (!ok) {
       k *= 10;  // stiffer springs: a smaller pseudo-time step
       continue;
@@ -313,6 +328,17 @@ StepReport ShellSolver::resolve() {
     }
   }
   opt_.regularisation = k0;
+  psd_ = false;
+  if (!rep.converged && any_rung) {
+    // the relaxed state is a converged solution of the step with springs k_last to the previous
+    // positions (a partly damped burst): continue from it rather than stop the run
+    rep.converged = true;
+    rep.relaxed_only = true;
+    rep.message = fmt::format("static re-solve after deletion did not converge; continuing from the state relaxed "
+                              "with nodal springs {:.3g} (last: {})",
+                              k_last, rep.message);
+    ++relaxed_only_;
+  }
   rep.lambda = lambda_;
   // energy released by the crack's advance at fixed load: into the fracture account
   if (rep.converged) book_.deleted += book_.balance_error() - before;

@@ -9,7 +9,8 @@
 //      positions; friction lagged from x_n (normal force, tangent basis, reference point moved
 //      with the obstacle);
 //   2. Newton (fem/petsc_newton.hpp) on Pi = shell + load + contact + friction + springs;
-//   3. not converged: restore, halve the increment (down to min_increment, then give up with a
+//   3. not converged: retry once with PSD-projected element Hessians (forms.hpp ShellForm), then
+//      restore, halve the increment (down to min_increment, then give up with a
 //      message naming the load factor and the Newton reason); converged in few iterations: the
 //      next increment grows by up to `growth`;
 //   4. commit: layer states from the return map at x, energies booked.
@@ -61,6 +62,7 @@ struct StepReport {
   std::vector<double> residuals;  ///< of the last substep
   std::string message;
   double assembly_s = 0, solve_s = 0;
+  bool relaxed_only = false;  ///< resolve(): accepted the spring-relaxed state (see resolve())
 };
 
 class ShellSolver {
@@ -77,7 +79,8 @@ class ShellSolver {
 
   /// Re-solves at the committed load factor (after deletions), committing the result; when the
   /// static solve fails, relaxes the released energy through implicit steps with strong nodal
-  /// springs softened step by step (see shell_solver.cpp).
+  /// springs softened step by step (see shell_solver.cpp); when even the last static solve fails,
+  /// the relaxed state is accepted (relaxed_only in the report, counted by relaxed_only_resolves()).
   StepReport resolve();
 
   const Eigen::VectorXd& x() const { return x_; }
@@ -96,6 +99,8 @@ class ShellSolver {
   void delete_faces(const std::vector<int>& faces);
 
   int total_newton_iterations() const { return newton_total_; }
+  /// resolve() calls that ended on the spring-relaxed state instead of a static equilibrium.
+  int relaxed_only_resolves() const { return relaxed_only_; }
   double last_increment() const { return last_inc_; }
   PetscNewton& newton() { return *newton_; }
 
@@ -115,8 +120,9 @@ class ShellSolver {
   double lambda_ = 0.0, last_inc_ = -1.0;
   Eigen::VectorXd x_prev_;  // committed positions before the last increment (predictor)
   double dl_prev_ = 0.0;
+  bool psd_ = false;  // projected element Hessians (the fallback of a failed exact Newton solve)
   EnergyBook book_;
-  int newton_total_ = 0;
+  int newton_total_ = 0, relaxed_only_ = 0;
 };
 
 }  // namespace tearlab::fem

@@ -113,7 +113,7 @@ std::vector<KeyDef> make_keys() {
       D("sheet.min_spacing", 0.7, Dim::Ratio, 0.1, 0.8, false, false,
         "minimum distance between lattice sites, as a fraction of h"),
       NonNeg("sheet.imperfection", 0.02, Dim::Ratio,
-             "amplitude of a seeded random out-of-plane offset of each lattice site, as a fraction of h (stress-free); breaks the up-down symmetry so that compressed regions can buckle"),
+             "amplitude of a seeded random out-of-plane offset of each lattice site and FEM node, as a fraction of h (stress-free); breaks the up-down symmetry so that compressed regions can buckle"),
       S("sheet.mesh_file", "", "optional gmsh .geo or .msh sheet replacing the rectangle (path relative to the scenario file)"),
 
       Pos("material.E", 1, Dim::Stress, "Young's modulus E"),
