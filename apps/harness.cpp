@@ -16,6 +16,7 @@
 
 #include <fmt/format.h>
 
+#include "io/csv_writer.hpp"
 #include "io/json_summary.hpp"
 
 #ifndef TEARLAB_SOURCE_DIR
@@ -126,6 +127,19 @@ double summary_wall(const fs::path& dir) {
   } catch (const std::exception&) {
   }
   return 0.0;
+}
+
+// ", at tool travel U h" from the last row of DIR/history.csv ("" when there is none).
+std::string travel_reached(const fs::path& dir) {
+  try {
+    std::error_code ec;
+    if (!fs::exists(dir / "history.csv", ec)) return "";
+    const io::CsvTable t = io::read_csv(dir / "history.csv");
+    if (t.data.rows() == 0) return "";
+    return fmt::format(", at tool travel {:.3g} h", t.column("tool_displacement")(t.data.rows() - 1));
+  } catch (const std::exception&) {
+    return "";
+  }
 }
 
 }  // namespace
@@ -314,7 +328,7 @@ bool finish(SolverRun& r) {
   }
   r.status = SolverRun::Status::failed;
   if (j.timed_out)
-    r.reason = fmt::format("stopped at the time limit of {:g} s", j.timeout_s);
+    r.reason = fmt::format("stopped at the time limit of {:g} s{}", j.timeout_s, travel_reached(r.dir));
   else if (j.signal != 0)
     r.reason = fmt::format("killed by signal {}", j.signal);
   else if (j.exit_code == 0)

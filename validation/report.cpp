@@ -48,7 +48,7 @@ std::string percent(double v, double ref) {
 TableCell not_run_cell(const std::vector<const CaseOutcome*>& cases, std::size_t s) {
   for (const auto* c : cases)
     if (s < c->solvers.size() && c->solvers[s].status != SolverOutcome::Status::ok)
-      return {missing_text(c->solvers[s]), "not run", ""};
+      return {missing_text(c->solvers[s]), status_text(c->solvers[s].status), ""};
   return {"not run: no case", "not run", ""};
 }
 
@@ -517,7 +517,7 @@ std::string report_markdown(const ValidationReport& r, const std::vector<std::pa
     for (const auto& row : r.table) {
       const TableCell& c = row.cells[i];
       if (c.verdict == "no") misses.push_back(fmt::format("{}: {}", row.quantity, c.miss));
-      if (c.verdict == "not run" && not_run.empty()) not_run = c.text;
+      if ((c.verdict == "not run" || c.verdict == "failed") && not_run.empty()) not_run = c.text;
     }
     std::size_t total = 0, yes = 0;
     for (const auto& row : r.table)

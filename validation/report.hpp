@@ -85,7 +85,7 @@ struct CaseOutcome {
 /// One row of the summary table.
 struct TableCell {
   std::string text;     ///< the measured value, or "not run: ..."
-  std::string verdict;  ///< "yes", "no", "n/a" (no tolerance), "not run"
+  std::string verdict;  ///< "yes", "no", "n/a" (no tolerance), "not run", "failed"
   std::string miss;     ///< for "no": by how much, in words
 };
 struct TableRow {
