@@ -101,6 +101,7 @@ double ContactForm::value(const Eigen::VectorXd& x) const {
   const auto [lo, hi] = part_.range(m_.nodes());
   double s = 0.0;
   for (int v = lo; v < hi; ++v) {
+    if (m_.orphan()[v]) continue;  // a node without faces carries no sheet: no contact
     const Eigen::Vector3d p = x.segment<3>(3 * v);
     const contact::SdfEval e = ob_.tool.eval_at(p, ob_.position);
     s += contact::penalty_energy(e, ob_.kappa, ob_.delta).value;
@@ -113,6 +114,7 @@ double ContactForm::value(const Eigen::VectorXd& x) const {
 void ContactForm::add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const {
   const auto [lo, hi] = part_.range(m_.nodes());
   for (int v = lo; v < hi; ++v) {
+    if (m_.orphan()[v]) continue;
     const Eigen::Vector3d p = x.segment<3>(3 * v);
     const contact::SdfEval e = ob_.tool.eval_at(p, ob_.position);
     if (e.phi < ob_.delta) g.segment<3>(3 * v) += contact::penalty_energy(e, ob_.kappa, ob_.delta).gradient;
@@ -124,6 +126,7 @@ void ContactForm::add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) con
 void ContactForm::add_hessian(const Eigen::VectorXd& x, HessianSink& sink) const {
   const auto [lo, hi] = part_.range(m_.nodes());
   for (int v = lo; v < hi; ++v) {
+    if (m_.orphan()[v]) continue;
     const Eigen::Vector3d p = x.segment<3>(3 * v);
     const contact::SdfEval e = ob_.tool.eval_at(p, ob_.position);
     Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
@@ -147,7 +150,8 @@ void ContactForm::add_hessian(const Eigen::VectorXd& x, HessianSink& sink) const
 double ContactForm::penalty_energy(const Eigen::VectorXd& x) const {
   double s = 0.0;
   for (int v = 0; v < m_.nodes(); ++v)
-    s += contact::penalty_energy(ob_.tool.eval_at(x.segment<3>(3 * v), ob_.position), ob_.kappa, ob_.delta).value;
+    if (!m_.orphan()[v])
+      s += contact::penalty_energy(ob_.tool.eval_at(x.segment<3>(3 * v), ob_.position), ob_.kappa, ob_.delta).value;
   return s;
 }
 
@@ -155,7 +159,7 @@ double ContactForm::friction_energy(const Eigen::VectorXd& x) const {
   double s = 0.0;
   if (ob_.lag.empty() || ob_.mu <= 0) return s;
   for (int v = 0; v < m_.nodes(); ++v)
-    if (ob_.lag[v].normal_force > 0)
+    if (!m_.orphan()[v] && ob_.lag[v].normal_force > 0)
       s += contact::friction_potential(x.segment<3>(3 * v), ob_.lag[v], ob_.mu, ob_.eps).value;
   return s;
 }
@@ -163,6 +167,7 @@ double ContactForm::friction_energy(const Eigen::VectorXd& x) const {
 Eigen::Vector3d ContactForm::force_on_obstacle(const Eigen::VectorXd& x) const {
   Eigen::Vector3d F = Eigen::Vector3d::Zero();
   for (int v = 0; v < m_.nodes(); ++v) {
+    if (m_.orphan()[v]) continue;
     const Eigen::Vector3d p = x.segment<3>(3 * v);
     const contact::SdfEval e = ob_.tool.eval_at(p, ob_.position);
     if (e.phi < ob_.delta) F += contact::penalty_energy(e, ob_.kappa, ob_.delta).gradient;

@@ -136,12 +136,16 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
   so.time_scale = s.tool.speed > 0 ? 1.0 / s.tool.speed : 1.0;
   ShellSolver solver(model, so);
 
+  // penalty per node: scaled by the mean nodal area (a lattice site stands for h^2)
+  double area = 0;
+  for (int f = 0; f < model.faces(); ++f) area += model.reference(f).area;
+  const double k_scale = s.fem.contact_scale * area / model.nodes() / (h * h);
   const contact::Tool tool = scenario_tool(s);
-  Obstacle tob{"tool", tool, tool.start(), s.tool.stiffness * Eh, 0.5 * h, s.tool.friction, 1e-3 * h, {}};
+  Obstacle tob{"tool", tool, tool.start(), k_scale * s.tool.stiffness * Eh, 0.5 * h, s.tool.friction, 1e-3 * h, {}};
   solver.add_obstacle(tob, [tool](double sv) { return Eigen::Vector3d(tool.start() + tool.direction() * sv); });
   if (s.substrate.enabled) {
     const contact::Tool sub = contact::make_substrate(s.substrate.height);
-    Obstacle sob{"substrate", sub, Eigen::Vector3d::Zero(), s.substrate.stiffness * Eh, 0.5 * h, s.substrate.friction,
+    Obstacle sob{"substrate", sub, Eigen::Vector3d::Zero(), k_scale * s.substrate.stiffness * Eh, 0.5 * h, s.substrate.friction,
                  1e-3 * h, {}};
     solver.add_obstacle(sob, [](double) { return Eigen::Vector3d::Zero(); });
   }

@@ -3,7 +3,8 @@
 // files (the same layout and formats as the lattice's, apps/run_dir.hpp) and a result out.
 //
 // The tearing experiment as quasi-static load stepping in the tool's travel s (the load factor):
-//   tool at p(s) = start + direction s, penalty contact (kappa = tool.stiffness E h, offset h/2) with
+//   tool at p(s) = start + direction s, penalty contact (kappa = solver.fem.contact_scale x
+//   tool.stiffness E h x mean nodal area / h^2, offset h/2) with
 //   lagged Coulomb friction (tool.friction), the substrate likewise when enabled; clamped edges
 //   (sheet.clamped) as Clamped supports; steps of solver.fem.step, halved on divergence down to
 //   solver.fem.min_step, grown by 1.5 after easy steps.

@@ -51,6 +51,7 @@ ShellSolver::~ShellSolver() = default;
 void ShellSolver::add_obstacle(Obstacle ob, std::function<Eigen::Vector3d(double)> position) {
   ob.position = position(lambda_);
   obstacles_.push_back(std::move(ob));
+  force_prev_.push_back(ContactForm(model_, obstacles_.back(), Partition{}).force_on_obstacle(x_));
   positions_.push_back(std::move(position));
 }
 
@@ -113,6 +114,7 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
     if (ob.mu > 0) {
       ob.lag.assign(static_cast<std::size_t>(model_.nodes()), contact::FrictionLag{});
       for (int v = 0; v < model_.nodes(); ++v) {
+        if (model_.orphan()[v]) continue;
         const Eigen::Vector3d xv = x_.segment<3>(3 * v);
         const contact::SdfEval e = ob.tool.eval_at(xv, p0);
         const double fn = contact::penalty_normal_force(e.phi, ob.kappa, ob.delta);
@@ -157,16 +159,6 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
   }
 
   // --- energy bookkeeping over the step (trapezoidal), then commit
-  std::vector<Eigen::Vector3d> F0(obstacles_.size());
-  {
-    // forces at the start of the step, with the obstacle at its old position
-    for (std::size_t k = 0; k < obstacles_.size(); ++k) {
-      Obstacle o = obstacles_[k];
-      o.position = positions_[k](lambda_);
-      o.lag.clear();
-      F0[k] = ContactForm(model_, o, Partition{}).force_on_obstacle(x_);
-    }
-  }
   const Eigen::VectorXd R0 = reactions();
   const Eigen::VectorXd x0 = x_;
   const double lambda0 = lambda_;
@@ -174,7 +166,7 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
   for (const auto& ob : obstacles_) {
     if (ob.mu <= 0 || ob.lag.empty()) continue;
     for (int v = 0; v < model_.nodes(); ++v) {
-      if (ob.lag[v].normal_force <= 0) continue;
+      if (model_.orphan()[v] || ob.lag[v].normal_force <= 0) continue;
       const contact::PointPotential fp = contact::friction_potential(x.segment<3>(3 * v), ob.lag[v], ob.mu, ob.eps);
       book_.friction += fp.gradient.dot(x.segment<3>(3 * v) - ob.lag[v].x_ref);
     }
@@ -195,12 +187,13 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
   x_ = x;
   commit(lambda);
   // work of the obstacles and of the supports and loads
+  // the obstacle's force at the end of the step includes the friction of the step's lag; at its
+  // start, the end force of the previous step
   for (std::size_t k = 0; k < obstacles_.size(); ++k) {
-    Obstacle o = obstacles_[k];
-    o.lag.clear();
-    const Eigen::Vector3d F1 = ContactForm(model_, o, Partition{}).force_on_obstacle(x_);
+    const Eigen::Vector3d F1 = ContactForm(model_, obstacles_[k], Partition{}).force_on_obstacle(x_);
     const Eigen::Vector3d dp = positions_[k](lambda) - positions_[k](lambda0);
-    book_.tool_work += -0.5 * (F0[k] + F1).dot(dp);
+    book_.tool_work += -0.5 * (force_prev_[k] + F1).dot(dp);
+    force_prev_[k] = F1;
   }
   const Eigen::VectorXd R1 = reactions();
   const std::vector<char> mask = model_.constrained_mask();

@@ -115,6 +115,7 @@ class ShellSolver {
   StepContext ctx_;
   std::vector<Obstacle> obstacles_;
   std::vector<std::function<Eigen::Vector3d(double)>> positions_;
+  std::vector<Eigen::Vector3d> force_prev_;  // force on each obstacle at the last committed state
   std::unique_ptr<PetscNewton> newton_;
   Eigen::VectorXd x_, v_, a_, xhat_, k_nodal_;
   double lambda_ = 0.0, last_inc_ = -1.0;

@@ -160,6 +160,7 @@ std::vector<KeyDef> make_keys() {
       E("solver.fem.failure_regularisation", "crack_band", {"crack_band", "none"}, "element-size regularisation of the failure strain: crack_band: gamma_s sqrt(h / l_e) (equal fracture energy per crack length at any element size l_e); none: gamma_s"),
       I("solver.fem.max_deletion_passes", 30, 1, 100000, "deletion and re-solve passes per load step at most"),
       I("solver.fem.deletions_per_pass", 8, 1, 100000, "most-strained failing elements deleted per pass"),
+      Pos("solver.fem.contact_scale", 10, Dim::Ratio, "FEM penalty stiffness per node = contact_scale x tool.stiffness (or substrate.stiffness) x E h x (mean nodal area / h^2): nodes stand for larger areas than lattice sites and the implicit solve takes stiffer contact"),
       B("solver.fem.dynamic", false, "implicit Newmark inertia (trapezoidal) instead of quasi-static steps"),
 
       S("output.directory", "", "output directory (default: out/<scenario name>); relative to the working directory"),
@@ -403,6 +404,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.fem.max_deletion_passes = r.get_int("solver.fem.max_deletion_passes");
   s.fem.deletions_per_pass = r.get_int("solver.fem.deletions_per_pass");
   s.fem.dynamic = r.get_bool("solver.fem.dynamic");
+  s.fem.contact_scale = r.get_double("solver.fem.contact_scale");
 
   s.output.directory = r.get_string("output.directory");
   if (s.output.directory.empty()) s.output.directory = "out/" + s.name;

@@ -13,6 +13,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "io/json_summary.hpp"
@@ -46,5 +47,46 @@ TEST(PaperScenario, BrittleCylinderSmallTearsOneOscillatingCrack) {
               static_cast<double>(m["oscillation"]["wavelength_over_D"]),
               static_cast<double>(m["oscillation"]["amplitude_over_D"]),
               static_cast<double>(m["toughness"]["Gamma"]));
+  fs::remove_all(out);
+}
+
+// The FEM solver on the same experiment at a tiny size (60h x 24h sheet, D = 8h, 24h of travel,
+// ~1300 triangles): runs to the end through `tearlab run --set solver.kind=fem`, deletes elements
+// ahead of the tool, and writes the lattice's output formats (crack_path.csv, history.csv,
+// series.pvd, summary.json with its energy book).
+TEST(FemScenario, TinyBrittleCylinderRunsToTheEndAndTears) {
+  const fs::path out = fs::temp_directory_path() / ("tearlab_scenario_fem_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/brittle_cylinder_small.toml";
+  const std::string sets =
+      " --set solver.kind=fem --set sheet.length=60 --set sheet.width=24 --set sheet.notch_length=10"
+      " --set tool.diameter=8 --set tool.start=[-4.5,0,0] --set tool.travel=24 --set solver.fem.mesh_size=3"
+      " --set solver.fem.band_size=1.5 --set output.frame_interval=5";
+  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " run " + sc + sets + " --threads 1 --quiet --out " + out.string()), 0);
+  const auto summary = tearlab::io::read_json_file(out / "summary.json");
+  EXPECT_EQ(summary["exit_status"], "ok");
+  EXPECT_EQ(summary["solver"], "fem");
+  EXPECT_NEAR(static_cast<double>(summary["tool_travel"]), 24.0, 1e-9);
+  EXPECT_GE(static_cast<int>(summary["deleted_elements"]), 10);
+  // The energy book: quasi-static steps do not book the energy a snap-through releases (the
+  // sheet buckles out of plane ahead of the tool between two steps; measured 5.5 % of the tool
+  // work in this run, docs/fem.md); the bound documents that state so that a regression shows.
+  EXPECT_LT(static_cast<double>(summary["energy"]["balance_error_relative"]), 0.08);
+  EXPECT_GT(static_cast<double>(summary["energy"]["tool_work"]), 0.0);
+  EXPECT_GT(static_cast<double>(summary["energy"]["fracture"]), 0.0);
+  auto count_rows = [](const fs::path& p) {
+    std::ifstream in(p);
+    std::string line;
+    int n = 0;
+    while (std::getline(in, line))
+      if (!line.empty() && line[0] != '#') ++n;
+    return n - 1;  // header
+  };
+  EXPECT_GE(count_rows(out / "crack_path.csv"), 10);
+  EXPECT_GE(count_rows(out / "history.csv"), 20);
+  EXPECT_TRUE(fs::exists(out / "series.pvd"));
+  std::printf("fem tiny cylinder: %d elements deleted, %d Newton iterations, balance error %.3g %% of the tool work\n",
+              static_cast<int>(summary["deleted_elements"]), static_cast<int>(summary["newton_iterations"]),
+              100 * static_cast<double>(summary["energy"]["balance_error_relative"]));
   fs::remove_all(out);
 }
