@@ -214,7 +214,7 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
       write_frame();
       break;
     }
-    inc = std::max(s.fem.min_step, solver.last_increment());
+    inc = std::clamp(solver.last_increment(), s.fem.min_step, s.fem.step);  // regrows up to the nominal step
     ++res.steps;
     int step_newton = r.newton_iterations;
     // deletion passes between converged steps

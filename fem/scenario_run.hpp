@@ -7,7 +7,7 @@
 //   tool.stiffness E h x mean nodal area / h^2, offset h/2) with
 //   lagged Coulomb friction (tool.friction), the substrate likewise when enabled; clamped edges
 //   (sheet.clamped) as Clamped supports; steps of solver.fem.step, halved on divergence down to
-//   solver.fem.min_step, grown by 1.5 after easy steps.
+//   solver.fem.min_step, regrown by 1.5 after easy steps up to solver.fem.step.
 // Element deletion between converged steps (never inside a Newton solve):
 //   thickness points (ε(z) = ε_m + z κ, the Green–Lagrange strain) with principal strains e1 >= e2;
 //   a point fails in tension when e1 > γ, in shear when (e1 - e2)/2 > γ, with

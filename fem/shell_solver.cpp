@@ -254,8 +254,8 @@ StepReport ShellSolver::advance(double lambda, double first_increment) {
       rep.assembly_s += sub.assembly_s;
       rep.solve_s += sub.solve_s;
       ++rep.substeps;
-      last_inc_ = inc;
       if (sub.newton_iterations < opt_.easy_iterations) inc *= opt_.growth;
+      last_inc_ = inc;  // the increment to try next (grown after an easy step)
     } else {
       rep.newton_iterations += sub.newton_iterations;
       rep.assembly_s += sub.assembly_s;

@@ -154,7 +154,7 @@ std::vector<KeyDef> make_keys() {
       I("solver.fem.layers", 5, 5, 99, "integration layers through the thickness"),
       S("solver.fem.petsc_options", "", "extra PETSc options database entries (solver prefix fem_), e.g. \"-fem_snes_monitor -fem_snes_rtol 1e-10\""),
       E("solver.fem.quadrature", "simpson", {"simpson", "gauss", "midpoint"}, "rule through the thickness (simpson: odd layers, exact elastic bending and fully plastic moment when layers - 1 is a multiple of 4)"),
-      Pos("solver.fem.step", 1, Dim::Length, "tool travel per load step (the first; adaptive after)"),
+      Pos("solver.fem.step", 1, Dim::Length, "tool travel per load step: halved on divergence, regrown by 1.5 after easy steps up to this value"),
       Pos("solver.fem.min_step", 1e-4, Dim::Length, "smallest tool-travel increment before the run gives up"),
       NonNeg("solver.fem.regularisation", 1e-6, Dim::Ratio, "nodal spring to the last converged positions, in units of E h (keeps detached fragments non-singular; its work is booked as dissipation)"),
       E("solver.fem.failure_regularisation", "crack_band", {"crack_band", "none"}, "element-size regularisation of the failure strain: crack_band: gamma_s sqrt(h / l_e) (equal fracture energy per crack length at any element size l_e); none: gamma_s"),
