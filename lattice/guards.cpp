@@ -67,12 +67,13 @@ std::optional<BlowUp> BlowUpGuard::check(const Dynamics& dyn, const EnergyBudget
   }
   const double e = mechanical_energy(b), w = external_work(b);
   if (!std::isfinite(e) || !std::isfinite(w)) {
-    u.quantity = "mechanical energy";
+    u.quantity = std::isfinite(e) ? "external work" : "mechanical energy";
     u.value = std::isfinite(e) ? w : e;
     const std::string loc = k_ke >= 0 ? where(k_ke) : std::string("no site");
-    u.message = fmt::format("{}: {} {} is not finite (external work {:.6g} {}); largest kinetic energy {:.6g} {} at {}",
-                            head(), !std::isfinite(e) ? "mechanical energy" : "external work", u.value, w, eu,
-                            ke_max, eu, loc);
+    u.message = fmt::format(
+        "{}: {} is not finite (mechanical energy {:.6g} {}, external work {:.6g} {}); largest kinetic energy {:.6g} {} "
+        "at {}",
+        head(), u.quantity, e, eu, w, eu, ke_max, eu, loc);
     return u;
   }
 

@@ -62,7 +62,8 @@ GuardLimits default_guard_limits(const Model& m, double sheet_length, double she
 
 /// What a failed check found.
 struct BlowUp {
-  std::string quantity;  ///< "position", "velocity", "angular velocity", "mechanical energy", "displacement"
+  std::string quantity;  ///< "position", "velocity", "angular velocity", "mechanical energy", "external work",
+                         ///< "displacement"
   double value = 0;      ///< the offending value (a component, the excess, the displacement)
   double limit = 0;      ///< the limit it broke (0 for non-finite values)
   int site = -1;         ///< the site it locates (-1: none)
