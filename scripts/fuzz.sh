@@ -6,8 +6,9 @@
 # (io/spec.cpp, io/scenario.cpp, with toml++ and fmt compiled in) and the fuzz target, all
 # instrumented for libFuzzer, AddressSanitizer (leaks included) and UBSan (no recovery). Seeds
 # the corpus from scenarios/*.toml and tests/data/bad/*.toml (plus what earlier runs kept in
-# build-fuzz/corpus/), uses the dictionary tests/fuzz/scenario.dict and runs for SECONDS
-# (default $TEARLAB_FUZZ_SECONDS, else 60).
+# build-fuzz/corpus/), uses a dictionary of TOML syntax (tests/fuzz/toml.dict) and of the spec's
+# tables, keys and choices (printed by fuzz_dict), and runs for SECONDS (default
+# $TEARLAB_FUZZ_SECONDS, else 60).
 #
 # Fails (exit code non-zero) on any crash, exception other than io::SpecError, SpecError message
 # of more than one line, resolved scenario that does not read back, leak, UB report, input that
@@ -29,7 +30,7 @@ if [ ! -f "$B/build.ninja" ] && [ ! -f "$B/Makefile" ]; then
   cmake -S . -B "$B" "${gen[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
     -DCMAKE_CXX_COMPILER=clang++ -DTEARLAB_FUZZ=ON >/dev/null
 fi
-cmake --build "$B" -j"${TEARLAB_BUILD_JOBS:-$(nproc)}" --target fuzz_scenario
+cmake --build "$B" -j"${TEARLAB_BUILD_JOBS:-$(nproc)}" --target fuzz_scenario fuzz_dict
 t1=$(date +%s)
 
 rm -rf "$B/seeds" "$B/work"
@@ -37,7 +38,8 @@ mkdir -p "$B/seeds" "$B/corpus" "$B/artifacts" "$B/work"
 for f in scenarios/*.toml; do cp "$f" "$B/seeds/scenario_$(basename "$f")"; done
 for f in tests/data/bad/*.toml; do cp "$f" "$B/seeds/bad_$(basename "$f")"; done
 fuzzer="$PWD/$B/tests/fuzz/fuzz_scenario"
-dict="$PWD/tests/fuzz/scenario.dict"
+dict="$PWD/$B/scenario.dict"
+{ cat tests/fuzz/toml.dict; "$B/tests/fuzz/fuzz_dict"; } >"$dict"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
 # in build-fuzz/work: relative sheet.mesh_file paths of the inputs resolve there

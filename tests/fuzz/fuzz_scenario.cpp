@@ -10,7 +10,7 @@
 //   * an accepted scenario's resolved TOML (resolved_toml, the file every run writes) reads back
 //     to the same values.
 // Run by scripts/fuzz.sh (build-fuzz/, seeds from scenarios/ and tests/data/bad/, dictionary
-// tests/fuzz/scenario.dict).
+// tests/fuzz/toml.dict plus the spec's keys printed by fuzz_dict).
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>

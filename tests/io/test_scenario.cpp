@@ -230,9 +230,3 @@ TEST(Scenario, NonAsciiTextInStringsAndComments) {
   EXPECT_EQ(parse_scenario("", "u.toml", {"output.directory=" + e_acute}).output.directory, e_acute);
 }
 
-// The fuzz dictionary (tests/fuzz/scenario.dict) knows every key of the spec.
-TEST(Scenario, FuzzDictionaryListsEveryKey) {
-  const std::string dict = slurp(fs::path(TEARLAB_SOURCE_DIR) / "tests" / "fuzz" / "scenario.dict");
-  for (const auto& k : tearlab::io::scenario_spec().keys())
-    EXPECT_NE(dict.find("\"" + k.path + "\""), std::string::npos) << k.path;
-}

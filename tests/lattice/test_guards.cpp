@@ -275,17 +275,25 @@ TEST(Guards, InjectedEnergyStopsTheRunAtTheNextCheck) {
 // The brittle small scenario (scenarios/brittle_cylinder_small.toml) through its first brittle
 // bursts (~20 bonds within 4 h of travel, twice), with the tool 5 times faster than in the file
 // so that this takes ~1400 steps: the energy check passes every time, with a wide margin. (The
-// whole scenario at its own speed runs in tests/app/test_scenarios.cpp, label scenario.)
+// whole scenario at its own speed runs in tests/app/test_scenarios.cpp, label scenario.) Under
+// the sanitizers (50 times slower) only through the first burst.
 TEST(Guards, BrittleBurstsNeverTripTheEnergyCheck) {
+#ifdef TEARLAB_SANITIZE
+  const char* travel = "10";
+  const std::int64_t min_broken = 10, min_checks = 19;
+#else
+  const char* travel = "26";
+  const std::int64_t min_broken = 20, min_checks = 50;
+#endif
   const io::Scenario s = io::load_scenario(std::string(TEARLAB_SOURCE_DIR) + "/scenarios/brittle_cylinder_small.toml",
-                                           {"tool.speed=0.1", "tool.travel=26", "output.checkpoint_interval=0",
-                                            "output.frame_interval=26"});
+                                           {"tool.speed=0.1", std::string("tool.travel=") + travel,
+                                            "output.checkpoint_interval=0", std::string("output.frame_interval=") + travel});
   const fs::path out = scratch("brittle");
   const io::RunLogOptions lo = silent();
   io::RunLog log(out / "log.txt", lo);
   const LatticeRunResult r = run_lattice(s, lattice_of(s), out, log, {});
-  EXPECT_GT(r.broken, 20) << "no brittle bursts within the run";
-  EXPECT_GE(r.energy_guard.checks, 50);
+  EXPECT_GT(r.broken, min_broken) << "no brittle bursts within the run";
+  EXPECT_GE(r.energy_guard.checks, min_checks);
   EXPECT_LT(r.energy_guard.max_ratio, 0.1);
   RecordProperty("energy_guard_max_ratio", std::to_string(r.energy_guard.max_ratio));
   fs::remove_all(out);
