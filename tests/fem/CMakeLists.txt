@@ -26,3 +26,5 @@ add_test(NAME FemMpi.TwoRanks
 set_tests_properties(FemMpi.TwoRanks PROPERTIES LABELS "fem;mpi" TIMEOUT 600
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 tearlab_add_fem_test(test_fem_deletion SOURCES test_deletion.cpp)
+# The linear obstacle course: Scordelis–Lo roof, pinched hemisphere, pinched cylinder.
+tearlab_add_fem_test(test_fem_obstacle_course SOURCES test_obstacle_course.cpp)

@@ -1,0 +1,289 @@
+// The linear shell "obstacle course" (MacNeal & Harder, Finite Elem. Anal. Des. 1, 3 (1985);
+// Belytschko, Stolarski, Liu, Carpenter & Ong, Comput. Methods Appl. Mech. Eng. 51, 221 (1985)):
+//  - Scordelis–Lo roof under self weight, quarter model;
+//  - pinched hemisphere with an 18 degree hole, quarter model;
+//  - pinched cylinder with rigid end diaphragms, octant model.
+// The solver is geometrically nonlinear: each problem is solved in one load step at a small load
+// factor lambda (the published load times lambda) and the displacement is divided by lambda. The
+// study (DISABLED_FemObstacleStudy, run with --gtest_also_run_disabled_tests) checks that doubling
+// lambda changes u / lambda by less than 0.1 % and prints the convergence tables of docs/fem.md.
+//
+// Meshes: an (s, t) parameter grid of N x N cells mapped onto the surface. Pattern::Regular cuts
+// every cell along the same diagonal (the regular patch of the mid-edge normals, docs/fem.md);
+// the other patterns (reversed diagonal, alternating diagonals, criss-cross with a centre node)
+// are measured in the study only.
+// Units: any consistent set (the references' own: lengths, forces and E as published).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <string>
+
+#include <petscsys.h>
+
+#include "fem/shell_solver.hpp"
+
+using namespace tearlab::fem;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+enum class Pattern { Regular, Reversed, Alternating, CrissCross };
+const char* pattern_name(Pattern p) {
+  switch (p) {
+    case Pattern::Regular: return "regular";
+    case Pattern::Reversed: return "reversed";
+    case Pattern::Alternating: return "alternating";
+    case Pattern::CrissCross: return "criss-cross";
+  }
+  return "?";
+}
+
+// N x N cells of the unit square (s, t) mapped by `map`; grid node (i, j) has index j (N + 1) + i,
+// criss-cross centre nodes follow. Groups: "s0", "s1", "t0", "t1" (the four sides).
+ShellMesh mapped_grid(int n, Pattern pattern, const std::function<Eigen::Vector3d(double, double)>& map) {
+  ShellMesh m;
+  const int grid = (n + 1) * (n + 1);
+  m.X.resize(3, grid + (pattern == Pattern::CrissCross ? n * n : 0));
+  auto id = [&](int i, int j) { return j * (n + 1) + i; };
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      m.X.col(id(i, j)) = map(double(i) / n, double(j) / n);
+      if (i == 0) m.groups["s0"].push_back(id(i, j));
+      if (i == n) m.groups["s1"].push_back(id(i, j));
+      if (j == 0) m.groups["t0"].push_back(id(i, j));
+      if (j == n) m.groups["t1"].push_back(id(i, j));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
+      bool main_diagonal = pattern != Pattern::Reversed;
+      if (pattern == Pattern::Alternating) main_diagonal = (i + j) % 2 == 0;
+      if (pattern == Pattern::CrissCross) {
+        const int e = grid + j * n + i;
+        m.X.col(e) = map((i + 0.5) / n, (j + 0.5) / n);
+        m.tris.push_back({a, b, e});
+        m.tris.push_back({b, c, e});
+        m.tris.push_back({c, d, e});
+        m.tris.push_back({d, a, e});
+      } else if (main_diagonal) {
+        m.tris.push_back({a, b, c});
+        m.tris.push_back({a, c, d});
+      } else {
+        m.tris.push_back({a, b, d});
+        m.tris.push_back({b, c, d});
+      }
+    }
+  return m;
+}
+
+int grid_node(int n, int i, int j) { return j * (n + 1) + i; }
+
+ShellParams elastic(double E, double nu, double t) {
+  ShellParams p;
+  p.material = J2Material{E, nu, std::numeric_limits<double>::infinity()};
+  p.thickness = t;
+  return p;
+}
+
+struct Result {
+  double u = 0;        // the probed displacement per unit load factor
+  double seconds = 0;  // build + solve
+  int newton = 0;
+};
+
+// One load step from the reference state to lambda; returns the DOF `dof` of x - X over lambda.
+Result solve_linear(ShellModel& model, double lambda, int dof, double sign) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ShellSolverOptions o;
+  // Full Newton steps (no line search) to a step-size convergence: the first iteration gives the
+  // linear solution, the second removes the O(lambda) nonlinear terms, the third is at rounding.
+  // The force residual cannot measure convergence here: its rounding floor, E t ulp(X) per node
+  // (positions, not displacements, are the unknowns), is 1e-6..1e-4 of these small loads, and an
+  // energy line search fails once the decrease is below the rounding of the potential.
+  PetscOptionsSetValue(nullptr, "-oc_snes_linesearch_type", "basic");
+  o.newton.prefix = "oc_";
+  o.newton.atol = 1e-10 * lambda * model.load_vector().norm();
+  o.newton.rtol = 1e-10;
+  o.newton.max_it = 8;
+  o.min_increment = 0.5 * lambda;
+  ShellSolver solver(model, o);
+  const StepReport r = solver.advance(lambda, lambda);
+  EXPECT_TRUE(r.converged) << r.message;
+  Result res;
+  res.u = sign * (solver.x()[dof] - model.reference_positions()[dof]) / lambda;
+  res.newton = r.newton_iterations;
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+// --- Scordelis–Lo roof ------------------------------------------------------------------------
+// Cylinder of radius R = 25 about the x axis, length L = 50, free straight edges at 40 degrees
+// either side of the crown (z up), rigid diaphragms at x = +-L/2 (u_y = u_z = 0, u_x free),
+// t = 0.25, E = 4.32e8, nu = 0, self weight 90 per unit area (body force 90/t per volume, -z).
+// Reference: vertical displacement at the midpoint of the free edge 0.3024 (MacNeal & Harder
+// 1985; later papers also quote 0.3006 and, for deep shell theory, 0.3086).
+// Quarter model x in [0, L/2] ("s"), angle from the crown in [0, 40 deg] ("t"): symmetry planes
+// x = 0 (s0) and y = 0 (t0), diaphragm s1, free edge t1; probe at (x = 0, 40 deg).
+constexpr double kScordelisRef = 0.3024;
+Result scordelis_lo(int n, Pattern pattern, double lambda) {
+  const double R = 25, L = 50, t = 0.25, phi = 40 * kPi / 180;
+  ShellMesh mesh = mapped_grid(n, pattern, [&](double s, double u) {
+    return Eigen::Vector3d(0.5 * L * s, R * std::sin(phi * u), R * std::cos(phi * u));
+  });
+  std::vector<Support> sup{{"s0", SupportKind::Symmetry, Eigen::Vector3d::UnitX()},
+                           {"t0", SupportKind::Symmetry, Eigen::Vector3d::UnitY()},
+                           {"s1", SupportKind::Fix, Eigen::Vector3d(0, 1, 1)}};
+  std::vector<Load> loads{{LoadKind::BodyForce, "", Eigen::Vector3d(0, 0, -90.0 / t)}};
+  ShellModel model(std::move(mesh), elastic(4.32e8, 0.0, t), sup, loads);
+  return solve_linear(model, lambda, 3 * grid_node(n, 0, n) + 2, -1.0);
+}
+
+// --- pinched hemisphere -----------------------------------------------------------------------
+// Hemisphere of radius R = 10 with an 18 degree hole at the pole, t = 0.04, E = 6.825e7,
+// nu = 0.3, free edges; radial point loads F = 2 alternating in sign 90 degrees apart on the
+// equator. Reference: radial displacement under the load 0.094 (MacNeal & Harder 1985; 0.093 is
+// the converged value quoted by many later papers).
+// Quarter model azimuth in [0, 90 deg] ("s"), polar angle from 90 deg (equator, t0) to 18 deg
+// (hole, t1): symmetry planes y = 0 (s0) and x = 0 (s1) carry half of each load, +1 along x at
+// (R, 0, 0) and -1 along y at (0, R, 0); u_z is fixed at one node of the hole (the rigid
+// translation along z; its reaction is zero). Probe: u_x at (R, 0, 0).
+constexpr double kHemisphereRef = 0.094;
+Result hemisphere(int n, Pattern pattern, double lambda) {
+  const double R = 10, t = 0.04;
+  ShellMesh mesh = mapped_grid(n, pattern, [&](double s, double u) {
+    const double az = 0.5 * kPi * s, polar = 0.5 * kPi - 72 * kPi / 180 * u;
+    return Eigen::Vector3d(R * std::sin(polar) * std::cos(az), R * std::sin(polar) * std::sin(az),
+                           R * std::cos(polar));
+  });
+  mesh.groups["A"] = {grid_node(n, 0, 0)};
+  mesh.groups["B"] = {grid_node(n, n, 0)};
+  mesh.groups["z"] = {grid_node(n, 0, n)};
+  std::vector<Support> sup{{"s0", SupportKind::Symmetry, Eigen::Vector3d::UnitY()},
+                           {"s1", SupportKind::Symmetry, Eigen::Vector3d::UnitX()},
+                           {"z", SupportKind::Fix, Eigen::Vector3d(0, 0, 1)}};
+  std::vector<Load> loads{{LoadKind::PointForce, "A", Eigen::Vector3d(1, 0, 0)},
+                          {LoadKind::PointForce, "B", Eigen::Vector3d(0, -1, 0)}};
+  ShellModel model(std::move(mesh), elastic(6.825e7, 0.3, t), sup, loads);
+  return solve_linear(model, lambda, 3 * grid_node(n, 0, 0), 1.0);
+}
+
+// --- pinched cylinder -------------------------------------------------------------------------
+// Cylinder of radius R = 300 about the z axis, length L = 600, rigid diaphragms at z = +-L/2
+// (u_x = u_y = 0, u_z free), t = 3, E = 3e6, nu = 0.3, two opposite radial point loads P = 1 at
+// mid-length. Reference: radial displacement under the load 1.8248e-5 (Flügge's series solution,
+// as quoted by Belytschko et al. 1985 and MacNeal & Harder 1985).
+// Octant model angle in [0, 90 deg] from the x axis ("s"), z in [0, L/2] ("t"): symmetry planes
+// y = 0 (s0), x = 0 (s1), z = 0 (t0), diaphragm t1; the load P/4 along -y at (0, R, 0).
+constexpr double kCylinderRef = 1.8248e-5;
+Result pinched_cylinder(int n, Pattern pattern, double lambda) {
+  const double R = 300, L = 600, t = 3;
+  ShellMesh mesh = mapped_grid(n, pattern, [&](double s, double u) {
+    return Eigen::Vector3d(R * std::cos(0.5 * kPi * s), R * std::sin(0.5 * kPi * s), 0.5 * L * u);
+  });
+  mesh.groups["P"] = {grid_node(n, n, 0)};
+  std::vector<Support> sup{{"s0", SupportKind::Symmetry, Eigen::Vector3d::UnitY()},
+                           {"s1", SupportKind::Symmetry, Eigen::Vector3d::UnitX()},
+                           {"t0", SupportKind::Symmetry, Eigen::Vector3d::UnitZ()},
+                           {"t1", SupportKind::Fix, Eigen::Vector3d(1, 1, 0)}};
+  std::vector<Load> loads{{LoadKind::PointForce, "P", Eigen::Vector3d(0, -0.25, 0)}};
+  ShellModel model(std::move(mesh), elastic(3e6, 0.3, t), sup, loads);
+  return solve_linear(model, lambda, 3 * grid_node(n, n, 0) + 1, -1.0);
+}
+
+using Benchmark = Result (*)(int, Pattern, double);
+
+void study(const char* name, Benchmark b, double ref, double lambda, const std::vector<int>& sizes) {
+  for (Pattern p : {Pattern::Regular, Pattern::Reversed, Pattern::Alternating, Pattern::CrissCross})
+    for (int n : sizes) {
+      const Result r1 = b(n, p, lambda), r2 = b(n, p, 2 * lambda);
+      std::printf("%s %-12s N = %3d: u/u_ref = %.4f (2 lambda: %+.1e relative), Newton %d, %.2f s\n", name,
+                  pattern_name(p), n, r1.u / ref, r2.u / r1.u - 1, r1.newton, r1.seconds);
+    }
+}
+
+}  // namespace
+
+// Convergence tables of docs/fem.md (about a minute each; not part of the regular run).
+TEST(DISABLED_FemObstacleStudy, ScordelisLo) {
+  study("Scordelis-Lo", scordelis_lo, kScordelisRef, 1e-4, {4, 8, 16, 32, 64});
+}
+TEST(DISABLED_FemObstacleStudy, Hemisphere) {
+  study("hemisphere", hemisphere, kHemisphereRef, 1e-4, {4, 8, 16, 32, 64});
+}
+TEST(DISABLED_FemObstacleStudy, PinchedCylinder) {
+  study("pinched cylinder", pinched_cylinder, kCylinderRef, 1.0, {4, 8, 16, 32, 64});
+}
+
+// The asserted values are the measured ones of the regular pattern (docs/fem.md), within 0.005 of
+// u/u_ref (the solve is direct and deterministic: the band only allows for rounding and ordering,
+// and catches any change of the element); the distance to the reference is asserted at the finest
+// mesh with the margin the convergence study gives.
+
+// Scordelis–Lo, regular mesh: 0.6285, 0.8232, 0.9320, 0.9718, 0.9854 at N = 4 .. 64, from below,
+// error ~ N^-1.5 (Richardson limit 0.992 u_ref = 0.300).
+TEST(FemObstacleCourse, ScordelisLoRoofConvergesToMacNealHarder) {
+  const double lambda = 1e-4;  // u_max / t = 1.2e-4: u / lambda changes by 2e-5 at 2 lambda
+  const Result r16 = scordelis_lo(16, Pattern::Regular, lambda), r32 = scordelis_lo(32, Pattern::Regular, lambda);
+  const Result r16b = scordelis_lo(16, Pattern::Regular, 2 * lambda);
+  std::printf("Scordelis-Lo u/u_ref: N = 16 %.4f, N = 32 %.4f (%.2f s)\n", r16.u / kScordelisRef,
+              r32.u / kScordelisRef, r32.seconds);
+  EXPECT_NEAR(r16b.u / r16.u, 1.0, 1e-4);  // linear regime
+  EXPECT_NEAR(r16.u / kScordelisRef, 0.9320, 0.005);
+  EXPECT_NEAR(r32.u / kScordelisRef, 0.9718, 0.005);
+  EXPECT_GT(r32.u, r16.u);
+  EXPECT_NEAR(r32.u / kScordelisRef, 1.0, 0.03);
+}
+
+// Pinched hemisphere, regular mesh: 0.8963, 0.8992, 0.9226, 0.9512, 0.9725 at N = 4 .. 64: from
+// below and slowly (the graded (azimuth, polar angle) grid is only nearly a regular patch).
+TEST(FemObstacleCourse, PinchedHemisphereConvergesToMacNealHarder) {
+  const double lambda = 1e-4;  // u / t = 2.4e-4: u / lambda changes by 5e-7 at 2 lambda
+  const Result r16 = hemisphere(16, Pattern::Regular, lambda), r32 = hemisphere(32, Pattern::Regular, lambda);
+  const Result r16b = hemisphere(16, Pattern::Regular, 2 * lambda);
+  std::printf("hemisphere u/u_ref: N = 16 %.4f, N = 32 %.4f (%.2f s)\n", r16.u / kHemisphereRef,
+              r32.u / kHemisphereRef, r32.seconds);
+  EXPECT_NEAR(r16b.u / r16.u, 1.0, 1e-4);
+  EXPECT_NEAR(r16.u / kHemisphereRef, 0.9226, 0.005);
+  EXPECT_NEAR(r32.u / kHemisphereRef, 0.9512, 0.005);
+  EXPECT_GT(r32.u, r16.u);
+  EXPECT_NEAR(r32.u / kHemisphereRef, 1.0, 0.06);
+}
+
+// Pinched cylinder, regular mesh: 0.5875, 1.0965, 1.1209, 1.0517, 1.0185 at N = 4 .. 64: too
+// flexible from N = 8 on and converging from above (the non-conforming mid-edge bending, like
+// Morley's plate triangle, overestimates the deflection under a point load); no membrane locking.
+TEST(FemObstacleCourse, PinchedCylinderConvergesToFluegge) {
+  const double lambda = 1.0;  // the published P = 1: u / t = 6e-6, linear
+  const Result r32 = pinched_cylinder(32, Pattern::Regular, lambda), r64 = pinched_cylinder(64, Pattern::Regular, lambda);
+  std::printf("pinched cylinder u/u_ref: N = 32 %.4f, N = 64 %.4f (%.2f s)\n", r32.u / kCylinderRef,
+              r64.u / kCylinderRef, r64.seconds);
+  EXPECT_NEAR(r32.u / kCylinderRef, 1.0517, 0.005);
+  EXPECT_NEAR(r64.u / kCylinderRef, 1.0185, 0.005);
+  EXPECT_LT(r64.u, r32.u);
+  EXPECT_NEAR(r64.u / kCylinderRef, 1.0, 0.025);
+}
+
+// Mesh-pattern sensitivity. The two regular patterns (either diagonal) agree to 0.2 % (roof) and
+// 0.6 % (hemisphere) at N = 32; the alternating-diagonal and criss-cross meshes are not regular
+// patches, where the mid-edge curvature is inconsistent (docs/fem.md), and they converge to wrong
+// limits: these values pin that known deficiency (a consistent curvature must move them to 1,
+// and this test then gets the new numbers).
+TEST(FemObstacleCourse, NonRegularMeshPatternsConvergeToWrongLimits) {
+  const double lambda = 1e-4;
+  const double reg = scordelis_lo(32, Pattern::Regular, lambda).u, rev = scordelis_lo(32, Pattern::Reversed, lambda).u;
+  EXPECT_NEAR(rev / reg, 1.0, 0.005);
+  const double alt = scordelis_lo(32, Pattern::Alternating, lambda).u / kScordelisRef;
+  const double cc = scordelis_lo(32, Pattern::CrissCross, lambda).u / kScordelisRef;
+  const double h_alt = hemisphere(16, Pattern::Alternating, lambda).u / kHemisphereRef;
+  const double h_cc = hemisphere(16, Pattern::CrissCross, lambda).u / kHemisphereRef;
+  std::printf("Scordelis-Lo N = 32: alternating %.4f, criss-cross %.4f; hemisphere N = 16: alternating %.4f, "
+              "criss-cross %.4f\n", alt, cc, h_alt, h_cc);
+  EXPECT_NEAR(alt, 0.7055, 0.01);   // limit ~0.71 (0.7090 at N = 64)
+  EXPECT_NEAR(cc, 0.9081, 0.01);    // limit ~0.91 (0.9106 at N = 64)
+  EXPECT_NEAR(h_alt, 0.5078, 0.01); // limit ~0.50 (0.5034 at N = 64)
+  EXPECT_NEAR(h_cc, 0.5522, 0.01);  // limit ~0.55 (0.5539 at N = 64)
+}
