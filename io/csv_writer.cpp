@@ -309,4 +309,47 @@ CsvTable read_csv(const fs::path& path) {
   return t;
 }
 
+void keep_csv_rows_until(const fs::path& path, int column, double t_keep) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return;
+  const std::string text = read_file_bytes(path);
+  std::string kept;
+  kept.reserve(text.size());
+  bool header = false, dropped = false;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) {
+      dropped = true;  // torn last line
+      break;
+    }
+    const std::string_view line(text.data() + pos, end - pos);
+    bool keep = true;
+    if (!line.empty() && line[0] != '#') {
+      if (!header) {
+        header = true;
+      } else {
+        std::size_t f = 0;
+        for (int commas = 0; commas < column && f != std::string_view::npos; ++commas) {
+          f = line.find(',', f);
+          if (f != std::string_view::npos) ++f;
+        }
+        keep = false;
+        if (f != std::string_view::npos) {
+          const std::string field(line.substr(f, line.find(',', f) - f));
+          char* stop = nullptr;
+          const double t = std::strtod(field.c_str(), &stop);
+          keep = stop != field.c_str() && *stop == '\0' && t <= t_keep;
+        }
+      }
+    }
+    if (keep)
+      kept.append(text, pos, end - pos + 1);
+    else
+      dropped = true;
+    pos = end + 1;
+  }
+  if (dropped) atomic_write_file(path, kept);
+}
+
 }  // namespace tearlab::io

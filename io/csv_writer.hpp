@@ -117,4 +117,11 @@ struct CsvTable {
 /// naming the path (and line number) for a missing file, no header, or a malformed row.
 CsvTable read_csv(const std::filesystem::path& path);
 
+/// Restart of a CSV file whose time is not its first column (e.g. crack_path.csv, time in column
+/// 3, counted from 0): keeps the comment lines, the header and the data rows whose value in
+/// `column` is <= t_keep; drops later rows, rows without a readable value there and a torn last
+/// line (no '\n'); rewrites the file atomically when it dropped anything. A missing file is left
+/// missing. (CsvWriter's own restart truncation keys on the first column.)
+void keep_csv_rows_until(const std::filesystem::path& path, int column, double t_keep);
+
 }  // namespace tearlab::io

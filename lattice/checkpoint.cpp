@@ -1,6 +1,8 @@
 // Checkpoint and restart of lattice runs (format in lattice/checkpoint.hpp).
 #include "lattice/checkpoint.hpp"
 
+#include "io/hash.hpp"
+
 #include <fcntl.h>
 #include <omp.h>
 #include <sys/stat.h>
@@ -26,8 +28,6 @@ namespace {
 
 constexpr char kMagic[16] = "TEARLAB-LATCKPT";  // 15 characters and the terminating NUL
 constexpr std::uint32_t kByteOrderMark = 0x01020304u;
-constexpr std::uint64_t kFnvBasis = 14695981039346656037ull;
-constexpr std::uint64_t kFnvPrime = 1099511628211ull;
 
 constexpr std::uint32_t tag(const char (&t)[5]) {
   return static_cast<std::uint32_t>(static_cast<unsigned char>(t[0])) |
@@ -38,21 +38,7 @@ constexpr std::uint32_t tag(const char (&t)[5]) {
 constexpr std::uint32_t kTagModel = tag("MODL"), kTagDynamics = tag("DYNA"), kTagLoop = tag("LOOP"),
                         kTagEnd = tag("END ");
 
-/// Incremental FNV-1a 64.
-struct Fnv {
-  std::uint64_t h = kFnvBasis;
-  void add(const void* p, std::size_t n) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    std::uint64_t x = h;
-    for (std::size_t k = 0; k < n; ++k) x = (x ^ b[k]) * kFnvPrime;
-    h = x;
-  }
-  template <class T>
-  void add_pod(const T& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    add(&v, sizeof v);
-  }
-};
+using Fnv = io::Fnv1a64;
 
 std::string errno_text(const char* call) { return std::string(call) + ": " + std::strerror(errno); }
 
@@ -393,11 +379,7 @@ std::string hex(std::uint64_t v) {
 CheckpointError::CheckpointError(const fs::path& path, const std::string& reason)
     : std::runtime_error(path.string() + ": " + reason), path_(path), reason_(reason) {}
 
-std::uint64_t checkpoint_hash(std::string_view bytes) {
-  Fnv f;
-  f.add(bytes.data(), bytes.size());
-  return f.h;
-}
+std::uint64_t checkpoint_hash(std::string_view bytes) { return io::fnv1a64(bytes); }
 
 std::uint64_t reference_fingerprint(const Model& m) {
   Fnv f;

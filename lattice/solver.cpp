@@ -182,53 +182,6 @@ io::Frame make_frame(const io::Scenario& s, const Model& m, double time) {
   return f;
 }
 
-// Restart of crack_path.csv: keeps its comment lines, its header and the data rows whose time
-// (4th column) is <= t_keep, drops later rows, rows without a readable time and a torn last line
-// (no '\n'), and rewrites the file atomically when it dropped anything. (CsvWriter's own restart
-// truncation keys on the first column, which is x here.)
-void keep_crack_rows_until(const fs::path& path, double t_keep) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) return;
-  const std::string text = io::read_file_bytes(path);
-  std::string kept;
-  kept.reserve(text.size());
-  bool header = false, dropped = false;
-  std::size_t pos = 0;
-  while (pos < text.size()) {
-    const std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) {
-      dropped = true;  // torn last line
-      break;
-    }
-    const std::string_view line(text.data() + pos, end - pos);
-    bool keep = true;
-    if (!line.empty() && line[0] != '#') {
-      if (!header) {
-        header = true;
-      } else {
-        std::size_t f = 0;
-        for (int commas = 0; commas < 3 && f != std::string_view::npos; ++commas) {
-          f = line.find(',', f);
-          if (f != std::string_view::npos) ++f;
-        }
-        keep = false;
-        if (f != std::string_view::npos) {
-          const std::string field(line.substr(f, line.find(',', f) - f));
-          char* stop = nullptr;
-          const double t = std::strtod(field.c_str(), &stop);
-          keep = stop != field.c_str() && *stop == '\0' && t <= t_keep;
-        }
-      }
-    }
-    if (keep)
-      kept.append(text, pos, end - pos + 1);
-    else
-      dropped = true;
-    pos = end + 1;
-  }
-  if (dropped) io::atomic_write_file(path, kept);
-}
-
 // Removes OUT/frames/last_good_*.vtu left by an earlier run of the directory.
 void remove_last_good_frames(const fs::path& frames_dir) {
   std::error_code ec;
@@ -379,7 +332,7 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
                      comments, opt.resume, keep_until);
   std::vector<std::string> crack_comments = comments;
   crack_comments.push_back("one row per broken bond: reference midpoint, time, tool travel, mode (1 tensile, 2 shear)");
-  if (opt.resume) keep_crack_rows_until(out_dir / "crack_path.csv", keep_until);
+  if (opt.resume) io::keep_csv_rows_until(out_dir / "crack_path.csv", 3, keep_until);  // time: 4th column
   io::CsvWriter crack(out_dir / "crack_path.csv",
                       {{"x", ul}, {"y", ul}, {"z", ul}, {"time", ut}, {"tool_displacement", ul}, {"mode", "-"}},
                       crack_comments, opt.resume);
