@@ -121,7 +121,9 @@ TEST(FemBenchmark, PlasticHingeOfACantileverStripAtMpOverL) {
     Pmax = std::max(Pmax, P);
     std::printf("plastic hinge: tip %.2f delta_y, P/Pc = %.4f, P/Pc_plane_strain = %.4f\n", k * 1.0, P / Pc,
                 P / Pc_ps);
-    if (k == 1) EXPECT_NEAR(P / Pc, 2.0 / 3.0, 0.005);  // elastic, P_y / P_c = M_y / M_p
+    if (k == 1) {
+      EXPECT_NEAR(P / Pc, 2.0 / 3.0, 0.005);  // elastic, P_y / P_c = M_y / M_p
+    }
   }
   EXPECT_GT(Pmax / Pc_ps, 0.98);
   EXPECT_LT(Pmax / Pc_ps, 1.01);
