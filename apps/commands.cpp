@@ -11,8 +11,10 @@
 #include <filesystem>
 
 #include "apps/sheet_setup.hpp"
+#include "io/hash.hpp"
 #include "io/json_summary.hpp"
 #include "io/vtk_writer.hpp"
+#include "fem/checkpoint.hpp"
 #include "fem/petsc_newton.hpp"
 #include "fem/scenario_run.hpp"
 #include "lattice/checkpoint.hpp"
@@ -210,22 +212,35 @@ int cmd_mesh(const io::Scenario& s, const RunDirOptions& opt) {
 
 namespace {
 
-// Runs the FEM solver in `dir` and writes dir/summary.json ("ok" or "failed", rethrowing).
-int run_fem_in(const io::Scenario& s, const std::filesystem::path& dir, io::RunLog& log,
-               std::chrono::steady_clock::time_point t0) {
+// Runs (or, with `resume`, continues) the FEM solver in `dir` and writes dir/summary.json (rank 0)
+// with exit_status "ok", "interrupted" (a stop signal; returns 128 + its number) or "failed"
+// (rethrows). A checkpoint that cannot be resumed is bad input (io::SpecError).
+int run_fem_in(const io::Scenario& s, const std::filesystem::path& dir, io::RunLog& log, const char* command,
+               bool resume, std::chrono::steady_clock::time_point t0) {
   nlohmann::json j;
-  j["command"] = "run";
+  j["command"] = command;
   j["solver"] = "fem";
   j["scenario"] = s.source_file;
   j["units"] = io::units_banner(s);
   j["threads"] = omp_get_max_threads();
+  fem::FemRunOptions o;
+  o.checkpoint_file = dir / "checkpoint.bin";
+  o.scenario_hash = io::fnv1a64(io::read_file_bytes(dir / "scenario.resolved.toml"));
+  o.resume = resume;
+  o.stop_flag = &g_stop_signal;
+  int rank = 0;  // of this process (PETSc is finalised when the catch blocks run)
   try {
     const fem::PetscSession petsc(s.fem.petsc_options);
     j["ranks"] = fem::PetscSession::world_size();
+    rank = fem::PetscSession::world_rank();
     const meshing::TriMesh mesh = build_fem_mesh(s, log);
     fem::FemRunResult r;
     try {
-      r = fem::run_fem(s, mesh, dir, log);
+      const StopSignals stop;
+      r = fem::run_fem(s, mesh, dir, log, o);
+    } catch (const fem::FemCheckpointError& e) {
+      log.error(e.what());
+      throw io::SpecError(e.path().string(), 0, "", e.reason());
     } catch (const std::exception& e) {
       j["error"] = e.what();
       throw;
@@ -242,6 +257,9 @@ int run_fem_in(const io::Scenario& s, const std::filesystem::path& dir, io::RunL
     j["time"] = r.time;
     j["tool_travel"] = r.tool_travel;
     j["frames"] = r.frames;
+    j["checkpoints_written"] = r.checkpoints;
+    if (r.resumed_from_step >= 0) j["resumed_from_step"] = r.resumed_from_step;
+    j["energy_guard_margin"] = r.energy_guard_margin;
     j["energy"] = {{"tool_work", r.tool_work},   {"external_work", r.external_work},
                    {"elastic", r.elastic},       {"plastic", r.plastic},
                    {"fracture", r.deleted_energy}, {"contact", r.contact},
@@ -250,16 +268,26 @@ int run_fem_in(const io::Scenario& s, const std::filesystem::path& dir, io::RunL
                    {"balance_error_relative", r.balance_error_relative}};
     j["energy_balance_ok"] = r.balance_error_relative <= 0.01;
     j["wall_time_s"] = seconds_since(t0);
+    const bool root = rank == 0;
+    if (r.interrupted) {
+      j["exit_status"] = "interrupted";
+      j["stop_signal"] = r.stop_signal;
+      j["checkpoint"] = o.checkpoint_file.string();
+      if (root) io::write_json_summary(dir / "summary.json", j);
+      return 128 + r.stop_signal;
+    }
     j["exit_status"] = "ok";
-    if (fem::PetscSession::world_rank() == 0) io::write_json_summary(dir / "summary.json", j);
+    if (root) io::write_json_summary(dir / "summary.json", j);
     log.info(fmt::format("wrote {}", dir.string()));
     return 0;
+  } catch (const io::SpecError&) {
+    throw;  // summary.json stays as it was
   } catch (const std::exception& e) {
     log.error(e.what());
     j["wall_time_s"] = seconds_since(t0);
     j["exit_status"] = "failed";
     if (!j.contains("error")) j["error"] = e.what();
-    io::write_json_summary(dir / "summary.json", j);
+    if (rank == 0) io::write_json_summary(dir / "summary.json", j);
     throw;
   }
 }
@@ -271,7 +299,7 @@ int cmd_run(const io::Scenario& s, const RunDirOptions& opt) {
   if (s.solver_kind == "fem") {
     check_lattice_scenario(s);
     RunDir dir(s, opt, "run");
-    return run_fem_in(s, dir.path(), dir.log(), t0);
+    return run_fem_in(s, dir.path(), dir.log(), "run", false, t0);
   }
   check_lattice_scenario(s);
   RunDir dir(s, opt, "run");
@@ -302,11 +330,27 @@ int cmd_resume(const std::string& out_dir, int threads, bool quiet) {
     throw io::SpecError(ckpt.string(), 0, "",
                         "no checkpoint to resume from (the run stopped before it wrote its first one)");
   const io::Scenario s = io::load_scenario(toml.string());
-  if (s.solver_kind != "lattice")
-    throw io::SpecError(toml.string(), s.resolved.line("solver.kind"), "solver.kind",
-                        fmt::format("resume continues lattice runs; a \"{}\" run is restarted with tearlab run",
-                                    s.solver_kind));
   check_lattice_scenario(s);
+  if (s.solver_kind == "fem") {
+    fem::FemCheckpointInfo info;
+    try {
+      info = fem::verify_fem_checkpoint(ckpt);
+    } catch (const fem::FemCheckpointError& e) {
+      throw io::SpecError(ckpt.string(), 0, "", e.reason());
+    }
+    if (info.scenario_hash != io::fnv1a64(io::read_file_bytes(toml)))
+      throw io::SpecError(ckpt.string(), 0, "",
+                          "written for another scenario than " + toml.string() + " (was that file edited?)");
+    if (threads > 0) omp_set_num_threads(threads);
+    io::remove_atomic_temp_files(dir, "checkpoint.bin");
+    io::RunLogOptions lo;
+    lo.quiet = quiet;
+    lo.append = true;
+    io::RunLog log(dir / "log.txt", lo);
+    log.info(fmt::format("tearlab resume {}", dir.string()));
+    log.info(io::units_banner(s));
+    return run_fem_in(s, dir, log, "resume", true, t0);
+  }
   lattice::CheckpointInfo info;
   try {
     info = lattice::verify_checkpoint(ckpt);

@@ -20,16 +20,18 @@ int cmd_mesh(const io::Scenario& s, const RunDirOptions& opt);
 /// What the scenario's solver (solver.kind) cannot run: io::SpecError naming the key.
 void check_lattice_scenario(const io::Scenario& s);
 
-/// `tearlab run`: runs the solver named by solver.kind. The lattice solver checkpoints to
-/// OUT/checkpoint.bin (output.checkpoint_interval / checkpoint_minutes); SIGINT or SIGTERM make
-/// it write a checkpoint at the next step boundary and summary.json with exit_status
+/// `tearlab run`: runs the solver named by solver.kind. Both solvers checkpoint to
+/// OUT/checkpoint.bin (output.checkpoint_interval / checkpoint_minutes; lattice/checkpoint.hpp,
+/// fem/checkpoint.hpp); SIGINT or SIGTERM make them write a checkpoint at the next step (load
+/// step) boundary and summary.json with exit_status
 /// "interrupted", and return 128 + the signal number (130, 143). A second signal of the same
 /// kind kills the process at once (the last complete checkpoint stays valid).
 int cmd_run(const io::Scenario& s, const RunDirOptions& opt);
 
-/// `tearlab resume OUT`: continues the interrupted lattice run in `out_dir` from
-/// OUT/checkpoint.bin with OUT/scenario.resolved.toml, appending to its outputs and log; the
-/// finished directory equals that of an uninterrupted run (bitwise, with the same thread count).
+/// `tearlab resume OUT`: continues the interrupted run in `out_dir` from OUT/checkpoint.bin with
+/// OUT/scenario.resolved.toml, appending to its outputs and log; the finished directory equals
+/// that of an uninterrupted run (lattice: bitwise, with the same thread count; FEM: the same
+/// solves, equal to solver tolerance, to the last digit with the same ranks).
 /// `threads` > 0 sets the OpenMP threads, 0 takes the thread count the checkpoint was written
 /// with. Exit codes as cmd_run. Throws io::SpecError (exit code 2) naming the file for a
 /// directory without a run, a finished run, a missing, corrupt or mismatching checkpoint.

@@ -9,6 +9,8 @@ add_library(tearlab_fem
   petsc_newton.cpp
   shell_solver.cpp
   failure.cpp
+  guards.cpp
+  checkpoint.cpp
   scenario_run.cpp
 )
 add_library(tearlab::fem ALIAS tearlab_fem)

@@ -5,12 +5,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <random>
 #include <stdexcept>
 
 #include "contact/tool.hpp"
+#include "fem/checkpoint.hpp"
 #include "fem/failure.hpp"
+#include "fem/guards.hpp"
+#include "fem/petsc_newton.hpp"
 #include "fem/shell_solver.hpp"
 #include "io/csv_writer.hpp"
 #include "io/vtk_writer.hpp"
@@ -94,10 +98,22 @@ io::Frame make_frame(const io::Scenario& s, const ShellModel& m, const ShellSolv
   return fr;
 }
 
+// Removes OUT/frames/last_good_*.vtu left by an earlier run of the directory.
+void remove_last_good_frames(const std::filesystem::path& frames_dir) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(frames_dir, ec)) return;
+  std::vector<std::filesystem::path> old;
+  for (const auto& e : std::filesystem::directory_iterator(frames_dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("last_good_", 0) == 0 && e.path().extension() == ".vtu") old.push_back(e.path());
+  }
+  for (const auto& p : old) std::filesystem::remove(p, ec);
+}
+
 }  // namespace
 
 FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const std::filesystem::path& out_dir,
-                     io::RunLog& log) {
+                     io::RunLog& log, const FemRunOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   FemRunResult res;
   const double h = s.sheet.thickness, E = s.material.E, Eh = E * h;
@@ -151,7 +167,54 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
   }
 
   const bool root = solver.newton().rank() == 0;
+  const int ranks = solver.newton().size();
   const std::string ul = u_len(s), ut = u_time(s), uf = u_force(s), ue = u_energy(s);
+  const double speed = s.tool.speed > 0 ? s.tool.speed : 1.0;
+  const double travel = s.tool.travel;
+
+  // loop state, or the checkpoint's
+  const bool checkpointing = !opt.checkpoint_file.empty();
+  const double ckpt_interval = s.output.checkpoint_interval;
+  FemLoopState loop;
+  loop.next_history = s.output.history_interval;
+  loop.next_frame = s.output.frame_interval;
+  loop.next_checkpoint = ckpt_interval > 0 ? ckpt_interval : std::numeric_limits<double>::infinity();
+  loop.increment = s.fem.step;
+  if (opt.resume) {
+    const FemCheckpointInfo info = load_fem_checkpoint(opt.checkpoint_file, opt.scenario_hash, model, solver, loop);
+    res.resumed_from_step = info.steps;
+    log.info(fmt::format("resumed from {} at load step {} (tool travel {:.6g} {}, {} elements deleted)",
+                         opt.checkpoint_file.string(), info.steps, info.lambda, ul, loop.deleted));
+    if (info.ranks != ranks)
+      log.warn(fmt::format("the checkpoint was written by {} MPI rank(s), this run has {}: the continuation agrees "
+                           "with an uninterrupted run to solver tolerance, not to the last digit",
+                           info.ranks, ranks));
+  }
+  res.steps = static_cast<int>(loop.steps);
+  res.newton_iterations = static_cast<int>(loop.newton_iterations);
+  res.cutbacks = static_cast<int>(loop.cutbacks);
+  res.deleted = static_cast<int>(loop.deleted);
+  res.assembly_s = loop.assembly_s;
+  res.solve_s = loop.solve_s;
+
+  FemFault fault;
+  {
+    std::string ftext = opt.fault;
+    if (ftext.empty())
+      if (const char* env = std::getenv("TEARLAB_TEST_FAULT"); env != nullptr) ftext = env;
+    fault = parse_fem_fault(ftext);
+    if (fault.kind != FemFault::Kind::none)
+      log.warn(fmt::format("fault injection active (TEARLAB_TEST_FAULT: {}): this run tests the blow-up guards", ftext));
+  }
+  FemGuardLimits gl;
+  gl.displacement_bound = 10.0 * (s.sheet.length + s.sheet.width);
+  gl.energy_floor = 1e-8 * E * h * h * h * model.nodes();
+  gl.length_unit = ul;
+  gl.energy_unit = ue;
+  FemGuard guard(gl);
+
+  // On resume the outputs keep what they hold up to the checkpoint's time and grow from there.
+  const double keep_until = opt.resume ? solver.lambda() / speed : std::numeric_limits<double>::infinity();
   const std::vector<std::string> comments = {io::units_banner(s), "tearlab fem solver: " + s.source_file};
   std::unique_ptr<io::CsvWriter> hist, crack;
   std::unique_ptr<io::PvdSeries> series;
@@ -164,17 +227,19 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
                                    {"W_friction", ue},    {"W_regularisation", ue},  {"E_kinetic", ue},
                                    {"W_tool", ue},        {"W_external", ue},        {"balance_error", ue},
                                    {"deleted_elements", "-"}, {"newton_iterations", "-"}},
-        comments);
+        comments, opt.resume, keep_until);
     std::vector<std::string> cc = comments;
     cc.push_back("one row per deleted element: reference centroid, time, tool travel, mode (1 tensile, 2 shear)");
+    if (opt.resume) io::keep_csv_rows_until(out_dir / "crack_path.csv", 3, keep_until);  // time: 4th column
     crack = std::make_unique<io::CsvWriter>(
         out_dir / "crack_path.csv",
         std::vector<io::CsvColumn>{{"x", ul}, {"y", ul}, {"z", ul}, {"time", ut}, {"tool_displacement", ul},
                                    {"mode", "-"}},
-        cc);
-    series = std::make_unique<io::PvdSeries>(out_dir, "series");
+        cc, opt.resume);
+    series = std::make_unique<io::PvdSeries>(opt.resume ? io::PvdSeries::reopen(out_dir, "series", keep_until)
+                                                        : io::PvdSeries(out_dir, "series"));
+    remove_last_good_frames(series->frames_dir());
   }
-  const double speed = s.tool.speed > 0 ? s.tool.speed : 1.0;
   auto write_history = [&](int newton) {
     if (!root) return;
     const EnergyBook& b = solver.energy();
@@ -183,24 +248,78 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
                      b.contact, b.friction, b.regularisation, b.kinetic, b.tool_work, b.external_work,
                      b.balance_error(), static_cast<double>(res.deleted), static_cast<double>(newton)});
   };
+  // the frame of the last state that passed the guards (written when a later one fails)
+  io::Frame last_good;
+  long last_good_step = -1;
   auto write_frame = [&]() {
     if (!root) return;
-    series->add(make_frame(s, model, solver, solver.lambda() / speed));
-    ++res.frames;
+    series->add(last_good_step == res.steps ? last_good : make_frame(s, model, solver, solver.lambda() / speed));
+  };
+  // guards on the committed state; a failure writes the last good frame and throws
+  auto guard_check = [&]() {
+    if (fault.kind != FemFault::Kind::none && res.steps >= std::max(1L, fault.step)) {
+      apply_fem_fault(fault, model, solver, s.sheet.length + s.sheet.width);
+      log.warn(fmt::format("fault injected after load step {}", res.steps));
+      fault.kind = FemFault::Kind::none;
+    }
+    if (const std::optional<FemBlowUp> bad = guard.check(model, solver)) {
+      std::filesystem::path frame;
+      if (root && last_good_step >= 0) {
+        frame = series->frames_dir() / fmt::format("last_good_{:06d}.vtu", last_good_step);
+        io::write_vtu(frame, last_good);
+        log.info("wrote the last good frame (load step " + std::to_string(last_good_step) + "): " + frame.string());
+      }
+      const std::string msg = fmt::format("fem: blow-up at load step {} (tool travel {:.6g} {}): {}{}", res.steps,
+                                          solver.lambda(), ul, bad->message,
+                                          frame.empty() ? std::string()
+                                                        : "; last good frame (load step " +
+                                                              std::to_string(last_good_step) + "): " + frame.string());
+      throw FemBlowUpError(msg, frame);  // logged by the caller
+    }
+    if (root) last_good = make_frame(s, model, solver, solver.lambda() / speed);
+    last_good_step = res.steps;
+  };
+  const double ckpt_wall_s = s.output.checkpoint_minutes * 60.0;
+  auto last_ckpt = std::chrono::steady_clock::now();
+  auto write_ckpt = [&](const char* why) {
+    loop.steps = res.steps;
+    loop.newton_iterations = res.newton_iterations;
+    loop.cutbacks = res.cutbacks;
+    loop.deleted = res.deleted;
+    loop.assembly_s = res.assembly_s;
+    loop.solve_s = res.solve_s;
+    const auto w0 = std::chrono::steady_clock::now();
+    if (root) write_fem_checkpoint(opt.checkpoint_file, opt.scenario_hash, model, solver, loop, ranks);
+    last_ckpt = std::chrono::steady_clock::now();
+    ++res.checkpoints;
+    log.info(fmt::format("checkpoint ({}) at load step {}, tool travel {:.6g} {}: {} ({:.2f} s)", why, res.steps,
+                         solver.lambda(), ul, opt.checkpoint_file.string(),
+                         std::chrono::duration<double>(last_ckpt - w0).count()));
   };
 
   log.info(fmt::format("fem: {} nodes, {} triangles, {} thickness points ({}), {} rank(s); tool travel {} {}",
-                       model.nodes(), model.faces(), par.points, s.fem.quadrature, solver.newton().size(),
-                       s.tool.travel, ul));
+                       model.nodes(), model.faces(), par.points, s.fem.quadrature, ranks, s.tool.travel, ul));
   const std::vector<double> gamma =
       failure_strains(model, s.material.fracture_strain, s.fem.failure_regularisation == "crack_band");
 
-  write_history(0);
-  write_frame();
-  const double travel = s.tool.travel;
-  double next_frame = s.output.frame_interval, next_hist = s.output.history_interval;
-  double inc = s.fem.step;
+  guard_check();
+  if (!opt.resume) {
+    write_history(0);
+    write_frame();
+  }
   while (solver.lambda() < travel - 1e-12) {
+    // step boundary: every output of the previous step is written
+    if (opt.stop_flag != nullptr) {
+      const int sig = static_cast<int>(PetscSession::max_all(static_cast<double>(*opt.stop_flag)));
+      if (sig != 0) {
+        res.interrupted = true;
+        res.stop_signal = sig;
+        log.end_progress();
+        if (checkpointing) write_ckpt("stop requested");
+        break;
+      }
+    }
+    double& inc = loop.increment;
     const double target = std::min(travel, solver.lambda() + inc);
     const StepReport r = solver.advance(target, inc);
     res.newton_iterations += r.newton_iterations;
@@ -209,7 +328,6 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
     res.solve_s += r.solve_s;
     if (!r.converged) {
       res.message = fmt::format("fem: load stepping gave up at tool travel {:.6g} {}: {}", solver.lambda(), ul, r.message);
-      log.error(res.message);
       write_history(r.newton_iterations);
       write_frame();
       break;
@@ -238,24 +356,39 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
       res.message = fmt::format("fem: re-solve after deleting elements failed at tool travel {:.6g} {}: {}",
                                 solver.lambda(), ul, dr.message);
     if (!res.message.empty()) {
-      log.error(res.message);
       write_history(step_newton);
       write_frame();
       break;
     }
+    guard_check();
     const double sv = solver.lambda();
     const bool last = sv >= travel - 1e-12;
-    if (sv >= next_hist - 1e-12 || last) {
+    if (sv >= loop.next_history - 1e-12 || last) {
       write_history(step_newton);
-      next_hist = (std::floor(sv / s.output.history_interval + 1e-9) + 1) * s.output.history_interval;
+      loop.next_history = (std::floor(sv / s.output.history_interval + 1e-9) + 1) * s.output.history_interval;
     }
-    if (sv >= next_frame - 1e-12 || last) {
+    if (sv >= loop.next_frame - 1e-12 || last) {
       write_frame();
-      next_frame = (std::floor(sv / s.output.frame_interval + 1e-9) + 1) * s.output.frame_interval;
+      loop.next_frame = (std::floor(sv / s.output.frame_interval + 1e-9) + 1) * s.output.frame_interval;
     }
     log.progress(static_cast<std::uint64_t>(std::lround(1000 * sv / travel)), 1000,
                  fmt::format("travel {:.2f} {}, {} deleted, Newton {} (step {})", sv, ul, res.deleted, step_newton,
                              res.steps));
+    if (checkpointing && !last) {
+      bool due = false;
+      if (sv >= loop.next_checkpoint - 1e-12) {
+        due = true;
+        loop.next_checkpoint = (std::floor(sv / ckpt_interval + 1e-9) + 1) * ckpt_interval;
+      }
+      // the wall clock differs between ranks: rank 0 decides
+      if (ckpt_wall_s > 0 &&
+          PetscSession::max_all(
+              root && std::chrono::duration<double>(std::chrono::steady_clock::now() - last_ckpt).count() >= ckpt_wall_s
+                  ? 1.0
+                  : 0.0) > 0)
+        due = true;
+      if (due) write_ckpt("periodic");
+    }
   }
   log.end_progress();
   const EnergyBook& b = solver.energy();
@@ -275,6 +408,8 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
   res.balance_error_relative = input > 0 ? std::abs(res.balance_error) / input : 0.0;
   res.completed = res.message.empty();
   res.relaxed_only = solver.relaxed_only_resolves();
+  res.frames = root ? static_cast<int>(series->size()) : 0;
+  res.energy_guard_margin = guard.energy_margin();
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   log.info(fmt::format("fem: {} steps, {} Newton iterations ({} cutbacks), {} elements deleted; assembly {:.1f} s, "
                        "linear solves {:.1f} s, wall {:.1f} s",
@@ -286,7 +421,17 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
                        b.tool_work, b.elastic, b.plastic, b.deleted, b.contact, b.friction, b.regularisation, b.kinetic,
                        res.balance_error, 100 * res.balance_error_relative,
                        res.balance_error_relative > 0.01 ? "  ** above 1 % **" : ""));
+  if (res.interrupted) {
+    log.warn(fmt::format("stopped by signal {} at load step {} (tool travel {:.6g} {}); continue with: tearlab resume "
+                         "{}",
+                         res.stop_signal, res.steps, res.tool_travel, ul, out_dir.string()));
+    return res;
+  }
   if (!res.completed) throw std::runtime_error(res.message);
+  if (checkpointing && root) {
+    std::error_code ec;
+    if (std::filesystem::remove(opt.checkpoint_file, ec)) log.info("run complete: removed " + opt.checkpoint_file.string());
+  }
   return res;
 }
 

@@ -21,8 +21,22 @@
 // history.csv: time, tool_displacement, force on the tool (x, y, z), energies (elastic, plastic,
 // deleted, contact, friction, regularisation, kinetic, tool work, external work, balance error),
 // deleted faces, Newton iterations of the step.
+//
+// Checkpoints (fem/checkpoint.hpp, FemRunOptions::checkpoint_file, normally OUT/checkpoint.bin)
+// at step boundaries every output.checkpoint_interval of tool travel or output.checkpoint_minutes
+// of wall-clock time, and when the stop flag is set (SIGINT/SIGTERM through the front end: the run
+// then returns with `interrupted`). Resume (FemRunOptions::resume) continues from the checkpoint:
+// history.csv, crack_path.csv and series.pvd keep what they hold up to the checkpoint's time and
+// grow from there; the continuation repeats the uninterrupted run's solves. A run that completes
+// removes its checkpoint.
+// Blow-up guards (fem/guards.hpp) after every step: on a failure the frame of the last state that
+// passed goes to OUT/frames/last_good_<step, 6 digits>.vtu (beside the series, not listed in it)
+// and run_fem throws FemBlowUpError naming the step, the quantity and the place.
 
+#include <csignal>
+#include <cstdint>
 #include <filesystem>
+#include <stdexcept>
 
 #include "io/run_log.hpp"
 #include "io/scenario.hpp"
@@ -38,11 +52,42 @@ struct FemRunResult {
   bool completed = false;
   int relaxed_only = 0;  ///< re-solves after deletion that ended on the spring-relaxed state
   std::string message;
+  std::int64_t checkpoints = 0;         ///< checkpoints written by this call
+  std::int64_t resumed_from_step = -1;  ///< load step of the checkpoint it continued from (-1: fresh)
+  bool interrupted = false;             ///< stopped by the stop flag (a checkpoint was written)
+  int stop_signal = 0;
+  double energy_guard_margin = 0;       ///< largest excess / tol of the energy-jump checks (fem/guards.hpp)
 };
 
-/// Runs the scenario to the end of the tool's travel. Throws std::runtime_error when the load
-/// stepping gives up (after writing the outputs so far and the message to the log).
+struct FemRunOptions {
+  /// Checkpoint file (normally OUT/checkpoint.bin); empty: no checkpoints.
+  std::filesystem::path checkpoint_file;
+  /// io::fnv1a64 of the text of OUT/scenario.resolved.toml: written into checkpoints, required on resume.
+  std::uint64_t scenario_hash = 0;
+  /// Continue from checkpoint_file (throws FemCheckpointError when it does not fit).
+  bool resume = false;
+  /// Polled at every step boundary (on every rank; the run stops when any rank sees it non-zero).
+  const volatile std::sig_atomic_t* stop_flag = nullptr;
+  /// Fault injection for the guard tests (fem/guards.hpp); empty: TEARLAB_TEST_FAULT.
+  std::string fault;
+};
+
+/// A run stopped by a blow-up guard; what() is the one-line message.
+class FemBlowUpError : public std::runtime_error {
+ public:
+  FemBlowUpError(const std::string& what, std::filesystem::path last_good_frame)
+      : std::runtime_error(what), last_good_frame_(std::move(last_good_frame)) {}
+  const std::filesystem::path& last_good_frame() const { return last_good_frame_; }
+
+ private:
+  std::filesystem::path last_good_frame_;
+};
+
+/// Runs the scenario to the end of the tool's travel (or until the stop flag). Throws
+/// std::runtime_error when the load stepping gives up (after writing the outputs so far and the
+/// message to the log), FemBlowUpError on a blow-up, FemCheckpointError for a checkpoint that
+/// cannot be resumed.
 FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const std::filesystem::path& out_dir,
-                     io::RunLog& log);
+                     io::RunLog& log, const FemRunOptions& opt = {});
 
 }  // namespace tearlab::fem

@@ -288,4 +288,26 @@ Eigen::VectorXd ShellModel::lumped_mass(double density) const {
   return m;
 }
 
+ShellModel::RunState ShellModel::run_state() const {
+  RunState s;
+  s.alive = alive_;
+  s.frozen = frozen_;
+  s.points.reserve(state_.size() * quad_.z.size());
+  for (const auto& pts : state_) s.points.insert(s.points.end(), pts.begin(), pts.end());
+  return s;
+}
+
+void ShellModel::restore_run_state(const RunState& s) {
+  const std::size_t np = quad_.z.size();
+  if (s.alive.size() != alive_.size() || s.frozen.size() != frozen_.size() || s.points.size() != state_.size() * np)
+    throw std::invalid_argument("shell: the run state is for another mesh or thickness rule");
+  if (alive_faces() != faces()) throw std::invalid_argument("shell: a run state restores into an intact model only");
+  for (int f = 0; f < faces(); ++f)
+    if (!s.alive[static_cast<std::size_t>(f)]) delete_face(f, s.frozen);
+  frozen_ = s.frozen;
+  for (std::size_t f = 0; f < state_.size(); ++f)
+    std::copy(s.points.begin() + static_cast<std::ptrdiff_t>(f * np),
+              s.points.begin() + static_cast<std::ptrdiff_t>((f + 1) * np), state_[f].begin());
+}
+
 }  // namespace tearlab::fem

@@ -121,6 +121,23 @@ class ShellModel {
   /// Lumped nodal mass rho h A/3 per face [mass].
   Eigen::VectorXd lumped_mass(double density) const;
 
+  /// The part of the model that a run changes, as plain data (checkpoint/restart,
+  /// fem/checkpoint.hpp): alive flag per face, the positions at which orphan nodes were frozen
+  /// (3 x nodes, node-major; reference positions elsewhere), the committed plastic state of every
+  /// thickness point (face-major: points[f * quadrature().z.size() + k]).
+  struct RunState {
+    std::vector<char> alive;
+    Eigen::VectorXd frozen;
+    std::vector<PointState> points;
+  };
+  RunState run_state() const;
+  /// Restores a RunState into a model built from the same mesh, parameters and supports that has
+  /// not deleted any face yet: deletes the faces marked dead (topology, edge rules and reference
+  /// data depend on the set of alive faces only, not on the order of deletion), then sets the
+  /// frozen positions and the point states. Throws std::invalid_argument on a size mismatch or
+  /// when this model has deleted faces already.
+  void restore_run_state(const RunState& s);
+
  private:
   void build_topology();
   void classify_edges();

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "contact/penalty_potential.hpp"
 
@@ -344,6 +345,45 @@ void ShellSolver::delete_faces(const std::vector<int>& faces) {
   for (int f : faces) model_.delete_face(f, x_);
   book_.elastic = shell_elastic(x_);
   book_.deleted += before - book_.elastic;
+}
+
+ShellSolverState ShellSolver::state() const {
+  ShellSolverState s;
+  s.x = x_;
+  s.v = v_;
+  s.a = a_;
+  s.x_prev = x_prev_;
+  s.lambda = lambda_;
+  s.last_increment = last_inc_;
+  s.previous_increment = dl_prev_;
+  s.book = book_;
+  s.newton_total = newton_total_;
+  s.relaxed_only = relaxed_only_;
+  s.force_prev = force_prev_;
+  return s;
+}
+
+void ShellSolver::restore(const ShellSolverState& s) {
+  const Eigen::Index n = model_.dofs();
+  if (s.x.size() != n || s.v.size() != n || s.a.size() != n || (s.x_prev.size() != 0 && s.x_prev.size() != n))
+    throw std::invalid_argument("shell solver: the state is for another model");
+  if (s.force_prev.size() != obstacles_.size())
+    throw std::invalid_argument(fmt::format("shell solver: the state has {} obstacles, the solver {}",
+                                            s.force_prev.size(), obstacles_.size()));
+  x_ = s.x;
+  v_ = s.v;
+  a_ = s.a;
+  x_prev_ = s.x_prev;
+  lambda_ = s.lambda;
+  last_inc_ = s.last_increment;
+  dl_prev_ = s.previous_increment;
+  book_ = s.book;
+  newton_total_ = s.newton_total;
+  relaxed_only_ = s.relaxed_only;
+  force_prev_ = s.force_prev;
+  ctx_.lambda = lambda_;
+  for (std::size_t k = 0; k < obstacles_.size(); ++k) obstacles_[k].position = positions_[k](lambda_);
+  xhat_ = x_;
 }
 
 }  // namespace tearlab::fem

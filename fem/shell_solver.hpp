@@ -65,6 +65,17 @@ struct StepReport {
   bool relaxed_only = false;  ///< resolve(): accepted the spring-relaxed state (see resolve())
 };
 
+/// Everything of a ShellSolver that the rest of a run depends on, as plain data (checkpoint/
+/// restart, fem/checkpoint.hpp). DOF vectors node-major (3 x nodes).
+struct ShellSolverState {
+  Eigen::VectorXd x, v, a;   ///< committed positions [length], velocities, accelerations (dynamic)
+  Eigen::VectorXd x_prev;    ///< committed positions before the last increment (predictor; may be empty)
+  double lambda = 0, last_increment = -1, previous_increment = 0;
+  EnergyBook book;
+  int newton_total = 0, relaxed_only = 0;
+  std::vector<Eigen::Vector3d> force_prev;  ///< force on each obstacle at the committed state
+};
+
 class ShellSolver {
  public:
   ShellSolver(ShellModel& model, ShellSolverOptions opt);
@@ -97,6 +108,13 @@ class ShellSolver {
   double face_elastic(int f) const;
   /// Books the elastic energy of faces about to be deleted and deletes them.
   void delete_faces(const std::vector<int>& faces);
+
+  /// The committed state (see ShellSolverState). restore() takes one of a solver built on the same
+  /// model with the same obstacles added (positions follow from lambda); throws
+  /// std::invalid_argument on a size mismatch. The model's own state is restored separately
+  /// (ShellModel::restore_run_state), before this.
+  ShellSolverState state() const;
+  void restore(const ShellSolverState& s);
 
   int total_newton_iterations() const { return newton_total_; }
   /// resolve() calls that ended on the spring-relaxed state instead of a static equilibrium.

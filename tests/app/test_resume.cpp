@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -22,6 +23,10 @@
 
 #include "io/json_summary.hpp"
 #include "io/vtk_writer.hpp"
+
+#include <vtkNew.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLUnstructuredGridReader.h>
 
 extern char** environ;
 
@@ -259,4 +264,111 @@ TEST(Resume, InterruptedAndResumedRunEqualsTheUninterruptedOne) {
   r = run_cli({"resume", (scratch / "nowhere").string()}, scratch);
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+namespace {
+
+// The FEM solver on a tiny tearing experiment (60h x 24h sheet, D = 8h, ~1300 triangles; the
+// FemScenario test's sheet with 14h of travel, deleting elements from ~9h on), a checkpoint every
+// 2h of travel.
+std::vector<std::string> fem_tiny_args(const fs::path& out) {
+  return {"run", std::string(TEARLAB_SOURCE_DIR) + "/scenarios/brittle_cylinder_small.toml", "--set",
+          "solver.kind=fem", "--set", "sheet.length=60", "--set", "sheet.width=24", "--set",
+          "sheet.notch_length=10", "--set", "tool.diameter=8", "--set", "tool.start=[-4.5,0,0]", "--set",
+          "tool.travel=14", "--set", "solver.fem.mesh_size=3", "--set", "solver.fem.band_size=1.5", "--set",
+          "output.frame_interval=5", "--set", "output.checkpoint_interval=2", "--threads", "1", "--quiet", "--out",
+          out.string()};
+}
+
+}  // namespace
+
+// `tearlab run` of the FEM solver stopped by SIGINT after its second checkpoint, continued by
+// `tearlab resume`: history.csv, crack_path.csv, series.pvd and every frame equal those of the
+// uninterrupted run (the same solves from the restored state; measured: identical files).
+TEST(Resume, InterruptedFemRunResumesToTheUninterruptedResult) {
+  const fs::path scratch = scratch_dir("fem");
+  const fs::path ref = scratch / "ref", cut = scratch / "cut";
+  const Result r0 = run_cli(fem_tiny_args(ref), scratch);
+  ASSERT_EQ(r0.code, 0) << r0.err;
+  EXPECT_FALSE(fs::exists(ref / "checkpoint.bin")) << "a finished run removes its checkpoint";
+  const auto s0 = tearlab::io::read_json_file(ref / "summary.json");
+  ASSERT_GT(static_cast<int>(s0["deleted_elements"]), 0);
+  EXPECT_LT(static_cast<double>(s0["energy_guard_margin"]), 1.0);
+
+  // stop once the log shows the checkpoint at 4h of travel
+  const int code = interrupt_when(
+      fem_tiny_args(cut), scratch,
+      [&] { return slurp(cut / "log.txt").find("checkpoint (periodic) at load step 4,") != std::string::npos; },
+      SIGINT);
+  ASSERT_EQ(code, 130) << slurp(scratch / "stderr.txt");
+  const auto si = tearlab::io::read_json_file(cut / "summary.json");
+  EXPECT_EQ(si["exit_status"], "interrupted");
+  ASSERT_TRUE(fs::exists(cut / "checkpoint.bin"));
+  const double stopped_at = si["tool_travel"];
+  EXPECT_LT(stopped_at, 14.0);
+
+  const Result r1 = run_cli({"resume", cut.string(), "--quiet"}, scratch);
+  ASSERT_EQ(r1.code, 0) << r1.err;
+  const auto s1 = tearlab::io::read_json_file(cut / "summary.json");
+  EXPECT_EQ(s1["exit_status"], "ok");
+  EXPECT_EQ(s1["command"], "resume");
+  EXPECT_GE(static_cast<int>(s1["resumed_from_step"]), 4);
+  EXPECT_EQ(s1["deleted_elements"], s0["deleted_elements"]);
+  EXPECT_EQ(s1["steps"], s0["steps"]);
+  EXPECT_NEAR(static_cast<double>(s1["energy"]["tool_work"]), static_cast<double>(s0["energy"]["tool_work"]),
+              1e-9 * std::abs(static_cast<double>(s0["energy"]["tool_work"])));
+  for (const char* f : {"history.csv", "crack_path.csv", "series.pvd"})
+    EXPECT_EQ(slurp(ref / f), slurp(cut / f)) << f << " differs from the uninterrupted run's";
+  ASSERT_EQ(frame_files(ref), frame_files(cut));
+  for (const std::string& f : frame_files(ref))
+    EXPECT_EQ(slurp(ref / "frames" / f), slurp(cut / "frames" / f)) << f;
+  std::printf("fem resume: stopped at travel %.3g, resumed from load step %d; %d elements deleted, outputs identical\n",
+              stopped_at, static_cast<int>(s1["resumed_from_step"]), static_cast<int>(s1["deleted_elements"]));
+
+  // a finished run and a corrupted checkpoint are refused with one line and exit code 2
+  const Result again = run_cli({"resume", cut.string(), "--quiet"}, scratch);
+  EXPECT_EQ(again.code, 2);
+  EXPECT_NE(again.err.find("nothing to resume"), std::string::npos) << again.err;
+  fs::remove_all(scratch);
+}
+
+// The guards of the FEM solver through the command line (TEARLAB_TEST_FAULT, fem/guards.hpp):
+// energy put into the sheet after load step 4 and a NaN position stop the run with exit code 1,
+// one message naming the step and the quantity (in the log and from the command), summary.json "failed", and the frame of load step
+// 3's state in frames/last_good_000003.vtu.
+TEST(BlowUp, FemRunStopsOnAnEnergyJumpAndANonFinitePosition) {
+  const fs::path scratch = scratch_dir("fem_guard");
+  for (const std::string fault : {"energy@4", "nan@4"}) {
+    const fs::path out = scratch / fault.substr(0, fault.find('@'));
+    std::vector<std::string> args = fem_tiny_args(out);
+    for (std::size_t i = 0; i + 1 < args.size(); ++i)
+      if (args[i + 1] == "tool.travel=14") args[i + 1] = "tool.travel=6";
+    ::setenv("TEARLAB_TEST_FAULT", fault.c_str(), 1);
+    const Result r = run_cli(args, scratch);
+    ::unsetenv("TEARLAB_TEST_FAULT");
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_EQ(count_of(r.err, "blow-up at load step"), 2u) << "the log's error line and the command's: " << r.err;
+    EXPECT_NE(r.err.find("blow-up at load step 4"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(fault[0] == 'e' ? "energy jump" : "non-finite position"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("last_good_000003.vtu"), std::string::npos) << r.err;
+    EXPECT_TRUE(fs::exists(out / "frames" / "last_good_000003.vtu"));
+    const auto s = tearlab::io::read_json_file(out / "summary.json");
+    EXPECT_EQ(s["exit_status"], "failed");
+    // the last good frame is a complete VTK file of the sheet at that state
+    vtkNew<vtkXMLUnstructuredGridReader> rd;
+    rd->SetFileName((out / "frames" / "last_good_000003.vtu").c_str());
+    rd->Update();
+    vtkUnstructuredGrid* g = rd->GetOutput();
+    ASSERT_NE(g, nullptr);
+    EXPECT_GT(g->GetNumberOfPoints(), 100);
+    EXPECT_GT(g->GetNumberOfCells(), 100);
+    double p[3];
+    bool finite = true;
+    for (vtkIdType i = 0; i < g->GetNumberOfPoints(); ++i) {
+      g->GetPoint(i, p);
+      finite = finite && std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+    }
+    EXPECT_TRUE(finite);
+  }
+  fs::remove_all(scratch);
 }

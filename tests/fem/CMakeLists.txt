@@ -28,3 +28,5 @@ set_tests_properties(FemMpi.TwoRanks PROPERTIES LABELS "fem;mpi" TIMEOUT 600
 tearlab_add_fem_test(test_fem_deletion SOURCES test_deletion.cpp)
 # The linear obstacle course: Scordelis–Lo roof, pinched hemisphere, pinched cylinder.
 tearlab_add_fem_test(test_fem_obstacle_course SOURCES test_obstacle_course.cpp)
+# Checkpoint/restart and blow-up guards of the FEM solver.
+tearlab_add_fem_test(test_fem_restart SOURCES test_restart.cpp)
