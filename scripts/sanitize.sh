@@ -7,8 +7,9 @@
 #     that the 50-170 times slower instrumented build cannot meet; FemMpi.TwoRanks, the MPI suite
 #     under `mpiexec -n 2` (600 s limit);
 #   * unless TEARLAB_SANITIZE_FULL=1, the long physics tests listed in `long_tests` below, each
-#     over 60 s instrumented (measured on this 2-core machine, seconds in the list); together
-#     3050 s of the 3615 s that the rest of the suite takes instrumented. What stays (~565 s of
+#     over 60 s instrumented (measured on this 2-core machine, seconds in the list, or estimated
+#     from the Release time where marked); the measured ones together 3050 s of the 3615 s that
+#     the rest of the suite took instrumented. What stays (~565 s of
 #     test time, ~5 min on 2 cores) covers every unit and kernel test, the FD tests of every
 #     force and Hessian, checkpoint/restart, the guards and the whole bad-input corpus through
 #     the command line (Cli.EveryBadScenarioGivesOneLineAndExitCode2, 137 s, kept on purpose).
@@ -55,6 +56,12 @@ long_tests=(  # instrumented seconds, measured
   FemDeletion.TensileStripBreaksAtGammaSAndUnloads         # 75
   CompareCli.ScenarioWithBothSolvers                       # 72
   FemBenchmark.CantileverRollsUpIntoACircleUnderEndRotation # 67
+  # not measured instrumented: Release time x ~50 (the FEM tests above run 40-60 times slower)
+  Resume.InterruptedFemRunResumesToTheUninterruptedResult  # 77 s Release
+  BlowUp.FemRunStopsOnAnEnergyJumpAndANonFinitePosition    # 20 s Release
+  FemRestart.CheckpointedPlasticTearingStripContinuesWithinSolverTolerance # 5 s Release
+  FemObstacleCourse.PinchedCylinderConvergesToFluegge      # 3 s Release
+  FemObstacleCourse.NonRegularMeshPatternsConvergeToWrongLimits # 3 s Release
 )
 skip=()
 if [ "${TEARLAB_SANITIZE_FULL:-0}" != "1" ]; then
