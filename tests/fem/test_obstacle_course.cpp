@@ -10,11 +10,12 @@
 //
 // Meshes: an (s, t) parameter grid of N x N cells mapped onto the surface. Pattern::Regular cuts
 // every cell along the same diagonal (the regular patch of the mid-edge normals, docs/fem.md);
-// the other patterns (reversed diagonal, alternating diagonals, criss-cross with a centre node)
-// are measured in the study only.
+// Reversed the other diagonal, Alternating flips it from cell to cell, CrissCross cuts each cell
+// into four about a centre node, FrontalDelaunay is gmsh's mesh of the developed rectangle.
 // Units: any consistent set (the references' own: lengths, forces and E as published).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -25,27 +26,47 @@
 #include <petscsys.h>
 
 #include "fem/shell_solver.hpp"
+#include "meshing/fem_mesh.hpp"
 
 using namespace tearlab::fem;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-enum class Pattern { Regular, Reversed, Alternating, CrissCross };
+enum class Pattern { Regular, Reversed, Alternating, CrissCross, FrontalDelaunay };
 const char* pattern_name(Pattern p) {
   switch (p) {
     case Pattern::Regular: return "regular";
     case Pattern::Reversed: return "reversed";
     case Pattern::Alternating: return "alternating";
     case Pattern::CrissCross: return "criss-cross";
+    case Pattern::FrontalDelaunay: return "frontal";
   }
   return "?";
 }
 
 // N x N cells of the unit square (s, t) mapped by `map`; grid node (i, j) has index j (N + 1) + i,
 // criss-cross centre nodes follow. Groups: "s0", "s1", "t0", "t1" (the four sides).
-ShellMesh mapped_grid(int n, Pattern pattern, const std::function<Eigen::Vector3d(double, double)>& map) {
+// Pattern::FrontalDelaunay: gmsh's Frontal-Delaunay mesh (the scenarios' mesher,
+// meshing/fem_mesh.hpp) of the rectangle a x b, element size max(a, b) / N, scaled to the unit
+// square; with a, b the side lengths of the developed surface it is near-equilateral on it.
+ShellMesh mapped_grid(int n, Pattern pattern, const std::function<Eigen::Vector3d(double, double)>& map,
+                      double a = 1.0, double b = 1.0) {
   ShellMesh m;
+  if (pattern == Pattern::FrontalDelaunay) {
+    tearlab::meshing::SheetGeometry g;
+    g.length = a;
+    g.width = b;
+    tearlab::meshing::FemMeshOptions opt;
+    opt.size = std::max(a, b) / n;
+    const tearlab::meshing::TriMesh t = tearlab::meshing::make_fem_mesh(g, opt);
+    m.X.resize(3, t.num_nodes());
+    for (int v = 0; v < t.num_nodes(); ++v) m.X.col(v) = map(t.V(0, v) / a, t.V(1, v) / b + 0.5);
+    m.tris = t.F;
+    for (const auto& [from, to] : {std::pair{"x0", "s0"}, {"x1", "s1"}, {"y0", "t0"}, {"y1", "t1"}})
+      m.groups[to] = t.node_groups.at(from);
+    return m;
+  }
   const int grid = (n + 1) * (n + 1);
   m.X.resize(3, grid + (pattern == Pattern::CrissCross ? n * n : 0));
   auto id = [&](int i, int j) { return j * (n + 1) + i; };
@@ -59,28 +80,33 @@ ShellMesh mapped_grid(int n, Pattern pattern, const std::function<Eigen::Vector3
     }
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
-      const int a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
+      const int a0 = id(i, j), b0 = id(i + 1, j), c0 = id(i + 1, j + 1), d0 = id(i, j + 1);
       bool main_diagonal = pattern != Pattern::Reversed;
       if (pattern == Pattern::Alternating) main_diagonal = (i + j) % 2 == 0;
       if (pattern == Pattern::CrissCross) {
         const int e = grid + j * n + i;
         m.X.col(e) = map((i + 0.5) / n, (j + 0.5) / n);
-        m.tris.push_back({a, b, e});
-        m.tris.push_back({b, c, e});
-        m.tris.push_back({c, d, e});
-        m.tris.push_back({d, a, e});
+        m.tris.push_back({a0, b0, e});
+        m.tris.push_back({b0, c0, e});
+        m.tris.push_back({c0, d0, e});
+        m.tris.push_back({d0, a0, e});
       } else if (main_diagonal) {
-        m.tris.push_back({a, b, c});
-        m.tris.push_back({a, c, d});
+        m.tris.push_back({a0, b0, c0});
+        m.tris.push_back({a0, c0, d0});
       } else {
-        m.tris.push_back({a, b, d});
-        m.tris.push_back({b, c, d});
+        m.tris.push_back({a0, b0, d0});
+        m.tris.push_back({b0, c0, d0});
       }
     }
   return m;
 }
 
-int grid_node(int n, int i, int j) { return j * (n + 1) + i; }
+// The node nearest to p (the probes and load points are mesh corners).
+int nearest_node(const ShellMesh& m, const Eigen::Vector3d& p) {
+  Eigen::Index k = 0;
+  (m.X.colwise() - p).colwise().squaredNorm().minCoeff(&k);
+  return static_cast<int>(k);
+}
 
 ShellParams elastic(double E, double nu, double t) {
   ShellParams p;
@@ -93,6 +119,7 @@ struct Result {
   double u = 0;        // the probed displacement per unit load factor
   double seconds = 0;  // build + solve
   int newton = 0;
+  int faces = 0;
 };
 
 // One load step from the reference state to lambda; returns the DOF `dof` of x - X over lambda.
@@ -116,6 +143,7 @@ Result solve_linear(ShellModel& model, double lambda, int dof, double sign) {
   Result res;
   res.u = sign * (solver.x()[dof] - model.reference_positions()[dof]) / lambda;
   res.newton = r.newton_iterations;
+  res.faces = model.faces();
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }
@@ -131,15 +159,17 @@ Result solve_linear(ShellModel& model, double lambda, int dof, double sign) {
 constexpr double kScordelisRef = 0.3024;
 Result scordelis_lo(int n, Pattern pattern, double lambda) {
   const double R = 25, L = 50, t = 0.25, phi = 40 * kPi / 180;
-  ShellMesh mesh = mapped_grid(n, pattern, [&](double s, double u) {
+  auto map = [&](double s, double u) {
     return Eigen::Vector3d(0.5 * L * s, R * std::sin(phi * u), R * std::cos(phi * u));
-  });
+  };
+  ShellMesh mesh = mapped_grid(n, pattern, map, 0.5 * L, R * phi);
+  const int probe = nearest_node(mesh, map(0, 1));
   std::vector<Support> sup{{"s0", SupportKind::Symmetry, Eigen::Vector3d::UnitX()},
                            {"t0", SupportKind::Symmetry, Eigen::Vector3d::UnitY()},
                            {"s1", SupportKind::Fix, Eigen::Vector3d(0, 1, 1)}};
   std::vector<Load> loads{{LoadKind::BodyForce, "", Eigen::Vector3d(0, 0, -90.0 / t)}};
   ShellModel model(std::move(mesh), elastic(4.32e8, 0.0, t), sup, loads);
-  return solve_linear(model, lambda, 3 * grid_node(n, 0, n) + 2, -1.0);
+  return solve_linear(model, lambda, 3 * probe + 2, -1.0);
 }
 
 // --- pinched hemisphere -----------------------------------------------------------------------
@@ -154,21 +184,23 @@ Result scordelis_lo(int n, Pattern pattern, double lambda) {
 constexpr double kHemisphereRef = 0.094;
 Result hemisphere(int n, Pattern pattern, double lambda) {
   const double R = 10, t = 0.04;
-  ShellMesh mesh = mapped_grid(n, pattern, [&](double s, double u) {
+  auto map = [&](double s, double u) {
     const double az = 0.5 * kPi * s, polar = 0.5 * kPi - 72 * kPi / 180 * u;
     return Eigen::Vector3d(R * std::sin(polar) * std::cos(az), R * std::sin(polar) * std::sin(az),
                            R * std::cos(polar));
-  });
-  mesh.groups["A"] = {grid_node(n, 0, 0)};
-  mesh.groups["B"] = {grid_node(n, n, 0)};
-  mesh.groups["z"] = {grid_node(n, 0, n)};
+  };
+  ShellMesh mesh = mapped_grid(n, pattern, map, 0.5 * kPi * R, 0.4 * kPi * R);  // equator x meridian
+  const int A = nearest_node(mesh, map(0, 0));
+  mesh.groups["A"] = {A};
+  mesh.groups["B"] = {nearest_node(mesh, map(1, 0))};
+  mesh.groups["z"] = {nearest_node(mesh, map(0, 1))};
   std::vector<Support> sup{{"s0", SupportKind::Symmetry, Eigen::Vector3d::UnitY()},
                            {"s1", SupportKind::Symmetry, Eigen::Vector3d::UnitX()},
                            {"z", SupportKind::Fix, Eigen::Vector3d(0, 0, 1)}};
   std::vector<Load> loads{{LoadKind::PointForce, "A", Eigen::Vector3d(1, 0, 0)},
                           {LoadKind::PointForce, "B", Eigen::Vector3d(0, -1, 0)}};
   ShellModel model(std::move(mesh), elastic(6.825e7, 0.3, t), sup, loads);
-  return solve_linear(model, lambda, 3 * grid_node(n, 0, 0), 1.0);
+  return solve_linear(model, lambda, 3 * A, 1.0);
 }
 
 // --- pinched cylinder -------------------------------------------------------------------------
@@ -181,27 +213,30 @@ Result hemisphere(int n, Pattern pattern, double lambda) {
 constexpr double kCylinderRef = 1.8248e-5;
 Result pinched_cylinder(int n, Pattern pattern, double lambda) {
   const double R = 300, L = 600, t = 3;
-  ShellMesh mesh = mapped_grid(n, pattern, [&](double s, double u) {
+  auto map = [&](double s, double u) {
     return Eigen::Vector3d(R * std::cos(0.5 * kPi * s), R * std::sin(0.5 * kPi * s), 0.5 * L * u);
-  });
-  mesh.groups["P"] = {grid_node(n, n, 0)};
+  };
+  ShellMesh mesh = mapped_grid(n, pattern, map, 0.5 * kPi * R, 0.5 * L);
+  const int P = nearest_node(mesh, map(1, 0));
+  mesh.groups["P"] = {P};
   std::vector<Support> sup{{"s0", SupportKind::Symmetry, Eigen::Vector3d::UnitY()},
                            {"s1", SupportKind::Symmetry, Eigen::Vector3d::UnitX()},
                            {"t0", SupportKind::Symmetry, Eigen::Vector3d::UnitZ()},
                            {"t1", SupportKind::Fix, Eigen::Vector3d(1, 1, 0)}};
   std::vector<Load> loads{{LoadKind::PointForce, "P", Eigen::Vector3d(0, -0.25, 0)}};
   ShellModel model(std::move(mesh), elastic(3e6, 0.3, t), sup, loads);
-  return solve_linear(model, lambda, 3 * grid_node(n, n, 0) + 1, -1.0);
+  return solve_linear(model, lambda, 3 * P + 1, -1.0);
 }
 
 using Benchmark = Result (*)(int, Pattern, double);
 
 void study(const char* name, Benchmark b, double ref, double lambda, const std::vector<int>& sizes) {
-  for (Pattern p : {Pattern::Regular, Pattern::Reversed, Pattern::Alternating, Pattern::CrissCross})
+  for (Pattern p : {Pattern::Regular, Pattern::Reversed, Pattern::Alternating, Pattern::CrissCross,
+                    Pattern::FrontalDelaunay})
     for (int n : sizes) {
       const Result r1 = b(n, p, lambda), r2 = b(n, p, 2 * lambda);
-      std::printf("%s %-12s N = %3d: u/u_ref = %.4f (2 lambda: %+.1e relative), Newton %d, %.2f s\n", name,
-                  pattern_name(p), n, r1.u / ref, r2.u / r1.u - 1, r1.newton, r1.seconds);
+      std::printf("%s %-12s N = %3d: u/u_ref = %.4f (2 lambda: %+.1e relative), %d faces, Newton %d, %.2f s\n",
+                  name, pattern_name(p), n, r1.u / ref, r2.u / r1.u - 1, r1.faces, r1.newton, r1.seconds);
     }
 }
 
@@ -286,4 +321,23 @@ TEST(FemObstacleCourse, NonRegularMeshPatternsConvergeToWrongLimits) {
   EXPECT_NEAR(cc, 0.9081, 0.01);    // limit ~0.91 (0.9106 at N = 64)
   EXPECT_NEAR(h_alt, 0.5078, 0.01); // limit ~0.50 (0.5034 at N = 64)
   EXPECT_NEAR(h_cc, 0.5522, 0.01);  // limit ~0.55 (0.5539 at N = 64)
+}
+
+// The scenarios' mesher: gmsh Frontal-Delaunay meshes of the developed rectangle (near-equilateral
+// on the cylinders; on the hemisphere the (azimuth, polar angle) map stretches them up to 3:1 at
+// the hole). Measured: roof 0.8335, 0.8863, 0.9569, 0.9821, 0.9897, hemisphere 0.8801, 0.9173,
+// 0.9376, 0.9615, 0.9702, cylinder 0.9232, 1.2330, 1.1684, 1.0621, 1.0135 at N = 4 .. 64 (element
+// size max(a, b) / N): as good as the regular pattern. Band 0.01: the mesh is gmsh's.
+TEST(FemObstacleCourse, FrontalDelaunayMeshesConvergeLikeRegularOnes) {
+  const double roof = scordelis_lo(32, Pattern::FrontalDelaunay, 1e-4).u / kScordelisRef;
+  const double hemi = hemisphere(32, Pattern::FrontalDelaunay, 1e-4).u / kHemisphereRef;
+  const double cyl = pinched_cylinder(64, Pattern::FrontalDelaunay, 1.0).u / kCylinderRef;
+  std::printf("Frontal-Delaunay: Scordelis-Lo N = 32 %.4f, hemisphere N = 32 %.4f, pinched cylinder N = 64 %.4f\n",
+              roof, hemi, cyl);
+  EXPECT_NEAR(roof, 0.9821, 0.01);
+  EXPECT_NEAR(hemi, 0.9615, 0.01);
+  EXPECT_NEAR(cyl, 1.0135, 0.01);
+  EXPECT_NEAR(roof, 1.0, 0.03);
+  EXPECT_NEAR(hemi, 1.0, 0.05);
+  EXPECT_NEAR(cyl, 1.0, 0.025);
 }
