@@ -5,8 +5,9 @@
 //  - pinched cylinder with rigid end diaphragms, octant model.
 // The solver is geometrically nonlinear: each problem is solved in one load step at a small load
 // factor lambda (the published load times lambda) and the displacement is divided by lambda. The
-// study (DISABLED_FemObstacleStudy, run with --gtest_also_run_disabled_tests) checks that doubling
-// lambda changes u / lambda by less than 0.1 % and prints the convergence tables of docs/fem.md.
+// study (DISABLED_FemObstacleStudy, run with --gtest_also_run_disabled_tests) prints the
+// convergence tables of docs/fem.md and how much u / lambda changes when lambda doubles (at most
+// 2.2e-5 at the chosen factors: linear far within 0.1 %).
 //
 // Meshes: an (s, t) parameter grid of N x N cells mapped onto the surface. Pattern::Regular cuts
 // every cell along the same diagonal (the regular patch of the mid-edge normals, docs/fem.md);
