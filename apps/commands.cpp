@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <csignal>
 #include <filesystem>
 
@@ -17,6 +18,7 @@
 #include "fem/checkpoint.hpp"
 #include "fem/petsc_newton.hpp"
 #include "fem/scenario_run.hpp"
+#include "fem/shell_run.hpp"
 #include "lattice/checkpoint.hpp"
 #include "lattice/solver.hpp"
 #include "meshing/stats.hpp"
@@ -157,6 +159,11 @@ int run_lattice_in(const io::Scenario& s, const std::filesystem::path& dir, io::
 
 int cmd_mesh(const io::Scenario& s, const RunDirOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
+  std::optional<meshing::TriMesh> shell_mesh;
+  if (s.shell.enabled) {  // a shell problem has no lattice; its node groups are checked first
+    shell_mesh = make_scenario_fem_mesh(s);
+    fem::check_shell_groups(s, *shell_mesh);
+  }
   RunDir dir(s, opt, "mesh");
   auto& log = dir.log();
   nlohmann::json j;
@@ -165,29 +172,31 @@ int cmd_mesh(const io::Scenario& s, const RunDirOptions& opt) {
   j["units"] = io::units_banner(s);
   j["threads"] = omp_get_max_threads();
   try {
-    const meshing::Lattice lat = build_lattice(s, log);
-    const meshing::LatticeStats ls = meshing::lattice_stats(lat, s.sheet.thickness);
-    log.info(meshing::format_stats(ls));
-    io::Frame lf = lattice_reference_frame(s, lat);
-    io::write_vtu(dir.file("lattice.vtu"), lf);
-    io::PvdSeries series(dir.path(), "series");
-    series.add(lf);
+    if (!s.shell.enabled) {
+      const meshing::Lattice lat = build_lattice(s, log);
+      const meshing::LatticeStats ls = meshing::lattice_stats(lat, s.sheet.thickness);
+      log.info(meshing::format_stats(ls));
+      io::Frame lf = lattice_reference_frame(s, lat);
+      io::write_vtu(dir.file("lattice.vtu"), lf);
+      io::PvdSeries series(dir.path(), "series");
+      series.add(lf);
+      j["lattice"] = {{"sites", ls.sites},
+                      {"bonds", ls.bonds},
+                      {"bond_length_mean", ls.bond_mean},
+                      {"bond_length_min", ls.bond_min},
+                      {"bond_length_max", ls.bond_max},
+                      {"coordination_mean", ls.coordination_mean},
+                      {"coordination_mean_interior", ls.coordination_mean_interior},
+                      {"coordination_histogram", ls.coordination_histogram},
+                      {"site_area_mean_interior", ls.site_area_mean_interior},
+                      {"total_area", ls.total_area}};
+    }
 
-    const meshing::TriMesh mesh = build_fem_mesh(s, log);
+    const meshing::TriMesh mesh = shell_mesh ? *shell_mesh : build_fem_mesh(s, log);
     const meshing::MeshStats ms = meshing::mesh_stats(mesh);
     log.info(meshing::format_stats(ms));
     io::write_vtu(dir.file("fem_mesh.vtu"), fem_mesh_frame(s, mesh));
 
-    j["lattice"] = {{"sites", ls.sites},
-                    {"bonds", ls.bonds},
-                    {"bond_length_mean", ls.bond_mean},
-                    {"bond_length_min", ls.bond_min},
-                    {"bond_length_max", ls.bond_max},
-                    {"coordination_mean", ls.coordination_mean},
-                    {"coordination_mean_interior", ls.coordination_mean_interior},
-                    {"coordination_histogram", ls.coordination_histogram},
-                    {"site_area_mean_interior", ls.site_area_mean_interior},
-                    {"total_area", ls.total_area}};
     j["fem_mesh"] = {{"nodes", ms.nodes},
                      {"elements", ms.elements},
                      {"quality_min", ms.quality_min},
@@ -196,8 +205,11 @@ int cmd_mesh(const io::Scenario& s, const RunDirOptions& opt) {
     j["wall_time_s"] = seconds_since(t0);
     j["exit_status"] = "ok";
     io::write_json_summary(dir.file("summary.json"), j);
-    log.info(fmt::format("wrote {} and {} ({:.2f} s)", dir.file("series.pvd").string(),
-                         dir.file("fem_mesh.vtu").string(), seconds_since(t0)));
+    if (s.shell.enabled)
+      log.info(fmt::format("wrote {} ({:.2f} s)", dir.file("fem_mesh.vtu").string(), seconds_since(t0)));
+    else
+      log.info(fmt::format("wrote {} and {} ({:.2f} s)", dir.file("series.pvd").string(),
+                           dir.file("fem_mesh.vtu").string(), seconds_since(t0)));
     return 0;
   } catch (const std::exception& e) {
     // the directory exists already: record the failure so that it is not mistaken for a result
@@ -294,8 +306,74 @@ int run_fem_in(const io::Scenario& s, const std::filesystem::path& dir, io::RunL
 
 }  // namespace
 
+namespace {
+
+// Runs the shell problem of the scenario ([shell]) in `dir` and writes dir/summary.json (rank 0).
+int run_shell_in(const io::Scenario& s, const meshing::TriMesh& mesh, const std::filesystem::path& dir,
+                 io::RunLog& log, std::chrono::steady_clock::time_point t0) {
+  nlohmann::json j;
+  j["command"] = "run";
+  j["solver"] = "fem";
+  j["problem"] = "shell";
+  j["scenario"] = s.source_file;
+  j["units"] = io::units_banner(s);
+  j["threads"] = omp_get_max_threads();
+  int rank = 0;
+  try {
+    const fem::PetscSession petsc(s.fem.petsc_options);
+    j["ranks"] = fem::PetscSession::world_size();
+    rank = fem::PetscSession::world_rank();
+    log.info(fmt::format("FEM mesh: {} nodes, {} triangles", mesh.num_nodes(), mesh.num_elements()));
+    const fem::ShellRunResult r = fem::run_shell(s, mesh, dir, log);
+    j["nodes"] = r.nodes;
+    j["elements"] = r.faces;
+    j["deleted_elements"] = r.deleted;
+    j["steps"] = r.steps;
+    j["load_factor"] = r.lambda;
+    j["newton_iterations"] = r.newton_iterations;
+    j["cutbacks"] = r.cutbacks;
+    j["assembly_s"] = r.assembly_s;
+    j["linear_solve_s"] = r.solve_s;
+    j["frames"] = r.frames;
+    j["last_step_residuals"] = r.last_residuals;
+    nlohmann::json probes = nlohmann::json::array();
+    for (std::size_t k = 0; k < r.probe_nodes.size(); ++k)
+      probes.push_back({{"position", s.shell.probes[k]}, {"node", r.probe_nodes[k]}, {"displacement", r.probe_displacement[k]}});
+    j["probes"] = probes;
+    j["reaction"] = r.reaction;
+    j["energy_guard_margin"] = r.energy_guard_margin;
+    j["energy"] = {{"external_work", r.external_work}, {"elastic", r.elastic},
+                   {"plastic", r.plastic},             {"fracture", r.deleted_energy},
+                   {"regularisation", r.regularisation}, {"balance_error", r.balance_error},
+                   {"balance_error_relative", r.balance_error_relative}};
+    j["energy_balance_ok"] = r.balance_error_relative <= 0.01;
+    j["wall_time_s"] = seconds_since(t0);
+    j["exit_status"] = "ok";
+    if (rank == 0) io::write_json_summary(dir / "summary.json", j);
+    log.info(fmt::format("wrote {}", dir.string()));
+    return 0;
+  } catch (const std::exception& e) {
+    log.error(e.what());
+    j["wall_time_s"] = seconds_since(t0);
+    j["exit_status"] = "failed";
+    j["error"] = e.what();
+    if (rank == 0) io::write_json_summary(dir / "summary.json", j);
+    throw;
+  }
+}
+
+}  // namespace
+
 int cmd_run(const io::Scenario& s, const RunDirOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
+  if (s.shell.enabled) {
+    check_lattice_scenario(s);
+    // the mesh first: the node groups that [shell] names are checked before the directory exists
+    const meshing::TriMesh mesh = make_scenario_fem_mesh(s);
+    fem::check_shell_groups(s, mesh);
+    RunDir dir(s, opt, "run");
+    return run_shell_in(s, mesh, dir.path(), dir.log(), t0);
+  }
   if (s.solver_kind == "fem") {
     check_lattice_scenario(s);
     RunDir dir(s, opt, "run");

@@ -50,8 +50,15 @@ meshing::Lattice build_lattice(const io::Scenario& s, io::RunLog& log) {
 }
 
 meshing::TriMesh build_fem_mesh(const io::Scenario& s, io::RunLog& log) {
-  const KeepThreads keep;
   const auto t0 = std::chrono::steady_clock::now();
+  const meshing::TriMesh mesh = make_scenario_fem_mesh(s);
+  log.info(fmt::format("FEM mesh: {} nodes, {} triangles in {:.2f} s", mesh.num_nodes(), mesh.num_elements(),
+                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
+  return mesh;
+}
+
+meshing::TriMesh make_scenario_fem_mesh(const io::Scenario& s) {
+  const KeepThreads keep;
   meshing::TriMesh mesh;
   if (s.sheet.mesh_file.empty()) {
     meshing::FemMeshOptions opt;
@@ -63,8 +70,6 @@ meshing::TriMesh build_fem_mesh(const io::Scenario& s, io::RunLog& log) {
   } else {
     mesh = meshing::load_mesh_file(s.sheet.mesh_file);
   }
-  log.info(fmt::format("FEM mesh: {} nodes, {} triangles in {:.2f} s", mesh.num_nodes(), mesh.num_elements(),
-                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
   return mesh;
 }
 

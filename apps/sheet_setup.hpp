@@ -12,6 +12,9 @@ namespace tearlab::app {
 
 meshing::SheetGeometry sheet_geometry(const io::Scenario& s);
 meshing::Lattice build_lattice(const io::Scenario& s, io::RunLog& log);
+/// The FEM mesh of the scenario (the rectangle at solver.fem.mesh_size with the refined band, or
+/// sheet.mesh_file); build_fem_mesh also logs its size and time.
+meshing::TriMesh make_scenario_fem_mesh(const io::Scenario& s);
 meshing::TriMesh build_fem_mesh(const io::Scenario& s, io::RunLog& log);
 
 /// The lattice in its reference configuration: sites with area, edge flags and clamp flags,

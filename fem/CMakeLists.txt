@@ -12,6 +12,7 @@ add_library(tearlab_fem
   guards.cpp
   checkpoint.cpp
   scenario_run.cpp
+  shell_run.cpp
 )
 add_library(tearlab::fem ALIAS tearlab_fem)
 target_include_directories(tearlab_fem PUBLIC ${PROJECT_SOURCE_DIR})

@@ -15,6 +15,7 @@
 #include "fem/failure.hpp"
 #include "fem/guards.hpp"
 #include "fem/petsc_newton.hpp"
+#include "fem/run_common.hpp"
 #include "fem/shell_solver.hpp"
 #include "io/csv_writer.hpp"
 #include "io/vtk_writer.hpp"
@@ -23,16 +24,10 @@ namespace tearlab::fem {
 
 namespace {
 
-std::string u_len(const io::Scenario& s) { return s.si_units ? "m" : "h"; }
-std::string u_time(const io::Scenario& s) { return s.si_units ? "s" : "h/c"; }
-std::string u_force(const io::Scenario& s) { return s.si_units ? "N" : "E h^2"; }
-std::string u_energy(const io::Scenario& s) { return s.si_units ? "J" : "E h^3"; }
-
-ThicknessRule quadrature_rule(const std::string& q) {
-  if (q == "gauss") return ThicknessRule::Gauss;
-  if (q == "midpoint") return ThicknessRule::Midpoint;
-  return ThicknessRule::Simpson;
-}
+using detail::u_energy;
+using detail::u_force;
+using detail::u_len;
+using detail::u_time;
 
 contact::Tool scenario_tool(const io::Scenario& s) {
   contact::ToolSpec ts;
@@ -50,7 +45,9 @@ contact::Tool scenario_tool(const io::Scenario& s) {
   return contact::make_tool(ts);
 }
 
-io::Frame make_frame(const io::Scenario& s, const ShellModel& m, const ShellSolver& sol, double time) {
+}  // namespace
+
+io::Frame fem_frame(const io::Scenario& s, const ShellModel& m, const ShellSolver& sol, double time) {
   io::Frame fr;
   const int n = m.nodes();
   fr.points = Eigen::Map<const Eigen::Matrix3Xd>(sol.x().data(), 3, n);
@@ -98,6 +95,8 @@ io::Frame make_frame(const io::Scenario& s, const ShellModel& m, const ShellSolv
   return fr;
 }
 
+namespace {
+
 // Removes OUT/frames/last_good_*.vtu left by an earlier run of the directory.
 void remove_last_good_frames(const std::filesystem::path& frames_dir) {
   std::error_code ec;
@@ -118,23 +117,8 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
   FemRunResult res;
   const double h = s.sheet.thickness, E = s.material.E, Eh = E * h;
 
-  ShellMesh sm;
-  sm.X = mesh.V;
-  // the stress-free out-of-plane imperfection (as the lattice's): uniform in [-a, a], seeded
-  if (s.sheet.imperfection > 0) {
-    std::mt19937_64 rng(s.sheet.seed);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    for (Eigen::Index v = 0; v < sm.X.cols(); ++v) sm.X(2, v) += s.sheet.imperfection * h * u(rng);
-  }
-  sm.tris = mesh.F;
-  sm.groups = mesh.node_groups;
-  ShellParams par;
-  par.material = J2Material{E, s.material.nu,
-                            std::isfinite(s.material.yield_strain) ? s.material.yield_strain * E
-                                                                   : std::numeric_limits<double>::infinity()};
-  par.thickness = h;
-  par.rule = quadrature_rule(s.fem.quadrature);
-  par.points = static_cast<int>(s.fem.layers);
+  ShellMesh sm = detail::shell_mesh(s, mesh);
+  const ShellParams par = detail::shell_params(s);
   std::vector<Support> sup;
   for (const std::string& edge : s.sheet.clamped) sup.push_back({edge, SupportKind::Clamped, {}, 0.0, {true, true, true}});
   ShellModel model(std::move(sm), par, sup, {});
@@ -253,7 +237,7 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
   long last_good_step = -1;
   auto write_frame = [&]() {
     if (!root) return;
-    series->add(last_good_step == res.steps ? last_good : make_frame(s, model, solver, solver.lambda() / speed));
+    series->add(last_good_step == res.steps ? last_good : fem_frame(s, model, solver, solver.lambda() / speed));
   };
   // guards on the committed state; a failure writes the last good frame and throws
   auto guard_check = [&]() {
@@ -276,7 +260,7 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
                                                               std::to_string(last_good_step) + "): " + frame.string());
       throw FemBlowUpError(msg, frame);  // logged by the caller
     }
-    if (root) last_good = make_frame(s, model, solver, solver.lambda() / speed);
+    if (root) last_good = fem_frame(s, model, solver, solver.lambda() / speed);
     last_good_step = res.steps;
   };
   const double ckpt_wall_s = s.output.checkpoint_minutes * 60.0;

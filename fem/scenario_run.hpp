@@ -38,7 +38,10 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "fem/shell_model.hpp"
+#include "fem/shell_solver.hpp"
 #include "io/run_log.hpp"
+#include "io/vtk_writer.hpp"
 #include "io/scenario.hpp"
 #include "meshing/types.hpp"
 
@@ -82,6 +85,12 @@ class FemBlowUpError : public std::runtime_error {
  private:
   std::filesystem::path last_good_frame_;
 };
+
+/// The VTK frame of the committed state: triangles at the current positions; point data
+/// displacement; cell data membrane_strain (E11, E22, 2 E12 in the face's reference frame),
+/// curvature, eq_plastic_strain (max over the thickness points), stretching and bending energy
+/// density (per reference area), deleted; field data units, solver, strain_measure.
+io::Frame fem_frame(const io::Scenario& s, const ShellModel& m, const ShellSolver& sol, double time);
 
 /// Runs the scenario to the end of the tool's travel (or until the stop flag). Throws
 /// std::runtime_error when the load stepping gives up (after writing the outputs so far and the

@@ -96,6 +96,12 @@ class ShellModel {
 
   /// Edge rules of face f at load factor lambda (Rotation supports rotate their clamp normal).
   std::array<EdgeBC, 3> edge_bc(int f, double lambda) const;
+  /// Whether an edge of face f is clamped to a prescribed rotation (its energy depends on lambda
+  /// at fixed positions: the support works on it).
+  bool has_rotation_edge(int f) const {
+    const auto& r = rotation_support_[static_cast<std::size_t>(f)];
+    return r[0] >= 0 || r[1] >= 0 || r[2] >= 0;
+  }
   /// Global node index of the 6 stencil slots (-1 for unused q slots).
   std::array<int, 6> stencil_nodes(int f) const;
   /// Stencil positions gathered from x (unused slots: copies of v0).

@@ -160,6 +160,7 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
   }
 
   // --- energy bookkeeping over the step (trapezoidal), then commit
+  const double P0 = rotation_power(x_, lambda_);
   const Eigen::VectorXd R0 = reactions();
   const Eigen::VectorXd x0 = x_;
   const double lambda0 = lambda_;
@@ -201,7 +202,27 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
   for (int d = 0; d < model_.dofs(); ++d)
     if (mask[d]) book_.external_work += 0.5 * (R0[d] + R1[d]) * (x_[d] - x0[d]);
   book_.external_work += 0.5 * (lambda0 + lambda) * model_.load_vector().dot(x_ - x0);
+  book_.external_work += 0.5 * (P0 + rotation_power(x_, lambda)) * (lambda - lambda0);
   return true;
+}
+
+double ShellSolver::rotation_power(const Eigen::VectorXd& x, double lambda) const {
+  // dU/dlambda at fixed x over the faces with a prescribed edge rotation, by central differences
+  // of the incremental potential from the committed state (its lambda-derivative is the stress
+  // power of the rotating clamp); relative step 1e-6: truncation O(1e-12), round-off ~1e-10 U.
+  const double d = 1e-6 * std::max(1.0, std::abs(lambda));
+  double p = 0;
+  for (int f = 0; f < model_.faces(); ++f) {
+    if (!model_.alive(f) || !model_.has_rotation_edge(f)) continue;
+    const StencilPositions X = model_.gather(f, x);
+    auto U = [&](double l) {
+      return shell_element(model_.reference(f), model_.params().material, model_.quadrature(), X,
+                           model_.edge_bc(f, l), model_.state(f), EvalLevel::Value)
+          .U;
+    };
+    p += (U(lambda + d) - U(lambda - d)) / (2 * d);
+  }
+  return p;
 }
 
 void ShellSolver::commit(double lambda) {

@@ -20,7 +20,9 @@
 // Quasi-static regularisation: k_reg per node towards x_n (0: off); its work is booked as
 // dissipation ("regularisation").
 // Energy balance (booked per step, trapezoidal in the step):
-//   W_ext + W_tool = U_elastic + D_plastic + U_deleted + U_contact + D_friction + D_reg + K.
+//   W_ext + W_tool = U_elastic + D_plastic + U_deleted + U_contact + D_friction + D_reg + K,
+// W_ext: the reactions on the constrained DOFs times their motion, the dead loads, and the work of
+// prescribed edge rotations (dU/dlambda at fixed positions over the faces they clamp).
 
 #include <functional>
 #include <memory>
@@ -127,6 +129,9 @@ class ShellSolver {
   bool try_step(double lambda, StepReport& rep);
   void commit(double lambda);
   double shell_elastic(const Eigen::VectorXd& x) const;
+  /// Power of the prescribed edge rotations per unit load factor at (x, lambda): dU/dlambda at
+  /// fixed x over the faces with a Rotation edge (0 without such supports).
+  double rotation_power(const Eigen::VectorXd& x, double lambda) const;
 
   ShellModel& model_;
   ShellSolverOptions opt_;

@@ -142,6 +142,29 @@ std::vector<KeyDef> make_keys() {
       Pos("substrate.stiffness", 1, Dim::Ratio, "substrate penalty stiffness, in units of E h"),
       NonNeg("substrate.friction", 0, Dim::Ratio, "Coulomb friction coefficient between substrate and sheet"),
 
+      B("shell.enabled", false, "run the shell problem of this table instead of the tearing experiment (solver.kind = \"fem\"): no tool, no substrate, sheet.clamped unused; the supports and loads below, ramped by the load factor lambda from 0 to 1. Node groups: all, the rectangle's edges x0, x1, y0, y1 and notch, or the physical curves of sheet.mesh_file (which may be curved)"),
+      I("shell.steps", 10, 1, 1e6, "load steps from lambda = 0 to 1 (each halved on divergence down to 1e-6, regrown after easy steps)"),
+      L("shell.pinned", {}, {}, "node groups held at their reference positions"),
+      L("shell.clamped", {}, {}, "node groups pinned, with the rotation about their boundary edges held too"),
+      L("shell.symmetry_x", {}, {}, "node groups on a symmetry plane normal to x: u_x = 0 and no rotation out of that plane"),
+      L("shell.symmetry_y", {}, {}, "node groups on a symmetry plane normal to y"),
+      L("shell.symmetry_z", {}, {}, "node groups on a symmetry plane normal to z"),
+      L("shell.fix_x", {}, {}, "node groups with u_x = 0 (e.g. a rigid diaphragm in the y-z plane: fix_y and fix_z)"),
+      L("shell.fix_y", {}, {}, "node groups with u_y = 0"),
+      L("shell.fix_z", {}, {}, "node groups with u_z = 0"),
+      L("shell.displacement_groups", {}, {}, "node groups moved by lambda x shell.displacement (all three components prescribed)"),
+      V3("shell.displacement", {0, 0, 0}, Dim::Length, "prescribed displacement of shell.displacement_groups at lambda = 1"),
+      L("shell.rotation_groups", {}, {}, "node groups whose boundary edges are clamped to a normal rotated by lambda x rotation_angle about rotation_axis (an edge rotation; the nodes stay free: e.g. an end moment by rotation)"),
+      V3("shell.rotation_axis", {0, 1, 0}, Dim::None, "axis of the prescribed edge rotation (normalised)"),
+      Any("shell.rotation_angle", 0, Dim::Angle, "prescribed edge rotation at lambda = 1"),
+      L("shell.point_force_groups", {}, {}, "node groups that share lambda x shell.point_force equally (each group carries the whole force)"),
+      V3("shell.point_force", {0, 0, 0}, Dim::Force, "total force on each of shell.point_force_groups at lambda = 1"),
+      L("shell.edge_force_groups", {}, {}, "node groups whose boundary edges carry lambda x shell.edge_force per unit length"),
+      V3("shell.edge_force", {0, 0, 0}, Dim::LineForce, "distributed edge force at lambda = 1 (dead load)"),
+      Any("shell.pressure", 0, Dim::Stress, "pressure at lambda = 1 along the reference normal of the (consistently oriented) faces, dead load"),
+      V3("shell.body_force", {0, 0, 0}, Dim::BodyForce, "body force per volume at lambda = 1 (e.g. self weight), dead load"),
+      L("shell.probes", {}, {}, "probe points \"x, y, z\" (reference positions; the nearest node is used): displacement written to history.csv every step"),
+
       E("solver.kind", "lattice", {"lattice", "fem"}, "which solver runs the scenario"),
       D("solver.lattice.dt_factor", 0.5, Dim::Ratio, 0, 1, true, false, "time step as a fraction of the Gershgorin bound 2/omega_max (measured stability limit: 1.5-2 times the bound)"),
       NonNeg("solver.lattice.damping", 0.01, Dim::Ratio, "viscous damping rate gamma, in units of c/h (about twice the frequency of the slowest flexural mode that matters, a wave of length ~2D: critical damping of the sheet's response to the tool)"),
@@ -207,6 +230,59 @@ double footprint_radius(const ToolParams& t, double z, double thickness) {
   return (-z <= t.height) ? r : t.height * std::tan(t.half_angle_deg * M_PI / 180.0);
 }
 
+// The shell problem ([shell]): what can be checked before the mesh exists (the group names are
+// checked against the mesh by the FEM driver, naming the key).
+void check_shell(Scenario& s) {
+  ShellProblemParams& sp = s.shell;
+  if (s.solver_kind != "fem")
+    throw err(s, "shell.enabled", "the shell problem runs with the FEM solver: set solver.kind = \"fem\"");
+  auto norm = [](const std::array<double, 3>& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); };
+  if (!sp.rotation_groups.empty()) {
+    const double n = norm(sp.rotation_axis);
+    if (!(n > 1e-12) || !std::isfinite(n)) throw err(s, "shell.rotation_axis", "must be a nonzero vector");
+    for (double& c : sp.rotation_axis) c /= n;
+  }
+  for (const auto& [key, v] : {std::pair{"shell.displacement", sp.displacement}, {"shell.point_force", sp.point_force},
+                               {"shell.edge_force", sp.edge_force}, {"shell.body_force", sp.body_force}})
+    if (!std::isfinite(norm(v))) throw err(s, key, "components must be finite");
+  const bool loaded = norm(sp.point_force) > 0 || norm(sp.edge_force) > 0 || norm(sp.body_force) > 0 ||
+                      sp.pressure != 0 || (!sp.displacement_groups.empty() && norm(sp.displacement) > 0) ||
+                      (!sp.rotation_groups.empty() && sp.rotation_angle_deg != 0);
+  if (!loaded)
+    throw err(s, "shell.enabled",
+              "the shell problem has no load: set a force, pressure or body force, or a prescribed displacement or "
+              "rotation of some groups");
+  if (norm(sp.point_force) > 0 && sp.point_force_groups.empty())
+    throw err(s, "shell.point_force", "is set but shell.point_force_groups names no group to carry it");
+  if (norm(sp.edge_force) > 0 && sp.edge_force_groups.empty())
+    throw err(s, "shell.edge_force", "is set but shell.edge_force_groups names no group to carry it");
+  // the rectangle's node groups are known now (a mesh file's are checked once it is read)
+  if (s.sheet.mesh_file.empty()) {
+    const std::vector<std::string> known = {"all", "x0", "x1", "y0", "y1", "notch"};
+    for (const auto& [key, list] :
+         std::vector<std::pair<const char*, const std::vector<std::string>*>>{
+             {"shell.pinned", &sp.pinned},
+             {"shell.clamped", &sp.clamped},
+             {"shell.symmetry_x", &sp.symmetry_x},
+             {"shell.symmetry_y", &sp.symmetry_y},
+             {"shell.symmetry_z", &sp.symmetry_z},
+             {"shell.fix_x", &sp.fix_x},
+             {"shell.fix_y", &sp.fix_y},
+             {"shell.fix_z", &sp.fix_z},
+             {"shell.displacement_groups", &sp.displacement_groups},
+             {"shell.rotation_groups", &sp.rotation_groups},
+             {"shell.point_force_groups", &sp.point_force_groups},
+             {"shell.edge_force_groups", &sp.edge_force_groups}})
+      for (const std::string& g : *list)
+        if (std::find(known.begin(), known.end(), g) == known.end())
+          throw err(s, key,
+                    fmt::format("the rectangle has no node group '{}' (it has: all, x0, x1, y0, y1, notch; a "
+                                "sheet.mesh_file adds its physical curves)",
+                                g));
+  }
+  if (s.substrate.enabled) throw err(s, "substrate.enabled", "the shell problem has no substrate");
+}
+
 void check_physics(Scenario& s) {
   const SheetParams& sh = s.sheet;
   if (sh.notch_length >= sh.length)
@@ -222,6 +298,10 @@ void check_physics(Scenario& s) {
   if (sh.notch_width > 0 && sh.notch_length == 0)
     throw err(s, "sheet.notch_length", "a notch of nonzero width needs a nonzero length");
 
+  if (s.shell.enabled) {
+    check_shell(s);
+    return;
+  }
   ToolParams& t = s.tool;
   const double dn = std::sqrt(t.direction[0] * t.direction[0] + t.direction[1] * t.direction[1] +
                               t.direction[2] * t.direction[2]);
@@ -405,6 +485,46 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.fem.deletions_per_pass = r.get_int("solver.fem.deletions_per_pass");
   s.fem.dynamic = r.get_bool("solver.fem.dynamic");
   s.fem.contact_scale = r.get_double("solver.fem.contact_scale");
+
+  {
+    ShellProblemParams& sp = s.shell;
+    sp.enabled = r.get_bool("shell.enabled");
+    sp.steps = r.get_int("shell.steps");
+    sp.pinned = r.get_list("shell.pinned");
+    sp.clamped = r.get_list("shell.clamped");
+    sp.symmetry_x = r.get_list("shell.symmetry_x");
+    sp.symmetry_y = r.get_list("shell.symmetry_y");
+    sp.symmetry_z = r.get_list("shell.symmetry_z");
+    sp.fix_x = r.get_list("shell.fix_x");
+    sp.fix_y = r.get_list("shell.fix_y");
+    sp.fix_z = r.get_list("shell.fix_z");
+    sp.displacement_groups = r.get_list("shell.displacement_groups");
+    sp.rotation_groups = r.get_list("shell.rotation_groups");
+    sp.point_force_groups = r.get_list("shell.point_force_groups");
+    sp.edge_force_groups = r.get_list("shell.edge_force_groups");
+    auto vec3 = [&](const char* key) {
+      const std::vector<double>& v = r.get_vec(key);
+      return std::array<double, 3>{v[0], v[1], v[2]};
+    };
+    sp.displacement = vec3("shell.displacement");
+    sp.rotation_axis = vec3("shell.rotation_axis");
+    sp.point_force = vec3("shell.point_force");
+    sp.edge_force = vec3("shell.edge_force");
+    sp.body_force = vec3("shell.body_force");
+    sp.rotation_angle_deg = r.get_double("shell.rotation_angle");
+    sp.pressure = r.get_double("shell.pressure");
+    for (const std::string& p : r.get_list("shell.probes")) {
+      std::array<double, 3> x{};
+      std::string t = p;
+      std::replace(t.begin(), t.end(), ',', ' ');
+      std::istringstream in(t);
+      std::string rest;
+      if (!(in >> x[0] >> x[1] >> x[2]) || (in >> rest) || !std::isfinite(x[0]) || !std::isfinite(x[1]) ||
+          !std::isfinite(x[2]))
+        throw err(s, "shell.probes", fmt::format("probe '{}' is not three finite numbers \"x, y, z\"", p));
+      sp.probes.push_back(x);
+    }
+  }
 
   s.output.directory = r.get_string("output.directory");
   if (s.output.directory.empty()) s.output.directory = "out/" + s.name;

@@ -55,6 +55,20 @@ struct SubstrateParams {
   double height = 0, stiffness = 0, friction = 0;
 };
 
+/// A shell problem without a tool ([shell], shell.enabled; FEM only): supports and loads on node
+/// groups, ramped by the load factor lambda from 0 to 1 over `steps` load steps; probes.
+/// Node groups: "all", the edges x0, x1, y0, y1 (and "notch") of the rectangle, or the physical
+/// curves of sheet.mesh_file by name.
+struct ShellProblemParams {
+  bool enabled = false;
+  std::int64_t steps = 10;
+  std::vector<std::string> pinned, clamped, symmetry_x, symmetry_y, symmetry_z, fix_x, fix_y, fix_z;
+  std::vector<std::string> displacement_groups, rotation_groups, point_force_groups, edge_force_groups;
+  std::array<double, 3> displacement{}, rotation_axis{0, 1, 0}, point_force{}, edge_force{}, body_force{};
+  double rotation_angle_deg = 0, pressure = 0;
+  std::vector<std::array<double, 3>> probes;  ///< reference positions
+};
+
 struct LatticeSolverParams {
   double dt_factor = 0, damping = 0, repulsion_stiffness = 0, skin = 0;
   double contact_radius = 0;
@@ -87,6 +101,7 @@ struct Scenario {
   MaterialParams material;
   ToolParams tool;
   SubstrateParams substrate;
+  ShellProblemParams shell;
   std::string solver_kind;  // lattice | fem
   LatticeSolverParams lattice;
   FemSolverParams fem;

@@ -26,6 +26,9 @@ std::string unit_of(Dim d, bool si) {
     case Dim::Strain: return "1";
     case Dim::Stiffness: return si ? "Pa" : "E";
     case Dim::Ratio: return "1";
+    case Dim::Force: return si ? "N" : "E h^2";
+    case Dim::LineForce: return si ? "N/m" : "E h";
+    case Dim::BodyForce: return si ? "N/m^3" : "E/h";
   }
   return "-";
 }

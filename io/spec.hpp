@@ -24,8 +24,9 @@ namespace tearlab::io {
 
 enum class ValueType { Bool, Int, Double, String, Enum, Vec3, StringList };
 
-/// Physical dimension of a value; decides the unit printed for it.
-enum class Dim { None, Length, Stress, Density, Velocity, Time, Angle, Strain, Stiffness, Ratio };
+/// Physical dimension of a value; decides the unit printed for it (Force: E h^2 / N, LineForce:
+/// force per length E h / N/m, BodyForce: force per volume E/h / N/m^3).
+enum class Dim { None, Length, Stress, Density, Velocity, Time, Angle, Strain, Stiffness, Ratio, Force, LineForce, BodyForce };
 
 /// Unit string of a dimension in the non-dimensional system (h = 1, E = 1, rho = 1)
 /// or in SI. Angles are always in degrees.

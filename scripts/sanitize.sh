@@ -62,6 +62,8 @@ long_tests=(  # instrumented seconds, measured
   FemRestart.CheckpointedPlasticTearingStripContinuesWithinSolverTolerance # 5 s Release
   FemObstacleCourse.PinchedCylinderConvergesToFluegge      # 3 s Release
   FemObstacleCourse.NonRegularMeshPatternsConvergeToWrongLimits # 3 s Release
+  FemObstacleCourse.FrontalDelaunayMeshesConvergeLikeRegularOnes # 4 s Release
+  ShellScenario.CantileverRolledUpByAnEndRotationClosesIntoACircle # 4 s Release
 )
 skip=()
 if [ "${TEARLAB_SANITIZE_FULL:-0}" != "1" ]; then

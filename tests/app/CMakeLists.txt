@@ -1,6 +1,6 @@
 # The command-line front end, run as a user would: exit codes, messages, output layout.
 tearlab_add_test(test_app
-  SOURCES test_cli.cpp test_resume.cpp test_blowup.cpp
+  SOURCES test_cli.cpp test_resume.cpp test_blowup.cpp test_shell.cpp
   LIBS tearlab::io ${VTK_LIBRARIES}
   LABELS app)
 target_compile_definitions(test_app PRIVATE TEARLAB_BIN="$<TARGET_FILE:tearlab>")

@@ -1,0 +1,57 @@
+#pragma once
+// Pieces shared by the FEM drivers of scenarios (scenario_run.cpp: the tearing experiment,
+// shell_run.cpp: the shell problem): unit labels, the shell's material and section from the
+// scenario, the reference mesh with the seeded imperfection.
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+
+#include "fem/shell_model.hpp"
+#include "io/scenario.hpp"
+#include "meshing/types.hpp"
+
+namespace tearlab::fem::detail {
+
+inline std::string u_len(const io::Scenario& s) { return s.si_units ? "m" : "h"; }
+inline std::string u_time(const io::Scenario& s) { return s.si_units ? "s" : "h/c"; }
+inline std::string u_force(const io::Scenario& s) { return s.si_units ? "N" : "E h^2"; }
+inline std::string u_energy(const io::Scenario& s) { return s.si_units ? "J" : "E h^3"; }
+
+inline ThicknessRule quadrature_rule(const std::string& q) {
+  if (q == "gauss") return ThicknessRule::Gauss;
+  if (q == "midpoint") return ThicknessRule::Midpoint;
+  return ThicknessRule::Simpson;
+}
+
+/// Material (J2 with sigma_y = material.yield_strain E; elastic when that is infinite),
+/// thickness and thickness rule of the scenario.
+inline ShellParams shell_params(const io::Scenario& s) {
+  ShellParams par;
+  const double E = s.material.E;
+  par.material = J2Material{E, s.material.nu,
+                            std::isfinite(s.material.yield_strain) ? s.material.yield_strain * E
+                                                                   : std::numeric_limits<double>::infinity()};
+  par.thickness = s.sheet.thickness;
+  par.rule = quadrature_rule(s.fem.quadrature);
+  par.points = static_cast<int>(s.fem.layers);
+  return par;
+}
+
+/// The mesh as a ShellMesh, with the stress-free out-of-plane imperfection of the lattice:
+/// z += sheet.imperfection h u, u uniform in [-1, 1], seeded by sheet.seed.
+inline ShellMesh shell_mesh(const io::Scenario& s, const meshing::TriMesh& mesh) {
+  ShellMesh sm;
+  sm.X = mesh.V;
+  if (s.sheet.imperfection > 0) {
+    std::mt19937_64 rng(s.sheet.seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (Eigen::Index v = 0; v < sm.X.cols(); ++v) sm.X(2, v) += s.sheet.imperfection * s.sheet.thickness * u(rng);
+  }
+  sm.tris = mesh.F;
+  sm.groups = mesh.node_groups;
+  return sm;
+}
+
+}  // namespace tearlab::fem::detail

@@ -1,0 +1,287 @@
+// The FEM solver on a shell problem of a scenario (fem/shell_run.hpp).
+#include "fem/shell_run.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+
+#include "fem/failure.hpp"
+#include "fem/guards.hpp"
+#include "fem/petsc_newton.hpp"
+#include "fem/run_common.hpp"
+#include "fem/scenario_run.hpp"
+#include "io/csv_writer.hpp"
+#include "io/vtk_writer.hpp"
+
+namespace tearlab::fem {
+
+namespace {
+
+Eigen::Vector3d vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+
+std::string join(const std::vector<std::string>& v) {
+  std::string o;
+  for (const auto& s : v) o += (o.empty() ? "" : ", ") + s;
+  return o;
+}
+
+// Supports and loads of the scenario's [shell] table; every group must exist in `groups`.
+void shell_conditions(const io::Scenario& s, const std::map<std::string, std::vector<int>>& groups,
+                      std::vector<Support>& sup, std::vector<Load>& loads) {
+  const io::ShellProblemParams& p = s.shell;
+  std::vector<std::string> names;
+  for (const auto& [g, nodes] : groups) names.push_back(g);
+  auto check = [&](const char* key, const std::vector<std::string>& list) {
+    for (const std::string& g : list)
+      if (!groups.count(g))
+        throw io::SpecError(s.source_file, s.resolved.line(key), key,
+                            fmt::format("the mesh has no node group '{}' (it has: {})", g, join(names)));
+  };
+  auto add = [&](const char* key, const std::vector<std::string>& list, SupportKind kind, Eigen::Vector3d v,
+                 double angle = 0.0) {
+    check(key, list);
+    for (const std::string& g : list) sup.push_back({g, kind, v, angle, {true, true, true}});
+  };
+  add("shell.pinned", p.pinned, SupportKind::Pinned, Eigen::Vector3d::Zero());
+  add("shell.clamped", p.clamped, SupportKind::Clamped, Eigen::Vector3d::Zero());
+  add("shell.symmetry_x", p.symmetry_x, SupportKind::Symmetry, Eigen::Vector3d::UnitX());
+  add("shell.symmetry_y", p.symmetry_y, SupportKind::Symmetry, Eigen::Vector3d::UnitY());
+  add("shell.symmetry_z", p.symmetry_z, SupportKind::Symmetry, Eigen::Vector3d::UnitZ());
+  add("shell.fix_x", p.fix_x, SupportKind::Fix, Eigen::Vector3d::UnitX());
+  add("shell.fix_y", p.fix_y, SupportKind::Fix, Eigen::Vector3d::UnitY());
+  add("shell.fix_z", p.fix_z, SupportKind::Fix, Eigen::Vector3d::UnitZ());
+  add("shell.displacement_groups", p.displacement_groups, SupportKind::Displacement, vec(p.displacement));
+  add("shell.rotation_groups", p.rotation_groups, SupportKind::Rotation, vec(p.rotation_axis),
+      p.rotation_angle_deg * M_PI / 180.0);
+  check("shell.point_force_groups", p.point_force_groups);
+  check("shell.edge_force_groups", p.edge_force_groups);
+  for (const std::string& g : p.point_force_groups) loads.push_back({LoadKind::PointForce, g, vec(p.point_force), 0.0});
+  for (const std::string& g : p.edge_force_groups) loads.push_back({LoadKind::EdgeForce, g, vec(p.edge_force), 0.0});
+  if (p.pressure != 0) loads.push_back({LoadKind::Pressure, "", Eigen::Vector3d::Zero(), p.pressure});
+  if (vec(p.body_force).norm() > 0) loads.push_back({LoadKind::BodyForce, "", vec(p.body_force), 0.0});
+}
+
+std::map<std::string, std::vector<int>> groups_with_all(const meshing::TriMesh& mesh) {
+  std::map<std::string, std::vector<int>> g = mesh.node_groups;
+  std::vector<int>& all = g["all"];
+  all.resize(static_cast<std::size_t>(mesh.num_nodes()));
+  for (std::size_t v = 0; v < all.size(); ++v) all[v] = static_cast<int>(v);
+  return g;
+}
+
+}  // namespace
+
+void check_shell_groups(const io::Scenario& s, const meshing::TriMesh& mesh) {
+  std::vector<Support> sup;
+  std::vector<Load> loads;
+  shell_conditions(s, groups_with_all(mesh), sup, loads);
+}
+
+ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, const std::filesystem::path& out_dir,
+                         io::RunLog& log) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ShellRunResult res;
+  const double h = s.sheet.thickness, E = s.material.E;
+
+  ShellMesh sm = detail::shell_mesh(s, mesh);
+  sm.groups = groups_with_all(mesh);
+  std::vector<Support> sup;
+  std::vector<Load> loads;
+  shell_conditions(s, sm.groups, sup, loads);
+  ShellModel model(std::move(sm), detail::shell_params(s), sup, loads);
+  res.nodes = model.nodes();
+  res.faces = model.faces();
+
+  // probes: the nearest node to each reference position (of the mesh before the imperfection)
+  for (const auto& p : s.shell.probes) {
+    int best = 0;
+    double d = std::numeric_limits<double>::infinity();
+    for (int v = 0; v < mesh.num_nodes(); ++v) {
+      const double dv = (mesh.V.col(v) - vec(p)).norm();
+      if (dv < d) {
+        d = dv;
+        best = v;
+      }
+    }
+    res.probe_nodes.push_back(best);
+    log.info(fmt::format("probe {} at ({}, {}, {}): node {} at distance {:.3g} {}", res.probe_nodes.size(), p[0], p[1],
+                         p[2], best, d, detail::u_len(s)));
+  }
+
+  const double F0 = model.load_vector().norm() > 0 ? model.load_vector().norm() : E * h * h;
+  ShellSolverOptions so;
+  so.distributed = true;
+  so.newton.atol = 1e-10 * F0;
+  so.newton.rtol = 1e-9;
+  so.regularisation = s.fem.regularisation * E * h;
+  so.min_increment = 1e-6;
+  so.dynamic = false;
+  ShellSolver solver(model, so);
+  const bool root = solver.newton().rank() == 0;
+
+  const std::string ul = detail::u_len(s), uf = detail::u_force(s), ue = detail::u_energy(s);
+  const std::vector<std::string> comments = {io::units_banner(s), "tearlab fem solver, shell problem: " + s.source_file};
+  std::vector<io::CsvColumn> cols = {{"load_factor", "-"}};
+  for (std::size_t k = 1; k <= res.probe_nodes.size(); ++k)
+    for (const char* c : {"x", "y", "z"}) cols.push_back({fmt::format("probe{}_u{}", k, c), ul});
+  for (const char* c : {"x", "y", "z"}) cols.push_back({fmt::format("reaction_{}", c), uf});
+  for (const char* c : {"E_elastic", "W_plastic", "E_deleted", "W_regularisation", "W_external", "balance_error"})
+    cols.push_back({c, ue});
+  cols.push_back({"deleted_elements", "-"});
+  cols.push_back({"newton_iterations", "-"});
+  std::unique_ptr<io::CsvWriter> hist, crack;
+  std::unique_ptr<io::PvdSeries> series;
+  if (root) {
+    hist = std::make_unique<io::CsvWriter>(out_dir / "history.csv", cols, comments);
+    std::vector<std::string> cc = comments;
+    cc.push_back("one row per deleted element: reference centroid, load factor (as time and as tool_displacement), "
+                 "mode (1 tensile, 2 shear)");
+    crack = std::make_unique<io::CsvWriter>(
+        out_dir / "crack_path.csv",
+        std::vector<io::CsvColumn>{{"x", ul}, {"y", ul}, {"z", ul}, {"time", "-"}, {"tool_displacement", "-"},
+                                   {"mode", "-"}},
+        cc);
+    series = std::make_unique<io::PvdSeries>(out_dir, "series");
+  }
+  const std::vector<char> mask = model.constrained_mask();
+  auto reaction = [&]() {
+    const Eigen::VectorXd R = solver.reactions();
+    Eigen::Vector3d F = Eigen::Vector3d::Zero();
+    for (int d = 0; d < model.dofs(); ++d)
+      if (mask[static_cast<std::size_t>(d)]) F[d % 3] += R[d];
+    return F;
+  };
+  auto write_history = [&](int newton) {
+    if (!root) return;
+    std::vector<double> row = {solver.lambda()};
+    for (int v : res.probe_nodes)
+      for (int c = 0; c < 3; ++c) row.push_back(solver.x()[3 * v + c] - model.mesh().X(c, v));
+    const Eigen::Vector3d F = reaction();
+    row.insert(row.end(), {F.x(), F.y(), F.z()});
+    const EnergyBook& b = solver.energy();
+    row.insert(row.end(), {b.elastic, b.plastic, b.deleted, b.regularisation, b.external_work, b.balance_error(),
+                           static_cast<double>(res.deleted), static_cast<double>(newton)});
+    hist->write_row(row);
+  };
+  auto write_frame = [&]() {
+    if (!root) return;
+    series->add(fem_frame(s, model, solver, solver.lambda()));
+  };
+
+  FemGuardLimits gl;
+  gl.displacement_bound = 10.0 * (mesh.V.rowwise().maxCoeff() - mesh.V.rowwise().minCoeff()).norm();
+  gl.energy_floor = 1e-8 * E * h * h * h * model.nodes();
+  gl.length_unit = ul;
+  gl.energy_unit = ue;
+  FemGuard guard(gl);
+  std::optional<io::Frame> last_good;
+  auto guard_check = [&]() {
+    if (const std::optional<FemBlowUp> bad = guard.check(model, solver)) {
+      std::filesystem::path frame;
+      if (root && last_good) {
+        frame = series->frames_dir() / fmt::format("last_good_{:06d}.vtu", res.steps - 1);
+        io::write_vtu(frame, *last_good);
+      }
+      throw FemBlowUpError(fmt::format("fem: blow-up at load step {} (load factor {:.6g}): {}{}", res.steps,
+                                       solver.lambda(), bad->message,
+                                       frame.empty() ? std::string() : "; last good frame: " + frame.string()),
+                           frame);
+    }
+    if (root) last_good = fem_frame(s, model, solver, solver.lambda());
+  };
+
+  log.info(fmt::format("fem shell problem: {} nodes, {} triangles, {} supports, {} loads, {} thickness points ({}), {} "
+                       "rank(s), {} load steps",
+                       model.nodes(), model.faces(), sup.size(), loads.size(), model.quadrature().z.size(),
+                       s.fem.quadrature, solver.newton().size(), s.shell.steps));
+  const std::vector<double> gamma =
+      failure_strains(model, s.material.fracture_strain, s.fem.failure_regularisation == "crack_band");
+  guard_check();
+  write_history(0);
+  write_frame();
+  const int steps = static_cast<int>(s.shell.steps);
+  const int frame_every = std::max(1, steps / 100);
+  for (int k = 1; k <= steps; ++k) {
+    const double lam = static_cast<double>(k) / steps;
+    const StepReport r = solver.advance(lam, solver.last_increment() > 0 ? -1 : 1.0 / steps);
+    res.newton_iterations += r.newton_iterations;
+    res.cutbacks += r.cutbacks;
+    res.assembly_s += r.assembly_s;
+    res.solve_s += r.solve_s;
+    if (!r.converged) {
+      res.message = fmt::format("fem: load stepping gave up at load factor {:.6g}: {}", solver.lambda(), r.message);
+      write_history(r.newton_iterations);
+      write_frame();
+      break;
+    }
+    ++res.steps;
+    int step_newton = r.newton_iterations;
+    const DeletionReport dr = delete_failed_faces(
+        solver, model, gamma, static_cast<int>(s.fem.max_deletion_passes), static_cast<int>(s.fem.deletions_per_pass),
+        [&](int f, int mode) {
+          if (!root) return;
+          const auto& t = model.face(f);
+          const Eigen::Vector3d c =
+              (model.mesh().X.col(t[0]) + model.mesh().X.col(t[1]) + model.mesh().X.col(t[2])) / 3.0;
+          crack->write_row({c.x(), c.y(), c.z(), solver.lambda(), solver.lambda(), static_cast<double>(mode)});
+        });
+    res.deleted += dr.deleted;
+    step_newton += dr.newton_iterations;
+    res.newton_iterations += dr.newton_iterations;
+    if (!dr.converged) {
+      res.message = fmt::format("fem: re-solve after deleting elements failed at load factor {:.6g}: {}",
+                                solver.lambda(), dr.message);
+      write_history(step_newton);
+      write_frame();
+      break;
+    }
+    guard_check();
+    std::string resid;
+    for (double v : r.residuals) resid += fmt::format("{}{:.3e}", resid.empty() ? "" : " ", v);
+    log.info(fmt::format("step {} / {}: load factor {:.6g}, {} Newton iteration(s) ({} substep(s), {} cutback(s)), "
+                         "|F| of the last substep: {} {}",
+                         k, steps, solver.lambda(), step_newton, r.substeps, r.cutbacks, resid, uf));
+    res.last_residuals = r.residuals;
+    write_history(step_newton);
+    if (k % frame_every == 0 || k == steps) write_frame();
+  }
+  const EnergyBook& b = solver.energy();
+  res.lambda = solver.lambda();
+  res.elastic = b.elastic;
+  res.plastic = b.plastic;
+  res.deleted_energy = b.deleted;
+  res.regularisation = b.regularisation;
+  res.external_work = b.external_work;
+  res.balance_error = b.balance_error();
+  res.balance_error_relative = std::abs(b.external_work) > 0 ? std::abs(res.balance_error) / std::abs(b.external_work) : 0;
+  res.energy_guard_margin = guard.energy_margin();
+  for (int v : res.probe_nodes)
+    res.probe_displacement.push_back({solver.x()[3 * v] - model.mesh().X(0, v),
+                                      solver.x()[3 * v + 1] - model.mesh().X(1, v),
+                                      solver.x()[3 * v + 2] - model.mesh().X(2, v)});
+  const Eigen::Vector3d F = reaction();
+  res.reaction = {F.x(), F.y(), F.z()};
+  res.frames = root ? static_cast<int>(series->size()) : 0;
+  res.completed = res.message.empty();
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  log.info(fmt::format("fem: {} steps, {} Newton iterations ({} cutbacks), {} elements deleted; assembly {:.2f} s, "
+                       "linear solves {:.2f} s, wall {:.2f} s",
+                       res.steps, res.newton_iterations, res.cutbacks, res.deleted, res.assembly_s, res.solve_s,
+                       res.wall_s));
+  for (std::size_t k = 0; k < res.probe_nodes.size(); ++k)
+    log.info(fmt::format("probe {} (node {}): displacement ({:.6g}, {:.6g}, {:.6g}) {}", k + 1, res.probe_nodes[k],
+                         res.probe_displacement[k][0], res.probe_displacement[k][1], res.probe_displacement[k][2], ul));
+  log.info(fmt::format("energy: external work {:.6g} = elastic {:.6g} + plastic {:.6g} + deleted {:.6g} + "
+                       "regularisation {:.6g}; balance error {:.3g} ({:.2f} % of the work){}",
+                       b.external_work, b.elastic, b.plastic, b.deleted, b.regularisation, res.balance_error,
+                       100 * res.balance_error_relative, res.balance_error_relative > 0.01 ? "  ** above 1 % **" : ""));
+  if (!res.completed) throw std::runtime_error(res.message);
+  return res;
+}
+
+}  // namespace tearlab::fem

@@ -1,0 +1,106 @@
+// The shell problem of a scenario ([shell], fem/shell_run.hpp) through `tearlab run`, as a user
+// runs it: supports, loads and probes from the scenario file, on a curved gmsh .geo surface and on
+// the rectangle.
+//   * scenarios/shell_scordelis_lo.toml: the Scordelis–Lo roof (MacNeal & Harder, Finite Elem.
+//     Anal. Des. 1, 3 (1985)), quarter model on gmsh's mesh of the curved panel (element size 1 m,
+//     559 nodes), self weight x 1e-4: the probe's vertical displacement against 0.3024 m x 1e-4.
+//     Measured u / u_ref = 0.9328, 0.9725, 0.9873 at element sizes 2, 1, 0.5 m (from below, as the
+//     obstacle-course tests of tests/fem on mapped meshes);
+//   * scenarios/shell_cantilever_rollup.toml: a strip clamped at x = 0 whose end x = L is rotated
+//     by 360 degrees (shell.rotation_groups) rolls up into a closed circle of radius L / 2 pi: the
+//     tip returns to the root (u = (-L, 0, 0)) and the mid-length point reaches the top of the
+//     circle (u = (-L/2, 0, L / pi)). Measured at element size 0.25 h: tip (-11.9915, -0.014,
+//     0.0006), mid (-5.9951, -0.0068, 3.8155) for (-12, 0, 0) and (-6, 0, 3.8197); the work of the
+//     prescribed rotation is booked (balance error 2.9e-10 of 1.44e-4).
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "io/csv_writer.hpp"
+#include "io/json_summary.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("tearlab_test_shell_" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d.parent_path());
+  return d;
+}
+
+int run(const std::string& args, const fs::path& err) {
+  const std::string cmd = std::string(TEARLAB_BIN) + " " + args + " --quiet 2> " + err.string();
+  const int st = std::system(cmd.c_str());
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+TEST(ShellScenario, ScordelisLoRoofOnACurvedGeoSurfaceMatchesMacNealHarder) {
+  const fs::path out = scratch("roof");
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/shell_scordelis_lo.toml";
+  ASSERT_EQ(run("run " + sc + " --out " + out.string(), out.string() + ".err"), 0) << slurp(out.string() + ".err");
+  const auto j = tearlab::io::read_json_file(out / "summary.json");
+  EXPECT_EQ(j["exit_status"], "ok");
+  EXPECT_EQ(j["problem"], "shell");
+  const double uz = j["probes"][0]["displacement"][2];
+  const double ratio = uz / (-0.3024e-4);
+  std::printf("Scordelis-Lo roof (scenario, gmsh .geo, %d nodes): u_z = %.5g m, u / u_ref = %.4f\n",
+              static_cast<int>(j["nodes"]), uz, ratio);
+  EXPECT_NEAR(ratio, 0.9725, 0.01);  // measured 0.9725 (deterministic mesh); converges from below
+  EXPECT_LT(static_cast<double>(j["energy"]["balance_error_relative"]), 1e-4);  // measured 5.8e-6
+  // the free edge moves inwards as well (the roof spreads at the crown and closes at the edge)
+  EXPECT_LT(static_cast<double>(j["probes"][0]["displacement"][1]), 0.0);
+  // history.csv carries the probe per step and the total support reaction: it carries the weight
+  const tearlab::io::CsvTable h = tearlab::io::read_csv(out / "history.csv");
+  ASSERT_GE(h.data.rows(), 2);
+  const Eigen::VectorXd cz = h.column("probe1_uz"), rz = h.column("reaction_z");
+  EXPECT_NEAR(cz[cz.size() - 1], uz, 1e-15);
+  const double weight = 1e-4 * 90.0 * 25.0 * 25.0 * 40.0 * M_PI / 180.0;  // the quarter's self weight
+  EXPECT_NEAR(rz[rz.size() - 1], weight, 1e-3 * weight);
+  EXPECT_TRUE(fs::exists(out / "series.pvd"));
+  fs::remove_all(out.parent_path());
+}
+
+TEST(ShellScenario, CantileverRolledUpByAnEndRotationClosesIntoACircle) {
+  const fs::path out = scratch("rollup");
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/shell_cantilever_rollup.toml";
+  ASSERT_EQ(run("run " + sc + " --set solver.fem.mesh_size=0.25 --set solver.fem.band_size=0.25 --out " +
+                    out.string(),
+                out.string() + ".err"),
+            0)
+      << slurp(out.string() + ".err");
+  const auto j = tearlab::io::read_json_file(out / "summary.json");
+  const double L = 12.0;
+  const auto& tip = j["probes"][0]["displacement"];
+  const auto& mid = j["probes"][1]["displacement"];
+  std::printf("roll-up: tip (%.5g, %.3g, %.3g), mid (%.5g, %.3g, %.5g); balance error %.3g of %.3g\n",
+              static_cast<double>(tip[0]), static_cast<double>(tip[1]), static_cast<double>(tip[2]),
+              static_cast<double>(mid[0]), static_cast<double>(mid[1]), static_cast<double>(mid[2]),
+              static_cast<double>(j["energy"]["balance_error"]), static_cast<double>(j["energy"]["external_work"]));
+  EXPECT_NEAR(static_cast<double>(tip[0]), -L, 0.002 * L);
+  EXPECT_NEAR(static_cast<double>(tip[2]), 0.0, 0.002 * L);
+  EXPECT_NEAR(static_cast<double>(mid[0]), -L / 2, 0.002 * L);
+  EXPECT_NEAR(static_cast<double>(mid[2]), L / M_PI, 0.002 * L);
+  // the rotating clamp's work is in the book: it balances the elastic energy (measured 2.0e-6 of
+  // it: the trapezoidal rule over 20 steps of a nonlinear response)
+  EXPECT_LT(static_cast<double>(j["energy"]["balance_error_relative"]), 1e-4);
+  EXPECT_GT(static_cast<double>(j["energy"]["external_work"]), 0.0);
+  fs::remove_all(out.parent_path());
+}
