@@ -228,7 +228,7 @@ namespace {
 // with exit_status "ok", "interrupted" (a stop signal; returns 128 + its number) or "failed"
 // (rethrows). A checkpoint that cannot be resumed is bad input (io::SpecError).
 int run_fem_in(const io::Scenario& s, const std::filesystem::path& dir, io::RunLog& log, const char* command,
-               bool resume, std::chrono::steady_clock::time_point t0) {
+               bool resume, std::uint64_t scenario_hash, std::chrono::steady_clock::time_point t0) {
   nlohmann::json j;
   j["command"] = command;
   j["solver"] = "fem";
@@ -237,10 +237,10 @@ int run_fem_in(const io::Scenario& s, const std::filesystem::path& dir, io::RunL
   j["threads"] = omp_get_max_threads();
   fem::FemRunOptions o;
   o.checkpoint_file = dir / "checkpoint.bin";
-  o.scenario_hash = io::fnv1a64(io::read_file_bytes(dir / "scenario.resolved.toml"));
+  o.scenario_hash = scenario_hash;
   o.resume = resume;
   o.stop_flag = &g_stop_signal;
-  int rank = 0;  // of this process (PETSc is finalised when the catch blocks run)
+  int rank = launch_rank().rank;  // of this process (PETSc is finalised when the catch blocks run)
   try {
     const fem::PetscSession petsc(s.fem.petsc_options);
     j["ranks"] = fem::PetscSession::world_size();
@@ -318,7 +318,7 @@ int run_shell_in(const io::Scenario& s, const meshing::TriMesh& mesh, const std:
   j["scenario"] = s.source_file;
   j["units"] = io::units_banner(s);
   j["threads"] = omp_get_max_threads();
-  int rank = 0;
+  int rank = launch_rank().rank;
   try {
     const fem::PetscSession petsc(s.fem.petsc_options);
     j["ranks"] = fem::PetscSession::world_size();
@@ -371,15 +371,22 @@ int cmd_run(const io::Scenario& s, const RunDirOptions& opt) {
     // the mesh first: the node groups that [shell] names are checked before the directory exists
     const meshing::TriMesh mesh = make_scenario_fem_mesh(s);
     fem::check_shell_groups(s, mesh);
-    RunDir dir(s, opt, "run");
+    RunDir dir = RunDir::for_launch(s, opt, "run");
     return run_shell_in(s, mesh, dir.path(), dir.log(), t0);
   }
   if (s.solver_kind == "fem") {
     check_lattice_scenario(s);
-    RunDir dir(s, opt, "run");
-    return run_fem_in(s, dir.path(), dir.log(), "run", false, t0);
+    // under mpirun every rank runs this; rank 0 makes the directory and writes the files. The hash
+    // is that of the text RunDir writes as scenario.resolved.toml (the other ranks need not read it).
+    RunDir dir = RunDir::for_launch(s, opt, "run");
+    return run_fem_in(s, dir.path(), dir.log(), "run", false, io::fnv1a64(io::resolved_toml(s)), t0);
   }
   check_lattice_scenario(s);
+  if (launch_rank().size > 1)
+    throw io::SpecError(s.source_file, s.resolved.line("solver.kind"), "solver.kind",
+                        fmt::format("the lattice solver runs in one process ({} MPI ranks were launched): use its "
+                                    "OpenMP threads (--threads), or solver.kind = \"fem\" under mpirun",
+                                    launch_rank().size));
   RunDir dir(s, opt, "run");
   return run_lattice_in(s, dir.path(), dir.log(), "run", false, t0);
 }
@@ -420,14 +427,16 @@ int cmd_resume(const std::string& out_dir, int threads, bool quiet) {
       throw io::SpecError(ckpt.string(), 0, "",
                           "written for another scenario than " + toml.string() + " (was that file edited?)");
     if (threads > 0) omp_set_num_threads(threads);
-    io::remove_atomic_temp_files(dir, "checkpoint.bin");
+    const bool root = launch_rank().rank == 0;  // under mpirun: rank 0 writes, the others read
+    if (root) io::remove_atomic_temp_files(dir, "checkpoint.bin");
     io::RunLogOptions lo;
-    lo.quiet = quiet;
+    lo.quiet = quiet || !root;
     lo.append = true;
-    io::RunLog log(dir / "log.txt", lo);
+    if (!root) lo.console = lo.error_console = nullptr;
+    io::RunLog log(root ? dir / "log.txt" : std::filesystem::path("/dev/null"), lo);
     log.info(fmt::format("tearlab resume {}", dir.string()));
     log.info(io::units_banner(s));
-    return run_fem_in(s, dir, log, "resume", true, t0);
+    return run_fem_in(s, dir, log, "resume", true, io::fnv1a64(io::read_file_bytes(toml)), t0);
   }
   lattice::CheckpointInfo info;
   try {

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <unistd.h>
 
@@ -11,12 +12,50 @@ namespace tearlab::app {
 
 namespace fs = std::filesystem;
 
+namespace {
+int env_int(const char* name, int fallback) {
+  const char* v = std::getenv(name);
+  if (v == nullptr || *v == '\0') return fallback;
+  char* end = nullptr;
+  const long x = std::strtol(v, &end, 10);
+  return (*end == '\0' && x >= 0) ? static_cast<int>(x) : fallback;
+}
+
+fs::path resolve_path(const io::Scenario& s, const RunDirOptions& opt) {
+  return fs::absolute(opt.out_override.empty() ? fs::path(s.output.directory) : fs::path(opt.out_override))
+      .lexically_normal();
+}
+}  // namespace
+
+LaunchRank launch_rank() {
+  LaunchRank r;
+  r.rank = env_int("OMPI_COMM_WORLD_RANK", env_int("PMI_RANK", env_int("PMIX_RANK", 0)));
+  r.size = env_int("OMPI_COMM_WORLD_SIZE", env_int("PMI_SIZE", 1));
+  if (r.size < 1) r.size = 1;
+  return r;
+}
+
+RunDir RunDir::follower(const io::Scenario& s, const RunDirOptions& opt) {
+  RunDir d;
+  d.path_ = resolve_path(s, opt);
+  io::RunLogOptions lo;
+  lo.quiet = true;
+  lo.console = nullptr;
+  lo.error_console = nullptr;
+  d.log_ = std::make_unique<io::RunLog>("/dev/null", lo);
+  return d;
+}
+
+RunDir RunDir::for_launch(const io::Scenario& s, const RunDirOptions& opt, const std::string& command) {
+  if (launch_rank().rank > 0) return follower(s, opt);
+  return RunDir(s, opt, command);
+}
+
 RunDir::RunDir(const io::Scenario& s, const RunDirOptions& opt, const std::string& command) {
   const std::string key = "output.directory";
   const int line = opt.out_override.empty() ? s.resolved.line(key) : 0;
   const std::string where = opt.out_override.empty() ? s.source_file : std::string("--out");
-  path_ = fs::absolute(opt.out_override.empty() ? fs::path(s.output.directory) : fs::path(opt.out_override))
-              .lexically_normal();
+  path_ = resolve_path(s, opt);
   std::error_code ec;
   if (fs::exists(path_, ec)) {
     if (!fs::is_directory(path_, ec))

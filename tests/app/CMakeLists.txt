@@ -14,3 +14,15 @@ tearlab_add_test(test_scenarios
   TIMEOUT 2400)
 target_compile_definitions(test_scenarios PRIVATE TEARLAB_BIN="$<TARGET_FILE:tearlab>")
 add_dependencies(test_scenarios tearlab)
+
+# The front end under `mpiexec -n 2` (label mpi: left out of the sanitizer run).
+tearlab_add_test(test_app_mpi
+  SOURCES test_mpi_cli.cpp
+  LIBS tearlab::io
+  LABELS app mpi
+  TIMEOUT 600)
+target_compile_definitions(test_app_mpi PRIVATE TEARLAB_BIN="$<TARGET_FILE:tearlab>"
+                                                TEARLAB_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+add_dependencies(test_app_mpi tearlab)
+# GCC 12's false -Wmaybe-uninitialized inside avx512fintrin.h for Eigen reductions (as in fem/).
+target_compile_options(test_app_mpi PRIVATE -Wno-maybe-uninitialized)

@@ -1,0 +1,96 @@
+// `mpiexec -n 2 tearlab run` of an FEM scenario, as a user launches it: rank 0 alone makes the
+// output directory and writes the files (apps/run_dir.hpp launch_rank), both ranks solve on
+// PETSc's distributed matrix; the result equals the serial run's within solver tolerance
+// (measured on the tiny tearing run, 6 h of travel: force and energies agree to ~2e-9 relative).
+// The lattice refuses a multi-rank launch (exit code 2, naming solver.kind).
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "io/csv_writer.hpp"
+#include "io/json_summary.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kMpi = std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+                                     "OMPI_MCA_rmaps_base_oversubscribe=1 ") +
+                         TEARLAB_MPIEXEC + " -n 2 ";
+
+int sh(const std::string& cmd) {
+  const int st = std::system(cmd.c_str());
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+const std::string kTiny = std::string(TEARLAB_SOURCE_DIR) +
+                          "/scenarios/brittle_cylinder_small.toml --set solver.kind=fem --set sheet.length=60 --set "
+                          "sheet.width=24 --set sheet.notch_length=10 --set tool.diameter=8 --set "
+                          "tool.start=[-4.5,0,0] --set tool.travel=6 --set solver.fem.mesh_size=3 --set "
+                          "solver.fem.band_size=1.5 --set output.frame_interval=2 --threads 1 --quiet";
+
+}  // namespace
+
+TEST(MpiCli, FemRunOnTwoRanksWritesOneDirectoryEqualToTheSerialRun) {
+  const fs::path d = fs::temp_directory_path() / ("tearlab_test_mpi_cli_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " run " + kTiny + " --out " + (d / "serial").string() + " 2> " +
+               (d / "serial.err").string()),
+            0)
+      << slurp(d / "serial.err");
+  ASSERT_EQ(sh(kMpi + TEARLAB_BIN + " run " + kTiny + " --out " + (d / "two").string() + " 2> " +
+               (d / "two.err").string()),
+            0)
+      << slurp(d / "two.err");
+  EXPECT_EQ(slurp(d / "two.err"), "") << "a rank complained";
+  const auto j = tearlab::io::read_json_file(d / "two" / "summary.json");
+  EXPECT_EQ(j["exit_status"], "ok");
+  EXPECT_EQ(j["ranks"], 2);
+  // one log, written once: every line of rank 0's run appears once
+  const std::string log = slurp(d / "two" / "log.txt");
+  EXPECT_EQ(log.find("tearlab run"), log.rfind("tearlab run")) << "the log was written by more than one rank";
+  const tearlab::io::CsvTable a = tearlab::io::read_csv(d / "serial" / "history.csv"),
+                              b = tearlab::io::read_csv(d / "two" / "history.csv");
+  ASSERT_EQ(a.data.rows(), b.data.rows());
+  ASSERT_EQ(a.names, b.names);
+  double worst = 0;
+  for (const char* c : {"force_x", "force_y", "force_z", "E_elastic", "W_friction", "W_tool"}) {
+    const Eigen::VectorXd x = a.column(c), y = b.column(c);
+    const double scale = x.cwiseAbs().maxCoeff();
+    const double rel = (x - y).cwiseAbs().maxCoeff() / scale;
+    worst = std::max(worst, rel);
+    EXPECT_LT(rel, 1e-6) << c;
+  }
+  std::printf("mpiexec -n 2 tearlab run: history agrees with the serial run to %.3g (relative, worst column)\n",
+              worst);
+  EXPECT_EQ(slurp(d / "serial" / "crack_path.csv").size() > 0, slurp(d / "two" / "crack_path.csv").size() > 0);
+  fs::remove_all(d);
+}
+
+TEST(MpiCli, LatticeRefusesAMultiRankLaunch) {
+  const fs::path d = fs::temp_directory_path() / ("tearlab_test_mpi_cli_lat_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const int code = sh(kMpi + TEARLAB_BIN + " run " + std::string(TEARLAB_SOURCE_DIR) +
+                      "/scenarios/brittle_cylinder_small.toml --quiet --out " + (d / "out").string() + " 2> " +
+                      (d / "err").string());
+  EXPECT_NE(code, 0);
+  EXPECT_NE(slurp(d / "err").find("solver.kind"), std::string::npos) << slurp(d / "err");
+  EXPECT_FALSE(fs::exists(d / "out"));
+  fs::remove_all(d);
+}
