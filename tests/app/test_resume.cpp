@@ -283,8 +283,9 @@ std::vector<std::string> fem_tiny_args(const fs::path& out) {
 }  // namespace
 
 // `tearlab run` of the FEM solver stopped by SIGINT after its second checkpoint, continued by
-// `tearlab resume`: history.csv, crack_path.csv, series.pvd and every frame equal those of the
-// uninterrupted run (the same solves from the restored state; measured: identical files).
+// `tearlab resume`, that continuation killed with SIGKILL after its next checkpoint and continued
+// again: history.csv, crack_path.csv, series.pvd and every frame equal those of the uninterrupted
+// run (the same solves from the restored state; measured: identical files).
 TEST(Resume, InterruptedFemRunResumesToTheUninterruptedResult) {
   const fs::path scratch = scratch_dir("fem");
   const fs::path ref = scratch / "ref", cut = scratch / "cut";
@@ -307,12 +308,27 @@ TEST(Resume, InterruptedFemRunResumesToTheUninterruptedResult) {
   const double stopped_at = si["tool_travel"];
   EXPECT_LT(stopped_at, 14.0);
 
+  // the continuation killed with SIGKILL once it has written its next checkpoint (its outputs run
+  // past that checkpoint; the kill may land inside a frame, a row or a checkpoint write): the
+  // directory stays usable and the last complete checkpoint resumes
+  const std::string before_kill = slurp(cut / "log.txt");
+  const int killed = interrupt_when(
+      {"resume", cut.string(), "--quiet"}, scratch,
+      [&] {
+        const std::string log = slurp(cut / "log.txt");
+        return log.size() > before_kill.size() &&
+               log.find("checkpoint (periodic)", before_kill.size()) != std::string::npos;
+      },
+      SIGKILL);
+  ASSERT_EQ(killed, 256 + SIGKILL) << slurp(scratch / "stderr.txt");
+  ASSERT_TRUE(fs::exists(cut / "checkpoint.bin"));
+
   const Result r1 = run_cli({"resume", cut.string(), "--quiet"}, scratch);
   ASSERT_EQ(r1.code, 0) << r1.err;
   const auto s1 = tearlab::io::read_json_file(cut / "summary.json");
   EXPECT_EQ(s1["exit_status"], "ok");
   EXPECT_EQ(s1["command"], "resume");
-  EXPECT_GE(static_cast<int>(s1["resumed_from_step"]), 4);
+  EXPECT_GE(static_cast<int>(s1["resumed_from_step"]), 6);  // the checkpoint of the killed continuation
   EXPECT_EQ(s1["deleted_elements"], s0["deleted_elements"]);
   EXPECT_EQ(s1["steps"], s0["steps"]);
   EXPECT_NEAR(static_cast<double>(s1["energy"]["tool_work"]), static_cast<double>(s0["energy"]["tool_work"]),
