@@ -416,45 +416,41 @@ int cmd_resume(const std::string& out_dir, int threads, bool quiet) {
                         "no checkpoint to resume from (the run stopped before it wrote its first one)");
   const io::Scenario s = io::load_scenario(toml.string());
   check_lattice_scenario(s);
-  if (s.solver_kind == "fem") {
-    fem::FemCheckpointInfo info;
-    try {
-      info = fem::verify_fem_checkpoint(ckpt);
-    } catch (const fem::FemCheckpointError& e) {
-      throw io::SpecError(ckpt.string(), 0, "", e.reason());
-    }
-    if (info.scenario_hash != io::fnv1a64(io::read_file_bytes(toml)))
-      throw io::SpecError(ckpt.string(), 0, "",
-                          "written for another scenario than " + toml.string() + " (was that file edited?)");
-    if (threads > 0) omp_set_num_threads(threads);
-    const bool root = launch_rank().rank == 0;  // under mpirun: rank 0 writes, the others read
-    if (root) io::remove_atomic_temp_files(dir, "checkpoint.bin");
-    io::RunLogOptions lo;
-    lo.quiet = quiet || !root;
-    lo.append = true;
-    if (!root) lo.console = lo.error_console = nullptr;
-    io::RunLog log(root ? dir / "log.txt" : std::filesystem::path("/dev/null"), lo);
-    log.info(fmt::format("tearlab resume {}", dir.string()));
-    log.info(io::units_banner(s));
-    return run_fem_in(s, dir, log, "resume", true, io::fnv1a64(io::read_file_bytes(toml)), t0);
-  }
-  lattice::CheckpointInfo info;
+  const bool fem_run = s.solver_kind == "fem";
+  std::uint64_t hash = 0;  // of the checkpoint
+  int writer_threads = 0;
   try {
-    info = lattice::verify_checkpoint(ckpt);
+    if (fem_run) {
+      hash = fem::verify_fem_checkpoint(ckpt).scenario_hash;
+    } else {
+      const lattice::CheckpointInfo info = lattice::verify_checkpoint(ckpt);
+      hash = info.scenario_hash;
+      writer_threads = info.threads;
+    }
+  } catch (const fem::FemCheckpointError& e) {
+    throw io::SpecError(ckpt.string(), 0, "", e.reason());
   } catch (const lattice::CheckpointError& e) {
     throw io::SpecError(ckpt.string(), 0, "", e.reason());
   }
-  if (info.scenario_hash != lattice::checkpoint_hash(io::read_file_bytes(toml)))
+  const std::uint64_t scenario_hash = io::fnv1a64(io::read_file_bytes(toml));
+  if (hash != scenario_hash)
     throw io::SpecError(ckpt.string(), 0, "",
                         "written for another scenario than " + toml.string() + " (was that file edited?)");
-  omp_set_num_threads(threads > 0 ? threads : std::max(1, info.threads));
-  io::remove_atomic_temp_files(dir, "checkpoint.bin");  // leftovers of a kill during a checkpoint
+  // the lattice continues bitwise with the thread count of the writer; the FEM with any
+  if (threads > 0 || !fem_run) omp_set_num_threads(threads > 0 ? threads : std::max(1, writer_threads));
+  const bool root = launch_rank().rank == 0;  // under mpirun (FEM): rank 0 writes, the others read
+  if (root) io::remove_atomic_temp_files(dir, "checkpoint.bin");  // leftovers of a kill during a checkpoint
   io::RunLogOptions lo;
-  lo.quiet = quiet;
+  lo.quiet = quiet || !root;
   lo.append = true;
-  io::RunLog log(dir / "log.txt", lo);
+  if (!root) lo.console = lo.error_console = nullptr;
+  io::RunLog log(root ? dir / "log.txt" : std::filesystem::path("/dev/null"), lo);
   log.info(fmt::format("tearlab resume {}", dir.string()));
   log.info(io::units_banner(s));
+  if (fem_run) return run_fem_in(s, dir, log, "resume", true, scenario_hash, t0);
+  if (launch_rank().size > 1)
+    throw io::SpecError(toml.string(), s.resolved.line("solver.kind"), "solver.kind",
+                        "the lattice solver runs in one process: resume it without mpirun");
   return run_lattice_in(s, dir, log, "resume", true, t0);
 }
 

@@ -1,14 +1,16 @@
 #pragma once
 // Pieces shared by the FEM drivers of scenarios (scenario_run.cpp: the tearing experiment,
 // shell_run.cpp: the shell problem): unit labels, the shell's material and section from the
-// scenario, the reference mesh with the seeded imperfection.
+// scenario, the reference mesh with the seeded imperfection, the deletion passes of a step.
 
 #include <cmath>
 #include <limits>
 #include <random>
 #include <string>
 
+#include "fem/failure.hpp"
 #include "fem/shell_model.hpp"
+#include "io/csv_writer.hpp"
 #include "io/scenario.hpp"
 #include "meshing/types.hpp"
 
@@ -52,6 +54,20 @@ inline ShellMesh shell_mesh(const io::Scenario& s, const meshing::TriMesh& mesh)
   sm.tris = mesh.F;
   sm.groups = mesh.node_groups;
   return sm;
+}
+
+/// The deletion passes of a converged step (solver.fem.max_deletion_passes, deletions_per_pass),
+/// one crack_path.csv row per deleted face when `crack` is given (rank 0): reference centroid,
+/// `time`, `travel`, mode.
+inline DeletionReport deletion_passes(const io::Scenario& s, ShellSolver& solver, ShellModel& model,
+                                      const std::vector<double>& gamma, io::CsvWriter* crack, double time,
+                                      double travel) {
+  return delete_failed_faces(solver, model, gamma, static_cast<int>(s.fem.max_deletion_passes),
+                             static_cast<int>(s.fem.deletions_per_pass), [&](int f, int mode) {
+                               if (crack == nullptr) return;
+                               const Eigen::Vector3d c = model.reference_centroid(f);
+                               crack->write_row({c.x(), c.y(), c.z(), time, travel, static_cast<double>(mode)});
+                             });
 }
 
 }  // namespace tearlab::fem::detail

@@ -320,15 +320,8 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
     ++res.steps;
     int step_newton = r.newton_iterations;
     // deletion passes between converged steps
-    const DeletionReport dr = delete_failed_faces(
-        solver, model, gamma, static_cast<int>(s.fem.max_deletion_passes), static_cast<int>(s.fem.deletions_per_pass),
-        [&](int f, int mode) {
-          if (!root) return;
-          const auto& t = model.face(f);
-          const Eigen::Vector3d c =
-              (model.mesh().X.col(t[0]) + model.mesh().X.col(t[1]) + model.mesh().X.col(t[2])) / 3.0;
-          crack->write_row({c.x(), c.y(), c.z(), solver.lambda() / speed, solver.lambda(), static_cast<double>(mode)});
-        });
+    const DeletionReport dr =
+        detail::deletion_passes(s, solver, model, gamma, crack.get(), solver.lambda() / speed, solver.lambda());
     res.deleted += dr.deleted;
     if (dr.relaxed_only > 0)
       log.warn(fmt::format("fem: at tool travel {:.4g} {}: {} re-solve(s) after deletion ended on the spring-relaxed "

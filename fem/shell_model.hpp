@@ -89,6 +89,11 @@ class ShellModel {
   bool alive(int f) const { return alive_[f] != 0; }
   int alive_faces() const;
   const std::array<int, 3>& face(int f) const { return mesh_.tris[f]; }
+  /// Centroid of face f in the reference configuration [length] (crack_path.csv rows).
+  Eigen::Vector3d reference_centroid(int f) const {
+    const auto& t = mesh_.tris[static_cast<std::size_t>(f)];
+    return (mesh_.X.col(t[0]) + mesh_.X.col(t[1]) + mesh_.X.col(t[2])) / 3.0;
+  }
   const FaceTopology& topology(int f) const { return topo_[f]; }
   const FaceReference& reference(int f) const { return ref_[f]; }
   const std::vector<PointState>& state(int f) const { return state_[f]; }

@@ -221,15 +221,8 @@ ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, co
     }
     ++res.steps;
     int step_newton = r.newton_iterations;
-    const DeletionReport dr = delete_failed_faces(
-        solver, model, gamma, static_cast<int>(s.fem.max_deletion_passes), static_cast<int>(s.fem.deletions_per_pass),
-        [&](int f, int mode) {
-          if (!root) return;
-          const auto& t = model.face(f);
-          const Eigen::Vector3d c =
-              (model.mesh().X.col(t[0]) + model.mesh().X.col(t[1]) + model.mesh().X.col(t[2])) / 3.0;
-          crack->write_row({c.x(), c.y(), c.z(), solver.lambda(), solver.lambda(), static_cast<double>(mode)});
-        });
+    const DeletionReport dr =
+        detail::deletion_passes(s, solver, model, gamma, crack.get(), solver.lambda(), solver.lambda());
     res.deleted += dr.deleted;
     step_newton += dr.newton_iterations;
     res.newton_iterations += dr.newton_iterations;

@@ -1,6 +1,7 @@
 #pragma once
 // tearlab::io — 64-bit FNV-1a (offset basis 14695981039346656037, prime 1099511628211), the hash
-// of the checkpoint files of both solvers (scenario hash, reference fingerprints, checksums).
+// of the checkpoint files of both solvers (scenario hash, reference fingerprints, checksums), and
+// the section tags of those files.
 
 #include <cstddef>
 #include <cstdint>
@@ -24,6 +25,17 @@ struct Fnv1a64 {
     add(&v, sizeof v);
   }
 };
+
+/// A four-character section tag of a binary file as a little-endian u32 ("MODL" -> 'M' | 'O' << 8 ...).
+constexpr std::uint32_t four_cc(const char (&t)[5]) {
+  return static_cast<std::uint32_t>(static_cast<unsigned char>(t[0])) |
+         (static_cast<std::uint32_t>(static_cast<unsigned char>(t[1])) << 8) |
+         (static_cast<std::uint32_t>(static_cast<unsigned char>(t[2])) << 16) |
+         (static_cast<std::uint32_t>(static_cast<unsigned char>(t[3])) << 24);
+}
+
+/// Byte-order mark of the checkpoint files: read back as 0x01020304 on a machine of the writer's order.
+inline constexpr std::uint32_t kByteOrderMark = 0x01020304u;
 
 inline std::uint64_t fnv1a64(std::string_view bytes) {
   Fnv1a64 f;

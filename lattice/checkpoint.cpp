@@ -27,16 +27,9 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr char kMagic[16] = "TEARLAB-LATCKPT";  // 15 characters and the terminating NUL
-constexpr std::uint32_t kByteOrderMark = 0x01020304u;
-
-constexpr std::uint32_t tag(const char (&t)[5]) {
-  return static_cast<std::uint32_t>(static_cast<unsigned char>(t[0])) |
-         (static_cast<std::uint32_t>(static_cast<unsigned char>(t[1])) << 8) |
-         (static_cast<std::uint32_t>(static_cast<unsigned char>(t[2])) << 16) |
-         (static_cast<std::uint32_t>(static_cast<unsigned char>(t[3])) << 24);
-}
-constexpr std::uint32_t kTagModel = tag("MODL"), kTagDynamics = tag("DYNA"), kTagLoop = tag("LOOP"),
-                        kTagEnd = tag("END ");
+using io::kByteOrderMark;
+constexpr std::uint32_t kTagModel = io::four_cc("MODL"), kTagDynamics = io::four_cc("DYNA"),
+                        kTagLoop = io::four_cc("LOOP"), kTagEnd = io::four_cc("END ");
 
 using Fnv = io::Fnv1a64;
 
