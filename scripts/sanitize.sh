@@ -20,8 +20,9 @@
 # the parser is instrumented too; -fno-sanitize-recover=undefined makes every UBSan finding
 # abort. Run: ASan with leak detection (LeakSanitizer), abort_on_error, initialisation-order
 # checks; UBSan halts on the first report. Any report makes its test fail, and the script
-# fails. Tests that involve PETSc/MPI (label `fem`: every test of tests/fem/ initialises PETSc,
-# or label `petsc`) run in a second pass with detect_leaks=0: PETSc and Open MPI keep
+# fails. Tests that involve PETSc/MPI (label `fem`: every test of tests/fem/ initialises PETSc;
+# label `petsc`: the shell problems through the command line; and the FEM runs of test_app named in
+# `petsc_cli`, all of them long) run in later passes with detect_leaks=0: PETSc and Open MPI keep
 # allocations until exit by design. Everywhere else leaks are errors.
 # Build parallelism: $TEARLAB_BUILD_JOBS (default: all cores).
 set -euo pipefail
@@ -65,11 +66,13 @@ long_tests=(  # instrumented seconds, measured
   FemObstacleCourse.FrontalDelaunayMeshesConvergeLikeRegularOnes # 4 s Release
   ShellScenario.CantileverRolledUpByAnEndRotationClosesIntoACircle # 4 s Release
 )
-skip=()
+long_re='^$'  # matches no test name
 if [ "${TEARLAB_SANITIZE_FULL:-0}" != "1" ]; then
-  skip=(-E "^($(IFS='|'; echo "${long_tests[*]}" | sed 's/\./\\./g'))\$")
+  long_re="^($(IFS='|'; echo "${long_tests[*]}" | sed 's/\./\\./g'))\$"
 fi
 nolk='fem|petsc'
+# tests in other executables that run the FEM through the command line: without leak checks too
+petsc_cli='^(Resume\.InterruptedFemRun.*|BlowUp\.FemRun.*|CompareCli\.ScenarioWithBothSolvers)$'
 status=0
 # ctest, then a search of its log: a report of a child process that writes to the test's stderr
 # and whose exit code the test does not check fails the run too
@@ -80,8 +83,11 @@ run_ctest() {
     status=1
   fi
 }
-run_ctest -LE "$exclude|$nolk" "${skip[@]}" "$@"
-ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" run_ctest -L "$nolk" -LE "$exclude" "${skip[@]}" --no-tests=ignore "$@"
+# (one -E per ctest call: ctest keeps only the last)
+run_ctest -LE "$exclude|$nolk" -E "$long_re|$petsc_cli" "$@"
+ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" run_ctest -L "$nolk" -LE "$exclude" -E "$long_re" --no-tests=ignore "$@"
+ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" run_ctest -R "$petsc_cli" -LE "$exclude|$nolk" -E "$long_re" \
+  --no-tests=ignore "$@"
 t2=$(date +%s)
 if [ "$status" -ne 0 ]; then
   echo "sanitize.sh: FAILED (see the reports above; logs in $B/Testing/Temporary/LastTest.log)" >&2

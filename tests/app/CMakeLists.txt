@@ -1,6 +1,6 @@
 # The command-line front end, run as a user would: exit codes, messages, output layout.
 tearlab_add_test(test_app
-  SOURCES test_cli.cpp test_resume.cpp test_blowup.cpp test_shell.cpp
+  SOURCES test_cli.cpp test_resume.cpp test_blowup.cpp
   LIBS tearlab::io ${VTK_LIBRARIES}
   LABELS app)
 target_compile_definitions(test_app PRIVATE TEARLAB_BIN="$<TARGET_FILE:tearlab>")
@@ -14,6 +14,15 @@ tearlab_add_test(test_scenarios
   TIMEOUT 2400)
 target_compile_definitions(test_scenarios PRIVATE TEARLAB_BIN="$<TARGET_FILE:tearlab>")
 add_dependencies(test_scenarios tearlab)
+
+# Shell problems through the command line (label petsc: the FEM process, PETSc and Open MPI keep
+# allocations until exit, so the sanitizer run checks these without leak detection).
+tearlab_add_test(test_app_shell
+  SOURCES test_shell.cpp
+  LIBS tearlab::io
+  LABELS app petsc)
+target_compile_definitions(test_app_shell PRIVATE TEARLAB_BIN="$<TARGET_FILE:tearlab>")
+add_dependencies(test_app_shell tearlab)
 
 # The front end under `mpiexec -n 2` (label mpi: left out of the sanitizer run).
 tearlab_add_test(test_app_mpi

@@ -13,7 +13,8 @@ function(tearlab_add_fem_test name)
   target_compile_definitions(${name} PRIVATE TEARLAB_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/../data"
                                              TEARLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(${name} PRIVATE -Wno-maybe-uninitialized)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "fem;${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${T_TIMEOUT})
+  tearlab_label_discovered_tests(${name} "fem;${T_LABELS}")
 endfunction()
 
 tearlab_add_fem_test(test_fem_kernels SOURCES test_kernels.cpp)
