@@ -78,7 +78,9 @@ TEST(MpiCli, FemRunOnTwoRanksWritesOneDirectoryEqualToTheSerialRun) {
   }
   std::printf("mpiexec -n 2 tearlab run: history agrees with the serial run to %.3g (relative, worst column)\n",
               worst);
-  EXPECT_EQ(slurp(d / "serial" / "crack_path.csv").size() > 0, slurp(d / "two" / "crack_path.csv").size() > 0);
+  // the same elements deleted (none yet at 6 h of travel in this run: both files hold no rows)
+  EXPECT_EQ(tearlab::io::read_csv(d / "serial" / "crack_path.csv").data.rows(),
+            tearlab::io::read_csv(d / "two" / "crack_path.csv").data.rows());
   fs::remove_all(d);
 }
 
