@@ -75,6 +75,10 @@ class ShellForm : public Form {
   /// there, which is why it is the fallback and not the default.
   ShellForm(const ShellModel& model, const StepContext& ctx, Partition part, bool psd = false)
       : m_(model), ctx_(ctx), part_(part), psd_(psd) {}
+  /// Switches the projection for the next Hessian (the hybrid strategy of ShellSolver: projected
+  /// far from the solution, exact near it).
+  void set_psd(bool psd) { psd_ = psd; }
+  bool psd() const { return psd_; }
   std::string name() const override { return "shell"; }
   double value(const Eigen::VectorXd& x) const override;
   void add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const override;

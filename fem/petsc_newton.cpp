@@ -30,7 +30,8 @@ struct PetscNewton::Impl {
   VecScatter scatter = nullptr;
   Mat J = nullptr;
   SNES snes = nullptr;
-  const NonlinearProblem* problem = nullptr;
+  NonlinearProblem* problem = nullptr;
+  double fnorm0 = 0;
   Eigen::VectorXd xe, ge, x_target;
   std::vector<PetscInt> all_idx;
   NewtonReport* report = nullptr;
@@ -112,9 +113,25 @@ struct PetscNewton::Impl {
     std::vector<PetscInt> rows_, cols_;
   };
 
-  static PetscErrorCode jacobian(SNES, Vec X, Mat, Mat P, void* ctx) {
+  static PetscErrorCode jacobian(SNES snes, Vec X, Mat, Mat P, void* ctx) {
     auto* self = static_cast<Impl*>(ctx);
     const double t0 = now_s();
+    {
+      NewtonProgress pr;
+      PetscInt it = 0;
+      PetscReal fnorm = 0, step = 1;
+      SNESLineSearch ls = nullptr;
+      PetscCall(SNESGetIterationNumber(snes, &it));
+      PetscCall(SNESGetFunctionNorm(snes, &fnorm));
+      PetscCall(SNESGetLineSearch(snes, &ls));
+      if (it > 0) PetscCall(SNESLineSearchGetLambda(ls, &step));
+      if (it == 0) self->fnorm0 = fnorm;
+      pr.iteration = static_cast<int>(it);
+      pr.fnorm = fnorm;
+      pr.fnorm0 = self->fnorm0;
+      pr.last_step = step;
+      self->problem->before_hessian(pr);
+    }
     PetscCall(MatZeroEntries(P));
     try {
       self->gather(X);
@@ -207,7 +224,7 @@ PetscNewton::~PetscNewton() {
 int PetscNewton::rank() const { return impl_->rank; }
 int PetscNewton::size() const { return impl_->size; }
 
-NewtonReport PetscNewton::solve(const NonlinearProblem& p, Eigen::VectorXd& x) {
+NewtonReport PetscNewton::solve(NonlinearProblem& p, Eigen::VectorXd& x) {
   Impl& m = *impl_;
   if (p.dofs() != m.n || x.size() != m.n) throw std::invalid_argument("PetscNewton::solve: size mismatch");
   NewtonReport rep;

@@ -26,6 +26,14 @@
 
 namespace tearlab::fem {
 
+/// Where a Newton solve stands when the next Hessian is formed (NonlinearProblem::before_hessian).
+struct NewtonProgress {
+  int iteration = 0;          ///< Newton iterations done (0: the first Hessian)
+  double fnorm = 0;           ///< |F| at the current iterate
+  double fnorm0 = 0;          ///< |F| at the start of the solve
+  double last_step = 1.0;     ///< step length of the last line search (1: full Newton step)
+};
+
 /// The potential of one step, evaluated by shares (see forms.hpp).
 class NonlinearProblem {
  public:
@@ -35,6 +43,9 @@ class NonlinearProblem {
   virtual double energy(const Eigen::VectorXd& x) const = 0;                      ///< rank share
   virtual void gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const = 0;  ///< rank share, adds
   virtual void hessian(const Eigen::VectorXd& x, HessianSink& sink) const = 0;    ///< rank share
+  /// Called (on every rank, with the same values) before each Hessian is assembled: a problem may
+  /// change how it forms the next Hessian (e.g. projected or exact); the default does nothing.
+  virtual void before_hessian(const NewtonProgress&) {}
 };
 
 struct NewtonOptions {
@@ -66,7 +77,7 @@ class PetscNewton {
 
   /// Solves dPi/dx = 0 from x (identical on all ranks; constrained entries already at their
   /// values). On return x holds the last iterate on every rank.
-  NewtonReport solve(const NonlinearProblem& p, Eigen::VectorXd& x);
+  NewtonReport solve(NonlinearProblem& p, Eigen::VectorXd& x);
 
   int rank() const;
   int size() const;

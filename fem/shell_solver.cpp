@@ -16,7 +16,7 @@ constexpr double kBeta = 0.25, kGamma = 0.5;  // Newmark, trapezoidal rule
 
 class ShellSolver::Problem : public NonlinearProblem {
  public:
-  Problem(int n, std::vector<char> mask) : n_(n), mask_(std::move(mask)) {}
+  Problem(int n, std::vector<char> mask, HessianMode mode) : n_(n), mask_(std::move(mask)), mode_(mode) {}
   int dofs() const override { return n_; }
   const std::vector<char>& constrained() const override { return mask_; }
   double energy(const Eigen::VectorXd& x) const override {
@@ -30,11 +30,24 @@ class ShellSolver::Problem : public NonlinearProblem {
   void hessian(const Eigen::VectorXd& x, HessianSink& s) const override {
     for (const auto& f : forms) f->add_hessian(x, s);
   }
+  /// Hybrid mode: projected element Hessians until |F| < kHybridSwitch |F_0| after a full step,
+  /// exact ones from there (quadratic convergence to the stable equilibrium, where the exact
+  /// Hessian is positive definite); back to projected after a shortened line-search step.
+  void before_hessian(const NewtonProgress& p) override {
+    if (mode_ != HessianMode::Hybrid || shell == nullptr) return;
+    const bool near = p.iteration > 0 && p.fnorm < kHybridSwitch * p.fnorm0 && p.last_step >= 1.0;
+    shell->set_psd(!near);
+    if (near) ++exact_hessians;
+  }
   std::vector<std::unique_ptr<Form>> forms;
+  ShellForm* shell = nullptr;
+  int exact_hessians = 0;
 
  private:
+  static constexpr double kHybridSwitch = 1e-3;
   int n_;
   std::vector<char> mask_;
+  HessianMode mode_;
 };
 
 ShellSolver::ShellSolver(ShellModel& model, ShellSolverOptions opt) : model_(model), opt_(std::move(opt)) {
@@ -138,9 +151,11 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
     k_nodal_.setConstant(opt_.regularisation);
     xhat_ = x_;
   }
-  auto p = std::make_unique<Problem>(model_.dofs(), model_.constrained_mask());
+  auto p = std::make_unique<Problem>(model_.dofs(), model_.constrained_mask(), mode_);
   const Partition part = newton_->partition();
-  p->forms.push_back(std::make_unique<ShellForm>(model_, ctx_, part, psd_));
+  auto shell = std::make_unique<ShellForm>(model_, ctx_, part, mode_ != HessianMode::Exact);
+  p->shell = shell.get();
+  p->forms.push_back(std::move(shell));
   p->forms.push_back(std::make_unique<LoadForm>(model_, ctx_, part));
   for (const auto& ob : obstacles_) p->forms.push_back(std::make_unique<ContactForm>(model_, ob, part));
   if (k_nodal_.maxCoeff() > 0) p->forms.push_back(std::make_unique<NodalSpringForm>("springs", k_nodal_, xhat_, part));
@@ -264,11 +279,13 @@ StepReport ShellSolver::advance(double lambda, double first_increment) {
     inc = std::min(inc, lambda - lambda_);
     const double target = (lambda - lambda_ - inc) < 1e-12 * std::max(1.0, std::abs(lambda)) ? lambda : lambda_ + inc;
     StepReport sub;
+    // exact Newton first, the hybrid (projected, then exact) after it failed
+    mode_ = HessianMode::Exact;
     bool ok = try_step(target, sub);
-    if (!ok && !psd_) {
-      psd_ = true;
+    if (!ok) {
+      mode_ = HessianMode::Hybrid;
       ok = try_step(target, sub);
-      psd_ = false;
+      mode_ = HessianMode::Exact;
     }
     if (ok) {
       rep.newton_iterations += sub.newton_iterations;
@@ -303,7 +320,7 @@ StepReport ShellSolver::resolve() {
   const double before = book_.balance_error();
   rep.converged = try_step(lambda_, rep);
   if (!rep.converged) {
-    psd_ = true;
+    mode_ = HessianMode::Hybrid;
     rep.converged = try_step(lambda_, rep);
   }
   // The crack's advance releases energy in a burst that a static Newton step may not follow from
@@ -343,7 +360,7 @@ StepReport ShellSolver::resolve() {
     }
   }
   opt_.regularisation = k0;
-  psd_ = false;
+  mode_ = HessianMode::Exact;
   if (!rep.converged && any_rung) {
     // the relaxed state is a converged solution of the step with springs k_last to the previous
     // positions (a partly damped burst): continue from it rather than stop the run

@@ -9,7 +9,11 @@
 //      positions; friction lagged from x_n (normal force, tangent basis, reference point moved
 //      with the obstacle);
 //   2. Newton (fem/petsc_newton.hpp) on Pi = shell + load + contact + friction + springs;
-//   3. not converged: retry once with PSD-projected element Hessians (forms.hpp ShellForm), then
+//   3. not converged: retry once in the hybrid mode — PSD-projected element Hessians (forms.hpp
+//      ShellForm, a descent direction where buckling makes the exact Hessian indefinite) until
+//      |F| < 1e-3 |F_0| after a full step, exact ones from there (quadratic convergence at the
+//      end; measured on the cylinder tearing run: 17 instead of 43 iterations where the exact
+//      Newton failed; starting the following steps in the hybrid mode cost more than it saved); then
 //      restore, halve the increment (down to min_increment, then give up with a
 //      message naming the load factor and the Newton reason); converged in few iterations: the
 //      next increment grows by up to `growth`;
@@ -144,7 +148,8 @@ class ShellSolver {
   double lambda_ = 0.0, last_inc_ = -1.0;
   Eigen::VectorXd x_prev_;  // committed positions before the last increment (predictor)
   double dl_prev_ = 0.0;
-  bool psd_ = false;  // projected element Hessians (the fallback of a failed exact Newton solve)
+  enum class HessianMode { Exact, Hybrid };
+  HessianMode mode_ = HessianMode::Exact;  // of the solve in progress (see try_step)
   EnergyBook book_;
   int newton_total_ = 0, relaxed_only_ = 0;
 };
