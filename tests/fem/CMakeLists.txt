@@ -19,6 +19,8 @@ endfunction()
 
 tearlab_add_fem_test(test_fem_kernels SOURCES test_kernels.cpp)
 tearlab_add_fem_test(test_fem_benchmarks SOURCES test_benchmarks.cpp)
+# The Newton driver's Hessian hook and the hybrid (projected, then exact) strategy.
+tearlab_add_fem_test(test_fem_newton SOURCES test_newton.cpp)
 
 # Serial vs 2 ranks: the binary runs under mpiexec -n 2 (root and oversubscription allowed).
 tearlab_add_fem_test(test_fem_mpi SOURCES test_mpi.cpp)
