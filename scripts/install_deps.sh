@@ -8,7 +8,6 @@ set -euo pipefail
 PKGS=(
   cmake g++ pkg-config ninja-build
   libpetsc-real-dev openmpi-bin libopenmpi-dev
-  libopenblas0-openmp  # optimised BLAS for MUMPS (docs/fem.md: half the time of a tearing step)
   libeigen3-dev libgmsh-dev libvtk9-dev
   libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev
