@@ -78,7 +78,6 @@ class ShellForm : public Form {
   /// Switches the projection for the next Hessian (the hybrid strategy of ShellSolver: projected
   /// far from the solution, exact near it).
   void set_psd(bool psd) { psd_ = psd; }
-  bool psd() const { return psd_; }
   std::string name() const override { return "shell"; }
   double value(const Eigen::VectorXd& x) const override;
   void add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const override;

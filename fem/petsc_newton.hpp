@@ -34,6 +34,13 @@ struct NewtonProgress {
   double last_step = 1.0;     ///< step length of the last line search (1: full Newton step)
 };
 
+/// The hybrid rule (ShellSolver's retry, fem/shell_solver.hpp step 3): the next Hessian exact once
+/// |F| < switch_ratio |F_0| after a full line-search step, projected before that and again after a
+/// shortened step.
+inline bool hybrid_wants_exact(const NewtonProgress& p, double switch_ratio = 1e-3) {
+  return p.iteration > 0 && p.fnorm < switch_ratio * p.fnorm0 && p.last_step >= 1.0;
+}
+
 /// The potential of one step, evaluated by shares (see forms.hpp).
 class NonlinearProblem {
  public:

@@ -30,21 +30,16 @@ class ShellSolver::Problem : public NonlinearProblem {
   void hessian(const Eigen::VectorXd& x, HessianSink& s) const override {
     for (const auto& f : forms) f->add_hessian(x, s);
   }
-  /// Hybrid mode: projected element Hessians until |F| < kHybridSwitch |F_0| after a full step,
-  /// exact ones from there (quadratic convergence to the stable equilibrium, where the exact
-  /// Hessian is positive definite); back to projected after a shortened line-search step.
+  /// Hybrid mode (hybrid_wants_exact): projected element Hessians far from the solution, exact
+  /// ones near it (quadratic convergence to the stable equilibrium, where the exact Hessian is
+  /// positive definite).
   void before_hessian(const NewtonProgress& p) override {
-    if (mode_ != HessianMode::Hybrid || shell == nullptr) return;
-    const bool near = p.iteration > 0 && p.fnorm < kHybridSwitch * p.fnorm0 && p.last_step >= 1.0;
-    shell->set_psd(!near);
-    if (near) ++exact_hessians;
+    if (mode_ == HessianMode::Hybrid && shell != nullptr) shell->set_psd(!hybrid_wants_exact(p));
   }
   std::vector<std::unique_ptr<Form>> forms;
   ShellForm* shell = nullptr;
-  int exact_hessians = 0;
 
  private:
-  static constexpr double kHybridSwitch = 1e-3;
   int n_;
   std::vector<char> mask_;
   HessianMode mode_;

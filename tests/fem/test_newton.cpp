@@ -45,7 +45,7 @@ class DoubleWell : public NonlinearProblem {
   void before_hessian(const NewtonProgress& p) override {
     seen.push_back(p);
     if (mode_ == Mode::Projected) projected_ = true;
-    if (mode_ == Mode::Hybrid) projected_ = !(p.iteration > 0 && p.fnorm < 1e-3 * p.fnorm0 && p.last_step >= 1.0);
+    if (mode_ == Mode::Hybrid) projected_ = !hybrid_wants_exact(p);  // the rule ShellSolver uses
     if (!projected_) ++exact_hessians;
   }
   std::vector<NewtonProgress> seen;
@@ -83,7 +83,8 @@ TEST(FemNewton, HybridHessianReachesTheMinimumWhereExactNewtonCannotDescend) {
   ASSERT_TRUE(rp.converged) << rp.reason_text;
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(std::abs(x[i]), 1.0, 1e-9) << "component " << i;
 
-  // hybrid: projected until |F| < 1e-3 |F0| after a full step, then exact
+  // hybrid (hybrid_wants_exact, ShellSolver's rule): projected until |F| < 1e-3 |F0| after a full
+  // step, then exact
   DoubleWell hybrid(DoubleWell::Mode::Hybrid);
   x = x0;
   const NewtonReport rh = newton.solve(hybrid, x);
