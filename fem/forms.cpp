@@ -89,12 +89,40 @@ void ShellForm::add_hessian(const Eigen::VectorXd& x, HessianSink& sink) const {
 
 double LoadForm::value(const Eigen::VectorXd& x) const {
   if (part_.rank != 0) return 0.0;
-  return -ctx_.lambda * m_.load_vector().dot(x - m_.reference_positions());
+  double v = -ctx_.lambda * m_.load_vector().dot(x - m_.reference_positions());
+  const auto& me = m_.moment_edges();
+  for (std::size_t k = 0; k < me.size(); ++k)
+    if (m_.alive(me[k].face))
+      v -= ctx_.lambda * me[k].mL *
+           edge_rotation(m_.moment_edge_positions(static_cast<int>(k), x), me[k].n_c, me[k].theta_c);
+  return v;
 }
 
-void LoadForm::add_gradient(const Eigen::VectorXd&, Eigen::VectorXd& g) const {
+void LoadForm::add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const {
   if (part_.rank != 0) return;
   g -= ctx_.lambda * m_.load_vector();
+  const auto& me = m_.moment_edges();
+  for (std::size_t k = 0; k < me.size(); ++k) {
+    if (!m_.alive(me[k].face)) continue;
+    const ScalarJet<9> th =
+        edge_rotation_jet(m_.moment_edge_positions(static_cast<int>(k), x), me[k].n_c, me[k].theta_c);
+    for (int j = 0; j < 3; ++j) g.segment<3>(3 * me[k].nodes[j]) -= ctx_.lambda * me[k].mL * th.g.segment<3>(3 * j);
+  }
+}
+
+void LoadForm::add_hessian(const Eigen::VectorXd& x, HessianSink& sink) const {
+  if (part_.rank != 0) return;
+  const auto& me = m_.moment_edges();
+  for (std::size_t k = 0; k < me.size(); ++k) {
+    if (!m_.alive(me[k].face)) continue;
+    const ScalarJet<9> th =
+        edge_rotation_jet(m_.moment_edge_positions(static_cast<int>(k), x), me[k].n_c, me[k].theta_c);
+    std::array<int, 9> d{};
+    for (int j = 0; j < 3; ++j)
+      for (int c = 0; c < 3; ++c) d[3 * j + c] = 3 * me[k].nodes[j] + c;
+    const Eigen::Matrix<double, 9, 9> H = -ctx_.lambda * me[k].mL * th.H;
+    sink.add(d.data(), 9, H.data());
+  }
 }
 
 double ContactForm::value(const Eigen::VectorXd& x) const {

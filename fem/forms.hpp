@@ -2,12 +2,13 @@
 // tearlab::fem — the implicit step as the minimisation of a total potential, written as a sum of
 // Forms (each with value, gradient and Hessian over the DOF vector x of current positions):
 //
-//   Pi(x) = U_shell(x) - lambda f_ext^T x + sum_obstacles [ U_contact(x) + D_friction(x) ]
-//           + 1/2 sum_i k_i |x_i - xhat_i|^2
+//   Pi(x) = U_shell(x) - lambda f_ext^T x - lambda sum_e m L_e theta_e(x)
+//           + sum_obstacles [ U_contact(x) + D_friction(x) ] + 1/2 sum_i k_i |x_i - xhat_i|^2
 //
 //   ShellForm:      sum over alive faces of fem/shell_element.hpp (membrane + bending, elastic or
 //                   the J2 incremental potential from the committed layer states);
-//   LoadForm:       dead loads of fem/shell_model.hpp scaled by the load factor;
+//   LoadForm:       dead loads of fem/shell_model.hpp scaled by the load factor, and the edge
+//                   moments' -lambda sum_e m L_e theta_e(x);
 //   ContactForm:    contact/penalty_potential.hpp per node against one rigid obstacle (a tool at
 //                   its end-of-step position or the substrate), contact offset delta = h/2, plus the
 //                   lagged friction potential of contact/friction_potential.hpp;
@@ -96,7 +97,8 @@ class LoadForm : public Form {
   std::string name() const override { return "load"; }
   double value(const Eigen::VectorXd& x) const override;
   void add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const override;
-  void add_hessian(const Eigen::VectorXd&, HessianSink&) const override {}
+  /// Zero for the dead loads; the edge moments' -lambda mL d2theta/dx2 (9 x 9 per edge).
+  void add_hessian(const Eigen::VectorXd& x, HessianSink& sink) const override;
 
  private:
   const ShellModel& m_;

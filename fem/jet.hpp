@@ -19,7 +19,10 @@
 //   normalise: n = s/|s|, P = (I - n n^T)/|s|, J_n = P J_s,
 //              H_n[i] = sum_j P_ij H_s[j] + J_s^T T_i J_s with
 //              T_i[j][k] = d2 n_i/ds_j ds_k = -(d_ij n_k + d_ik n_j + d_jk n_i - 3 n_i n_j n_k)/|s|^2
-// Each rule is checked against finite differences in tests/fem/test_jet.cpp.
+//   atan2:     f = atan2(p, q), r2 = p^2 + q^2: f_p = q/r2, f_q = -p/r2,
+//              f_pp = -2pq/r2^2 = -f_qq, f_pq = (p^2 - q^2)/r2^2;
+//              f' = f_p p' + f_q q', f'' = f_p p'' + f_q q'' + f_pp p'p'^T + f_qq q'q'^T + f_pq (p'q'^T + q'p'^T)
+// Each rule is checked against finite differences in tests/fem/test_kernels.cpp (FemJet.*).
 
 #include <array>
 #include <cmath>
@@ -180,6 +183,19 @@ ScalarJet<N> operator*(double c, const ScalarJet<N>& a) {
   r.v = c * a.v;
   r.g = c * a.g;
   r.H = c * a.H;
+  return r;
+}
+
+/// atan2(p, q) (p^2 + q^2 > 0 required), in (-pi, pi].
+template <int N>
+ScalarJet<N> atan2(const ScalarJet<N>& p, const ScalarJet<N>& q) {
+  ScalarJet<N> r;
+  const double r2 = p.v * p.v + q.v * q.v, ir4 = 1.0 / (r2 * r2);
+  const double fp = q.v / r2, fq = -p.v / r2, fpp = -2.0 * p.v * q.v * ir4, fpq = (p.v * p.v - q.v * q.v) * ir4;
+  r.v = std::atan2(p.v, q.v);
+  r.g = fp * p.g + fq * q.g;
+  const Eigen::Matrix<double, N, N> m = p.g * q.g.transpose();
+  r.H = fp * p.H + fq * q.H + fpp * (p.g * p.g.transpose() - q.g * q.g.transpose()) + fpq * (m + m.transpose());
   return r;
 }
 

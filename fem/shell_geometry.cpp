@@ -64,6 +64,22 @@ VecJet<N> midedge_normal_jet(const std::array<VecJet<N>, 6>& X, const VecJet<N>&
 
 Eigen::Vector3d face_normal(const StencilPositions& x) { return ((x[1] - x[0]).cross(x[2] - x[0])).normalized(); }
 
+ScalarJet<9> edge_rotation_jet(const std::array<Eigen::Vector3d, 3>& x, const Eigen::Vector3d& n_c, double theta_c) {
+  const VecJet<9> a = node_jet<9>(x[0], 0), b = node_jet<9>(x[1], 1), c = node_jet<9>(x[2], 2);
+  const VecJet<9> e = b - a;
+  const VecJet<9> t = normalise(e), n = normalise(cross(e, c - a));
+  const VecJet<9> nc = constant_jet<9>(n_c);
+  ScalarJet<9> r = atan2(dot(cross(n, nc), t), dot(n, nc));
+  r.v += theta_c;
+  return r;
+}
+
+double edge_rotation(const std::array<Eigen::Vector3d, 3>& x, const Eigen::Vector3d& n_c, double theta_c) {
+  const Eigen::Vector3d e = x[1] - x[0];
+  const Eigen::Vector3d t = e.normalized(), n = e.cross(x[2] - x[0]).normalized();
+  return theta_c + std::atan2(n.cross(n_c).dot(t), n.dot(n_c));
+}
+
 FundamentalForms fundamental_forms(const StencilPositions& x, const std::array<EdgeBC, 3>& bc) {
   FundamentalForms f;
   const Eigen::Vector3d e1 = x[1] - x[0], e2 = x[2] - x[0];

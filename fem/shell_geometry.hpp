@@ -72,6 +72,23 @@ FundamentalForms fundamental_forms(const StencilPositions& x, const std::array<E
 /// Unit normal of the face (v0, v1, v2).
 Eigen::Vector3d face_normal(const StencilPositions& x);
 
+/// Rotation of a boundary edge about itself, the work conjugate of an edge moment
+/// (fem/shell_model.hpp LoadKind::EdgeMoment). A free edge's mid-edge normal is the face normal
+/// (above), so the edge turns with its face.
+///   Nodes (a, b, c): the edge from a to b and the face's third node c, a cyclic shift of
+///   (v0, v1, v2), so that n = (b - a) x (c - a)/|..| is the face normal; t = (b - a)/|b - a| the
+///   current edge tangent. The face lies on the left of t seen from the side of n, the outward
+///   in-plane direction is t x n.
+///   theta(x) = theta_c + atan2((n x n_c) . t, n . n_c): the angle from a committed unit vector n_c
+///   (the face normal at the last converged step, ShellModel::commit_moment_edges) to n about the
+///   axis -t (exactly the angle of the turn about -t when n_c is normal to t), i.e. positive when the
+///   edge curls towards the side of n (t x n turns towards n); theta_c is the angle committed so
+///   far, so that rotations beyond 180 degrees accumulate over steps (one step must turn the face
+///   by less than 180 degrees about the edge).
+///   DOF order of the 9-vector: (x_a, x_b, x_c), 3 each. Units: rad.
+ScalarJet<9> edge_rotation_jet(const std::array<Eigen::Vector3d, 3>& x, const Eigen::Vector3d& n_c, double theta_c);
+double edge_rotation(const std::array<Eigen::Vector3d, 3>& x, const Eigen::Vector3d& n_c, double theta_c);
+
 /// True when the face or an interior neighbour is degenerate (|e1 x e2| below
 /// `rel_tol` * (|e1|^2 + |e2|^2)) or two adjacent normals are opposite (|n_f + n_g| < rel_tol):
 /// the geometry maps are then undefined.

@@ -26,7 +26,8 @@ ShellModel::ShellModel(ShellMesh mesh, ShellParams params, std::vector<Support> 
       if (v < 0 || v >= nodes()) throw std::invalid_argument("shell: face refers to a node that does not exist");
   for (const auto& s : supports_) (void)group_nodes(s.group);
   for (const auto& l : loads_)
-    if (l.kind == LoadKind::PointForce || l.kind == LoadKind::EdgeForce) (void)group_nodes(l.group);
+    if (l.kind == LoadKind::PointForce || l.kind == LoadKind::EdgeForce || l.kind == LoadKind::EdgeMoment)
+      (void)group_nodes(l.group);
   build_topology();
   alive_.assign(static_cast<std::size_t>(faces()), 1);
   orphan_.assign(static_cast<std::size_t>(nodes()), 1);
@@ -97,6 +98,30 @@ ShellModel::ShellModel(ShellMesh mesh, ShellParams params, std::vector<Support> 
           }
         break;
       }
+      case LoadKind::EdgeMoment: {
+        const std::vector<int> gv = group_nodes(l.group);
+        std::vector<char> in(static_cast<std::size_t>(nodes()), 0);
+        for (int v : gv) in[v] = 1;
+        const std::size_t before = moment_edges_.size();
+        for (int f = 0; f < faces(); ++f)
+          for (int i = 0; i < 3; ++i) {
+            if (topo_[f].nb[i] >= 0) continue;
+            const auto& t = mesh_.tris[f];
+            MomentEdge me;
+            me.face = f;
+            me.nodes = {t[(i + 1) % 3], t[(i + 2) % 3], t[i]};
+            if (!in[me.nodes[0]] || !in[me.nodes[1]]) continue;
+            const Eigen::Vector3d xa = mesh_.X.col(me.nodes[0]), xb = mesh_.X.col(me.nodes[1]);
+            me.mL = l.value * (xb - xa).norm();
+            me.axis = (xb - xa).normalized();
+            me.n_c = (xb - xa).cross(Eigen::Vector3d(mesh_.X.col(me.nodes[2])) - xa).normalized();
+            moment_edges_.push_back(me);
+          }
+        if (moment_edges_.size() == before)
+          throw std::invalid_argument("shell: the edge moment's node group \"" + l.group +
+                                      "\" contains no boundary edge (both nodes of a free edge in the group)");
+        break;
+      }
       case LoadKind::Pressure:
       case LoadKind::BodyForce:
         for (int f = 0; f < faces(); ++f) {
@@ -108,6 +133,39 @@ ShellModel::ShellModel(ShellMesh mesh, ShellParams params, std::vector<Support> 
         break;
     }
   }
+}
+
+std::array<Eigen::Vector3d, 3> ShellModel::moment_edge_positions(int k, const Eigen::VectorXd& x) const {
+  const MomentEdge& me = moment_edges_[static_cast<std::size_t>(k)];
+  return {x.segment<3>(3 * me.nodes[0]), x.segment<3>(3 * me.nodes[1]), x.segment<3>(3 * me.nodes[2])};
+}
+
+double ShellModel::moment_work_increment(const Eigen::VectorXd& x) const {
+  double w = 0;
+  for (std::size_t k = 0; k < moment_edges_.size(); ++k) {
+    const MomentEdge& me = moment_edges_[k];
+    if (!alive(me.face)) continue;
+    w += me.mL * (edge_rotation(moment_edge_positions(static_cast<int>(k), x), me.n_c, me.theta_c) - me.theta_c);
+  }
+  return w;
+}
+
+void ShellModel::commit_moment_edges(const Eigen::VectorXd& x) {
+  for (std::size_t k = 0; k < moment_edges_.size(); ++k) {
+    MomentEdge& me = moment_edges_[k];
+    if (!alive(me.face)) continue;
+    const std::array<Eigen::Vector3d, 3> p = moment_edge_positions(static_cast<int>(k), x);
+    me.theta_c = edge_rotation(p, me.n_c, me.theta_c);
+    const Eigen::Vector3d n = (p[1] - p[0]).cross(p[2] - p[0]).normalized();
+    const Eigen::Vector3d q = n - n.dot(me.axis) * me.axis;
+    if (q.norm() > 1e-6) me.n_c = q.normalized();  // else: n along the axis, the angle undefined
+  }
+}
+
+double ShellModel::moment_force_scale() const {
+  double s = 0;
+  for (const MomentEdge& me : moment_edges_) s += std::pow(me.mL / ref_[static_cast<std::size_t>(me.face)].size, 2);
+  return std::sqrt(s);
 }
 
 std::vector<int> ShellModel::group_nodes(const std::string& g) const {

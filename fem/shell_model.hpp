@@ -18,7 +18,16 @@
 //   PointForce:  `vec` [force] shared equally by the group's nodes;
 //   EdgeForce:   `vec` [force/length] on the group's boundary edges, lumped half to each end node;
 //   Pressure:    `value` [stress] on the reference normal of every face, lumped a third per node;
-//   BodyForce:   `vec` [force/volume] times thickness times area, lumped a third per node.
+//   BodyForce:   `vec` [force/volume] times thickness times area, lumped a third per node;
+//   EdgeMoment:  `value` m [moment/length = force] on the group's boundary edges, each about the
+//                edge itself as it moves: in a step the potential -lambda m L_e theta_e(x), L_e the
+//                reference edge length and theta_e the edge's rotation about its current tangent
+//                (fem/shell_geometry.hpp edge_rotation_jet: positive m curls the edge towards the
+//                side of the face normal), measured from the face normal committed at the last
+//                step, projected normal to the edge's reference direction, and accumulated step by
+//                step (MomentEdge). For an edge bent about itself (a strip rolled up) this is the
+//                conservative end moment; where the edge also turns out of its line it follows the
+//                edge (docs/fem.md gives the variants tried and why this one).
 // Units: lengths [h], forces [E h^2].
 
 #include <array>
@@ -49,12 +58,22 @@ struct Support {
   std::array<bool, 3> components{true, true, true};
 };
 
-enum class LoadKind { PointForce, EdgeForce, Pressure, BodyForce };
+enum class LoadKind { PointForce, EdgeForce, Pressure, BodyForce, EdgeMoment };
 struct Load {
   LoadKind kind = LoadKind::PointForce;
   std::string group;  ///< PointForce and EdgeForce
   Eigen::Vector3d vec = Eigen::Vector3d::Zero();
   double value = 0.0;
+};
+
+/// A boundary edge carrying an edge moment, with its committed rotation (plain data).
+struct MomentEdge {
+  int face = -1;
+  std::array<int, 3> nodes{-1, -1, -1};  ///< (a, b, c) of edge_rotation_jet: the edge a -> b, c the third node
+  double mL = 0.0;                       ///< moment per length times the reference edge length [E h^2 h]
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();  ///< the reference edge tangent (X_b - X_a)/|..|
+  Eigen::Vector3d n_c = Eigen::Vector3d::UnitZ();   ///< face normal at the last commit, projected normal to axis
+  double theta_c = 0.0;                  ///< rotation committed so far [rad]
 };
 
 struct ShellParams {
@@ -122,6 +141,21 @@ class ShellModel {
   /// External dead load vector at lambda = 1 [force], size dofs().
   const Eigen::VectorXd& load_vector() const { return f_ext_; }
 
+  /// Edges loaded by edge moments (empty without EdgeMoment loads); those of deleted faces carry
+  /// nothing.
+  const std::vector<MomentEdge>& moment_edges() const { return moment_edges_; }
+  /// Positions of moment edge k's nodes (a, b, c) gathered from x.
+  std::array<Eigen::Vector3d, 3> moment_edge_positions(int k, const Eigen::VectorXd& x) const;
+  /// sum over alive moment edges of mL (theta(x) - theta_c): the work of the edge moments at
+  /// lambda = 1 from the committed state to x [E h^3].
+  double moment_work_increment(const Eigen::VectorXd& x) const;
+  /// Commits the edges' rotations at the converged positions x: theta_c = theta(x), n_c = n(x)
+  /// projected normal to the axis and normalised (kept where n has turned into the axis).
+  void commit_moment_edges(const Eigen::VectorXd& x);
+  /// A force scale of the edge moments at lambda = 1 [force]: the couple mL / (face size) of each
+  /// edge, root-sum-square (the Newton tolerance of a problem loaded by moments only).
+  double moment_force_scale() const;
+
   /// Deletes face f: neighbours across its edges get the Free rule and new reference data, nodes
   /// left without a face are frozen at their position in x. Returns false if f was already gone.
   bool delete_face(int f, const Eigen::VectorXd& x);
@@ -135,7 +169,9 @@ class ShellModel {
   /// The part of the model that a run changes, as plain data (checkpoint/restart,
   /// fem/checkpoint.hpp): alive flag per face, the positions at which orphan nodes were frozen
   /// (3 x nodes, node-major; reference positions elsewhere), the committed plastic state of every
-  /// thickness point (face-major: points[f * quadrature().z.size() + k]).
+  /// thickness point (face-major: points[f * quadrature().z.size() + k]). The committed rotations
+  /// of moment edges are not part of it: edge moments load shell problems only ([shell]), which
+  /// are not checkpointed.
   struct RunState {
     std::vector<char> alive;
     Eigen::VectorXd frozen;
@@ -171,6 +207,7 @@ class ShellModel {
   std::vector<char> fixed_mask_;  // from supports
   Eigen::VectorXd fixed_value0_, fixed_dir_;  // x = value0 + lambda dir on fixed DOFs
   Eigen::VectorXd f_ext_;
+  std::vector<MomentEdge> moment_edges_;
 };
 
 }  // namespace tearlab::fem

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <memory>
 #include <optional>
 
@@ -60,8 +61,12 @@ void shell_conditions(const io::Scenario& s, const std::map<std::string, std::ve
       p.rotation_angle_deg * M_PI / 180.0);
   check("shell.point_force_groups", p.point_force_groups);
   check("shell.edge_force_groups", p.edge_force_groups);
+  check("shell.edge_moment_groups", p.edge_moment_groups);
   for (const std::string& g : p.point_force_groups) loads.push_back({LoadKind::PointForce, g, vec(p.point_force), 0.0});
   for (const std::string& g : p.edge_force_groups) loads.push_back({LoadKind::EdgeForce, g, vec(p.edge_force), 0.0});
+  if (p.edge_moment != 0)
+    for (const std::string& g : p.edge_moment_groups)
+      loads.push_back({LoadKind::EdgeMoment, g, Eigen::Vector3d::Zero(), p.edge_moment});
   if (p.pressure != 0) loads.push_back({LoadKind::Pressure, "", Eigen::Vector3d::Zero(), p.pressure});
   if (vec(p.body_force).norm() > 0) loads.push_back({LoadKind::BodyForce, "", vec(p.body_force), 0.0});
 }
@@ -80,6 +85,22 @@ void check_shell_groups(const io::Scenario& s, const meshing::TriMesh& mesh) {
   std::vector<Support> sup;
   std::vector<Load> loads;
   shell_conditions(s, groups_with_all(mesh), sup, loads);
+  // an edge moment needs boundary edges (both nodes in the group) to act on
+  if (s.shell.edge_moment == 0 || s.shell.edge_moment_groups.empty()) return;
+  std::map<std::pair<int, int>, int> edge_faces;
+  for (const auto& t : mesh.F)
+    for (int i = 0; i < 3; ++i) ++edge_faces[std::minmax(t[(i + 1) % 3], t[(i + 2) % 3])];
+  const auto groups = groups_with_all(mesh);
+  for (const std::string& g : s.shell.edge_moment_groups) {
+    std::vector<char> in(static_cast<std::size_t>(mesh.num_nodes()), 0);
+    for (int v : groups.at(g)) in[static_cast<std::size_t>(v)] = 1;
+    const bool any = std::any_of(edge_faces.begin(), edge_faces.end(), [&](const auto& e) {
+      return e.second == 1 && in[static_cast<std::size_t>(e.first.first)] && in[static_cast<std::size_t>(e.first.second)];
+    });
+    if (!any)
+      throw io::SpecError(s.source_file, s.resolved.line("shell.edge_moment_groups"), "shell.edge_moment_groups",
+                          fmt::format("node group '{}' has no boundary edge of the mesh for the moment to act on", g));
+  }
 }
 
 ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, const std::filesystem::path& out_dir,
@@ -113,7 +134,8 @@ ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, co
                          p[2], best, d, detail::u_len(s)));
   }
 
-  const double F0 = model.load_vector().norm() > 0 ? model.load_vector().norm() : E * h * h;
+  const double F_loads = std::hypot(model.load_vector().norm(), model.moment_force_scale());
+  const double F0 = F_loads > 0 ? F_loads : E * h * h;
   ShellSolverOptions so;
   so.distributed = true;
   so.newton.atol = 1e-10 * F0;

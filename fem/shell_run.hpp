@@ -11,13 +11,16 @@
 //   shell.rotation_groups -> Rotation lambda shell.rotation_angle about shell.rotation_axis.
 //   Loads, dead, times lambda: shell.point_force on each of shell.point_force_groups (shared
 //   equally by its nodes), shell.edge_force per length on the boundary edges of
-//   shell.edge_force_groups, shell.pressure on the reference normal, shell.body_force per volume.
+//   shell.edge_force_groups, shell.pressure on the reference normal, shell.body_force per volume;
+//   and shell.edge_moment per length on the boundary edges of shell.edge_moment_groups, about each
+//   edge as it turns (fem/shell_model.hpp LoadKind::EdgeMoment).
 //   Load stepping: lambda = k / shell.steps, k = 1..steps, each step sub-stepped adaptively
 //   (halved on divergence down to 1e-6, regrown after easy steps); element deletion passes after
 //   every step as in the tearing run (material.fracture_strain, solver.fem.*); the blow-up guards
 //   of fem/guards.hpp after every step.
 //   Newton tolerances: |F| <= 1e-10 F0 or 1e-9 of the first residual, F0 = |f_ext(lambda = 1)|
-//   (or E h^2 when only displacements or rotations are prescribed).
+//   combined (root-sum-square) with the edge moments' force scale (ShellModel::
+//   moment_force_scale), or E h^2 when only displacements or rotations are prescribed.
 // Outputs (the layout of the tearing run):
 //   history.csv  one row per step: load_factor [-], each probe's displacement probe<k>_u{x,y,z}
 //                (k from 1, in the order of shell.probes; the nearest node to the given reference

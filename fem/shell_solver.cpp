@@ -196,6 +196,7 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
     x_prev_ = x_;
     dl_prev_ = dl;
   }
+  const double moment_work = model_.moment_work_increment(x);  // before commit() moves theta_c
   x_ = x;
   commit(lambda);
   // work of the obstacles and of the supports and loads
@@ -213,6 +214,7 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
     if (mask[d]) book_.external_work += 0.5 * (R0[d] + R1[d]) * (x_[d] - x0[d]);
   book_.external_work += 0.5 * (lambda0 + lambda) * model_.load_vector().dot(x_ - x0);
   book_.external_work += 0.5 * (P0 + rotation_power(x_, lambda)) * (lambda - lambda0);
+  book_.external_work += 0.5 * (lambda0 + lambda) * moment_work;
   return true;
 }
 
@@ -256,6 +258,7 @@ void ShellSolver::commit(double lambda) {
     elastic += el[f];
   }
   book_.elastic = elastic;
+  model_.commit_moment_edges(x_);
   double contact = 0;
   for (const auto& ob : obstacles_) contact += ContactForm(model_, ob, Partition{}).penalty_energy(x_);
   book_.contact = contact;

@@ -25,8 +25,10 @@
 // dissipation ("regularisation").
 // Energy balance (booked per step, trapezoidal in the step):
 //   W_ext + W_tool = U_elastic + D_plastic + U_deleted + U_contact + D_friction + D_reg + K,
-// W_ext: the reactions on the constrained DOFs times their motion, the dead loads, and the work of
-// prescribed edge rotations (dU/dlambda at fixed positions over the faces they clamp).
+// W_ext: the reactions on the constrained DOFs times their motion, the dead loads, the work of
+// prescribed edge rotations (dU/dlambda at fixed positions over the faces they clamp) and of the
+// edge moments (lambda-average of the step times sum_e m L_e d(theta_e)); commit() also commits the
+// edges' rotations.
 
 #include <functional>
 #include <memory>

@@ -161,6 +161,8 @@ std::vector<KeyDef> make_keys() {
       V3("shell.point_force", {0, 0, 0}, Dim::Force, "total force on each of shell.point_force_groups at lambda = 1"),
       L("shell.edge_force_groups", {}, {}, "node groups whose boundary edges carry lambda x shell.edge_force per unit length"),
       V3("shell.edge_force", {0, 0, 0}, Dim::LineForce, "distributed edge force at lambda = 1 (dead load)"),
+      L("shell.edge_moment_groups", {}, {}, "node groups whose boundary edges carry lambda x shell.edge_moment per unit length, about each edge"),
+      Any("shell.edge_moment", 0, Dim::Force, "edge moment per unit length at lambda = 1 (moment/length, i.e. a force), about the edge as it turns; positive curls the edge towards the side of the face normal (e.g. an end moment rolling up a strip)"),
       Any("shell.pressure", 0, Dim::Stress, "pressure at lambda = 1 along the reference normal of the (consistently oriented) faces, dead load"),
       V3("shell.body_force", {0, 0, 0}, Dim::BodyForce, "body force per volume at lambda = 1 (e.g. self weight), dead load"),
       L("shell.probes", {}, {}, "probe points \"x, y, z\" (reference positions; the nearest node is used): displacement written to history.csv every step"),
@@ -245,17 +247,21 @@ void check_shell(Scenario& s) {
   for (const auto& [key, v] : {std::pair{"shell.displacement", sp.displacement}, {"shell.point_force", sp.point_force},
                                {"shell.edge_force", sp.edge_force}, {"shell.body_force", sp.body_force}})
     if (!std::isfinite(norm(v))) throw err(s, key, "components must be finite");
+  if (!std::isfinite(sp.edge_moment)) throw err(s, "shell.edge_moment", "must be finite");
   const bool loaded = norm(sp.point_force) > 0 || norm(sp.edge_force) > 0 || norm(sp.body_force) > 0 ||
                       sp.pressure != 0 || (!sp.displacement_groups.empty() && norm(sp.displacement) > 0) ||
-                      (!sp.rotation_groups.empty() && sp.rotation_angle_deg != 0);
+                      (!sp.rotation_groups.empty() && sp.rotation_angle_deg != 0) ||
+                      sp.edge_moment != 0;
   if (!loaded)
     throw err(s, "shell.enabled",
-              "the shell problem has no load: set a force, pressure or body force, or a prescribed displacement or "
-              "rotation of some groups");
+              "the shell problem has no load: set a force, pressure, body force or edge moment, or a prescribed "
+              "displacement or rotation of some groups");
   if (norm(sp.point_force) > 0 && sp.point_force_groups.empty())
     throw err(s, "shell.point_force", "is set but shell.point_force_groups names no group to carry it");
   if (norm(sp.edge_force) > 0 && sp.edge_force_groups.empty())
     throw err(s, "shell.edge_force", "is set but shell.edge_force_groups names no group to carry it");
+  if (sp.edge_moment != 0 && sp.edge_moment_groups.empty())
+    throw err(s, "shell.edge_moment", "is set but shell.edge_moment_groups names no group to carry it");
   // the rectangle's node groups are known now (a mesh file's are checked once it is read)
   if (s.sheet.mesh_file.empty()) {
     const std::vector<std::string> known = {"all", "x0", "x1", "y0", "y1", "notch"};
@@ -272,7 +278,8 @@ void check_shell(Scenario& s) {
              {"shell.displacement_groups", &sp.displacement_groups},
              {"shell.rotation_groups", &sp.rotation_groups},
              {"shell.point_force_groups", &sp.point_force_groups},
-             {"shell.edge_force_groups", &sp.edge_force_groups}})
+             {"shell.edge_force_groups", &sp.edge_force_groups},
+             {"shell.edge_moment_groups", &sp.edge_moment_groups}})
       for (const std::string& g : *list)
         if (std::find(known.begin(), known.end(), g) == known.end())
           throw err(s, key,
@@ -502,6 +509,8 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
     sp.rotation_groups = r.get_list("shell.rotation_groups");
     sp.point_force_groups = r.get_list("shell.point_force_groups");
     sp.edge_force_groups = r.get_list("shell.edge_force_groups");
+    sp.edge_moment_groups = r.get_list("shell.edge_moment_groups");
+    sp.edge_moment = r.get_double("shell.edge_moment");
     auto vec3 = [&](const char* key) {
       const std::vector<double>& v = r.get_vec(key);
       return std::array<double, 3>{v[0], v[1], v[2]};

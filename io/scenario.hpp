@@ -64,8 +64,10 @@ struct ShellProblemParams {
   std::int64_t steps = 10;
   std::vector<std::string> pinned, clamped, symmetry_x, symmetry_y, symmetry_z, fix_x, fix_y, fix_z;
   std::vector<std::string> displacement_groups, rotation_groups, point_force_groups, edge_force_groups;
+  std::vector<std::string> edge_moment_groups;
   std::array<double, 3> displacement{}, rotation_axis{0, 1, 0}, point_force{}, edge_force{}, body_force{};
   double rotation_angle_deg = 0, pressure = 0;
+  double edge_moment = 0;  ///< moment per unit edge length about each edge [force]
   std::vector<std::array<double, 3>> probes;  ///< reference positions
 };
 

@@ -12,10 +12,17 @@
 //     circle (u = (-L/2, 0, L / pi)). Measured at element size 0.25 h: tip (-11.9915, -0.014,
 //     0.0006), mid (-5.9951, -0.0068, 3.8155) for (-12, 0, 0) and (-6, 0, 3.8197); the work of the
 //     prescribed rotation is booked (balance error 2.9e-10 of 1.44e-4).
+//   * scenarios/shell_cantilever_moment.toml: the same strip under the end moment M = 2 pi EI/L
+//     (shell.edge_moment, Sze, Liu & Lo 2004 problem (ii)) on the regular grid of
+//     scenarios/meshes/strip_regular.geo: every step's tip against the pure-bending arc. Measured:
+//     largest distance 0.0050 L (at lambda = 1: tip (-11.959, -0.191, 0.044) for (-12, 0, 0)),
+//     balance error 5.0e-4 of the work (the committed normal re-projected at each step: the moment
+//     is not exactly conservative where the edge leaves its line, docs/fem.md).
 #include <gtest/gtest.h>
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -102,5 +109,40 @@ TEST(ShellScenario, CantileverRolledUpByAnEndRotationClosesIntoACircle) {
   // it: the trapezoidal rule over 20 steps of a nonlinear response)
   EXPECT_LT(static_cast<double>(j["energy"]["balance_error_relative"]), 1e-4);
   EXPECT_GT(static_cast<double>(j["energy"]["external_work"]), 0.0);
+  fs::remove_all(out.parent_path());
+}
+
+TEST(ShellScenario, CantileverUnderAnEndMomentFollowsThePureBendingArcToAClosedCircle) {
+  const fs::path out = scratch("moment");
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/shell_cantilever_moment.toml";
+  ASSERT_EQ(run("run " + sc + " --out " + out.string(), out.string() + ".err"), 0) << slurp(out.string() + ".err");
+  const auto j = tearlab::io::read_json_file(out / "summary.json");
+  EXPECT_EQ(j["exit_status"], "ok");
+  const double L = 12.0;
+  const tearlab::io::CsvTable h = tearlab::io::read_csv(out / "history.csv");
+  const Eigen::VectorXd lam = h.column("load_factor"), ux = h.column("probe1_ux"), uz = h.column("probe1_uz");
+  ASSERT_EQ(lam.size(), 21);  // lambda = 0 and the 20 steps
+  double worst = 0;
+  for (Eigen::Index k = 1; k < lam.size(); ++k) {
+    const double phi = 2 * M_PI * lam[k];
+    const double u = L * (std::sin(phi) / phi - 1), w = L * (1 - std::cos(phi)) / phi;
+    worst = std::max(worst, std::hypot(ux[k] - u, uz[k] - w) / L);
+  }
+  const auto& tip = j["probes"][0]["displacement"];
+  const auto& mid = j["probes"][1]["displacement"];
+  std::printf("end moment: largest tip distance from the arc %.4f L; tip (%.5g, %.3g, %.3g), mid (%.5g, %.3g, %.5g); "
+              "balance error %.3g of %.3g\n",
+              worst, static_cast<double>(tip[0]), static_cast<double>(tip[1]), static_cast<double>(tip[2]),
+              static_cast<double>(mid[0]), static_cast<double>(mid[1]), static_cast<double>(mid[2]),
+              static_cast<double>(j["energy"]["balance_error"]), static_cast<double>(j["energy"]["external_work"]));
+  EXPECT_LT(worst, 0.0075);  // measured 0.0050
+  EXPECT_NEAR(static_cast<double>(tip[0]), -L, 0.006 * L);
+  EXPECT_NEAR(static_cast<double>(tip[2]), 0.0, 0.006 * L);
+  EXPECT_NEAR(static_cast<double>(mid[0]), -L / 2, 0.006 * L);
+  EXPECT_NEAR(static_cast<double>(mid[2]), L / M_PI, 0.006 * L);
+  // the moment's work is in the book and equals the bending energy 1/2 EI (2 pi)^2 / L
+  const double EI = 1.0 * 1.0 * 1e-3 / 12, U_ref = 0.5 * EI * 4 * M_PI * M_PI / L;
+  EXPECT_LT(static_cast<double>(j["energy"]["balance_error_relative"]), 2e-3);  // measured 5.0e-4
+  EXPECT_NEAR(static_cast<double>(j["energy"]["external_work"]), U_ref, 0.01 * U_ref);
   fs::remove_all(out.parent_path());
 }

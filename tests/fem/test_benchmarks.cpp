@@ -2,6 +2,7 @@
 // measured values):
 //  - cantilever strip rolled up into a closed circle by a prescribed end rotation (analytic:
 //    Sze, Liu & Lo, Finite Elem. Anal. Des. 40, 1551 (2004), problem (ii));
+//  - the same roll-up under the end moment M = 2 pi EI/L of Sze et al.'s problem (ii) (an edge moment);
 //  - cantilever under end shear force (Sze, Liu & Lo 2004, problem (i): W = 6.698, -U = 3.286 at
 //    P = 4, L = 10, b = 1, h = 0.1, E = 1.2e6, nu = 0);
 //  - the plastic hinge of a cantilever strip: collapse load P_c = M_p b / L, M_p = sigma_y h^2/4;
@@ -63,6 +64,48 @@ TEST(FemBenchmark, CantileverRollsUpIntoACircleUnderEndRotation) {
     // bending energy of the uniform curvature a/L: 1/2 EI (a/L)^2 L, EI = E b h^3/12
     const double U_ref = 0.5 * E * b * h * h * h / 12 * a * a / L;
     EXPECT_NEAR(solver.energy().elastic, U_ref, 0.01 * U_ref) << lam;
+  }
+}
+
+// Sze, Liu & Lo (2004) problem (ii) as posed there: the end moment (here L = 12, M_max = 2 pi EI/L,
+// LoadKind::EdgeMoment on the edge x = L, m = M/b per length) rolls the strip into a circle; the
+// tip follows the pure-bending arc of angle phi = lambda M L/EI, and the work of the moment,
+// lambda M dphi integrated, equals the bending energy 1/2 EI phi^2/L.
+TEST(FemBenchmark, CantileverRollsUpIntoACircleUnderEndMoment) {
+  const double L = 12, b = 1, h = 0.1, E = 1.2e6;
+  const double EI = E * b * h * h * h / 12, M = 2 * kPi * EI / L;
+  ShellParams p;
+  p.material = J2Material{E, 0.0, std::numeric_limits<double>::infinity()};
+  p.thickness = h;
+  std::vector<Support> sup{{"x0", SupportKind::Clamped, {}, 0.0}};
+  std::vector<Load> loads{{LoadKind::EdgeMoment, "x1", Eigen::Vector3d::Zero(), M / b}};
+  // 4 cells across: on 2 the lateral drift of the tip (below) ends the load stepping near lambda = 0.8
+  ShellModel model(strip_mesh(L, b, 48, 4), p, sup, loads);
+  ShellSolverOptions o = quiet_options();
+  o.newton.atol = 1e-9 * M / (L / 48);
+  ShellSolver solver(model, o);
+  int its = 0;
+  for (int k = 1; k <= 20; ++k) {
+    const double lam = 0.05 * k;
+    const StepReport r = solver.advance(lam, 0.05);
+    ASSERT_TRUE(r.converged) << r.message;
+    its += r.newton_iterations;
+    if (k % 5) continue;
+    const double a = 2 * kPi * lam;
+    const double ux = group_mean(model, solver.x(), "x1", 0), uz = group_mean(model, solver.x(), "x1", 2);
+    const double ux_ref = L * (std::sin(a) / a - 1), uz_ref = L * (1 - std::cos(a)) / a;
+    const double U_ref = 0.5 * EI * a * a / L;
+    std::printf("end moment lambda %.2f: u_x %.5f (analytic %.5f), u_z %.5f (analytic %.5f), U/U_ref %.5f, "
+                "W_ext/U %.6f, Newton %d so far\n",
+                lam, ux, ux_ref, uz, uz_ref, solver.energy().elastic / U_ref,
+                solver.energy().external_work / solver.energy().elastic, its);
+    EXPECT_NEAR(ux, ux_ref, 0.01 * L) << lam;
+    EXPECT_NEAR(uz, uz_ref, 0.01 * L) << lam;
+    EXPECT_NEAR(solver.energy().elastic, U_ref, 0.02 * U_ref) << lam;
+    // measured 5.0e-4 U at lambda = 1 (the moment is not exactly conservative, docs/fem.md)
+    EXPECT_NEAR(solver.energy().external_work, solver.energy().elastic, 2e-3 * U_ref) << lam;
+    // the tip edge's accumulated rotation is the arc angle
+    for (const MomentEdge& me : model.moment_edges()) EXPECT_NEAR(me.theta_c, a, 0.02 * a) << lam;
   }
 }
 

@@ -310,3 +310,80 @@ TEST(FemElement, CylindricalBendingPatchGivesCurvature) {
     EXPECT_NEAR(r.U / ref.area, 0.5 * D / (R * R), 0.01 * 0.5 * D / (R * R)) << ang;
   }
 }
+
+// The edge rotation of fem/shell_geometry.hpp, the work conjugate of an edge moment: its jet against
+// central differences of the value-only function at a random deformed face with a committed normal
+// 0.7 rad away and a committed angle; value equal to the value-only function.
+TEST(FemEdgeMoment, RotationJetMatchesFiniteDifferences) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  std::array<Eigen::Vector3d, 3> x = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0.3, 0.8, 0)};
+  for (auto& p : x) p += Eigen::Vector3d(u(rng), u(rng), u(rng));
+  const Eigen::Vector3d n_c = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 0.2, -0.1).normalized()) *
+                              (x[1] - x[0]).cross(x[2] - x[0]).normalized();
+  const double theta_c = 1.3;
+  const ScalarJet<9> j = edge_rotation_jet(x, n_c, theta_c);
+  EXPECT_NEAR(j.v, edge_rotation(x, n_c, theta_c), 1e-15);
+  EXPECT_GT(std::abs(j.v - theta_c), 0.3);  // the state is away from the committed one
+  auto moved = [&](int d, double e) {
+    std::array<Eigen::Vector3d, 3> y = x;
+    y[d / 3][d % 3] += e;
+    return y;
+  };
+  const double h = 1e-6;
+  for (int d = 0; d < 9; ++d) {
+    const double fd = (edge_rotation(moved(d, h), n_c, theta_c) - edge_rotation(moved(d, -h), n_c, theta_c)) / (2 * h);
+    EXPECT_NEAR(j.g[d], fd, 1e-8) << "d " << d;
+    const Eigen::Matrix<double, 9, 1> hd =
+        (edge_rotation_jet(moved(d, h), n_c, theta_c).g - edge_rotation_jet(moved(d, -h), n_c, theta_c).g) / (2 * h);
+    EXPECT_LT((j.H.col(d) - hd).norm(), 1e-6 * (1 + hd.norm())) << "d " << d;
+  }
+  EXPECT_LT((j.H - j.H.transpose()).norm(), 1e-12 * j.H.norm());
+}
+
+// Turning the face about its edge by alpha gives theta = alpha (positive when the outward direction
+// t x n turns towards n); committed step by step, the angle accumulates past 180 degrees (the full
+// circle of a rolled-up strip and beyond). The moment follows the edge: a rigid motion of the face
+// and its committed normal together leaves theta unchanged, and at a turned state the gradient is zero
+// along rigid translations and along the in-plane spin about the face normal.
+TEST(FemEdgeMoment, RotationAboutTheEdgeAccumulatesPastHalfATurnAndFollowsTheEdge) {
+  const std::array<Eigen::Vector3d, 3> x0 = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0),
+                                             Eigen::Vector3d(0.3, 0.8, 0)};
+  const Eigen::Vector3d n0 = Eigen::Vector3d::UnitZ(), t = Eigen::Vector3d::UnitX();
+  auto turned = [&](double alpha) {  // about -t through a
+    std::array<Eigen::Vector3d, 3> y;
+    for (int k = 0; k < 3; ++k) y[k] = Eigen::AngleAxisd(alpha, -t) * x0[k];
+    return y;
+  };
+  EXPECT_NEAR(edge_rotation(turned(0.4), n0, 0.0), 0.4, 1e-14);
+  EXPECT_NEAR(edge_rotation(turned(-0.4), n0, 0.0), -0.4, 1e-14);
+  // outward point (0.5, -1, 0) turned by +0.4 rises to +z: the edge curls towards n
+  EXPECT_GT((Eigen::AngleAxisd(0.4, -t) * Eigen::Vector3d(0.5, -1, 0)).z(), 0.0);
+  Eigen::Vector3d n_c = n0;
+  double theta_c = 0.0;
+  const double step = 50.0 * M_PI / 180.0;
+  for (int k = 1; k <= 8; ++k) {  // 400 degrees in 8 steps
+    const std::array<Eigen::Vector3d, 3> y = turned(k * step);
+    theta_c = edge_rotation(y, n_c, theta_c);
+    n_c = (y[1] - y[0]).cross(y[2] - y[0]).normalized();
+    EXPECT_NEAR(theta_c, k * step, 1e-13) << "step " << k;
+  }
+  // rigid motion of the face and its committed normal
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(2.1, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()).toRotationMatrix();
+  const Eigen::Vector3d c(3, -2, 5);
+  const std::array<Eigen::Vector3d, 3> y = turned(0.9);
+  std::array<Eigen::Vector3d, 3> z;
+  for (int k = 0; k < 3; ++k) z[k] = R * y[k] + c;
+  EXPECT_NEAR(edge_rotation(z, R * n0, 0.2), 0.9 + 0.2, 1e-13);
+  const ScalarJet<9> j = edge_rotation_jet(z, R * n0, 0.2);
+  Eigen::Matrix<double, 9, 1> trans, spin, about;
+  const Eigen::Vector3d nz = (z[1] - z[0]).cross(z[2] - z[0]).normalized(), tz = (z[1] - z[0]).normalized();
+  for (int k = 0; k < 3; ++k) {
+    trans.segment<3>(3 * k) = Eigen::Vector3d(1, 2, 3);
+    spin.segment<3>(3 * k) = nz.cross(z[k] - z[0]);
+    about.segment<3>(3 * k) = (-tz).cross(z[k] - z[0]);
+  }
+  EXPECT_LT(std::abs(j.g.dot(trans)), 1e-12 * j.g.norm() * trans.norm());
+  EXPECT_LT(std::abs(j.g.dot(spin)), 1e-12 * j.g.norm() * spin.norm());
+  EXPECT_NEAR(j.g.dot(about), 1.0, 1e-12);  // the turn about -t: d theta / d alpha = 1
+}
