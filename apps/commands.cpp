@@ -30,6 +30,18 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// Records a run that failed with `e` in its summary, so that the directory is not mistaken for a
+// result: logs the error, sets wall_time_s, exit_status "failed" and error (unless the summary
+// names one already), and writes `summary` when `write` (rank 0 of a multi-rank run).
+void record_failure(io::RunLog& log, nlohmann::json& j, const std::exception& e,
+                    std::chrono::steady_clock::time_point t0, const std::filesystem::path& summary, bool write = true) {
+  log.error(e.what());
+  j["wall_time_s"] = seconds_since(t0);
+  j["exit_status"] = "failed";
+  if (!j.contains("error")) j["error"] = e.what();
+  if (write) io::write_json_summary(summary, j);
+}
+
 // The number of the SIGINT/SIGTERM received (0: none); polled by the lattice solver.
 volatile std::sig_atomic_t g_stop_signal = 0;
 void on_stop_signal(int sig) { g_stop_signal = sig; }
@@ -146,11 +158,7 @@ int run_lattice_in(const io::Scenario& s, const std::filesystem::path& dir, io::
     log.error(e.what());
     throw io::SpecError(e.path().string(), 0, "", e.reason());
   } catch (const std::exception& e) {
-    log.error(e.what());
-    j["wall_time_s"] = seconds_since(t0);
-    j["exit_status"] = "failed";
-    j["error"] = e.what();
-    io::write_json_summary(dir / "summary.json", j);
+    record_failure(log, j, e, t0, dir / "summary.json");
     throw;
   }
 }
@@ -212,12 +220,7 @@ int cmd_mesh(const io::Scenario& s, const RunDirOptions& opt) {
                            dir.file("fem_mesh.vtu").string(), seconds_since(t0)));
     return 0;
   } catch (const std::exception& e) {
-    // the directory exists already: record the failure so that it is not mistaken for a result
-    log.error(e.what());
-    j["wall_time_s"] = seconds_since(t0);
-    j["exit_status"] = "failed";
-    j["error"] = e.what();
-    io::write_json_summary(dir.file("summary.json"), j);
+    record_failure(log, j, e, t0, dir.file("summary.json"));
     throw;
   }
 }
@@ -295,11 +298,7 @@ int run_fem_in(const io::Scenario& s, const std::filesystem::path& dir, io::RunL
   } catch (const io::SpecError&) {
     throw;  // summary.json stays as it was
   } catch (const std::exception& e) {
-    log.error(e.what());
-    j["wall_time_s"] = seconds_since(t0);
-    j["exit_status"] = "failed";
-    if (!j.contains("error")) j["error"] = e.what();
-    if (rank == 0) io::write_json_summary(dir / "summary.json", j);
+    record_failure(log, j, e, t0, dir / "summary.json", rank == 0);
     throw;
   }
 }
@@ -353,11 +352,7 @@ int run_shell_in(const io::Scenario& s, const meshing::TriMesh& mesh, const std:
     log.info(fmt::format("wrote {}", dir.string()));
     return 0;
   } catch (const std::exception& e) {
-    log.error(e.what());
-    j["wall_time_s"] = seconds_since(t0);
-    j["exit_status"] = "failed";
-    j["error"] = e.what();
-    if (rank == 0) io::write_json_summary(dir / "summary.json", j);
+    record_failure(log, j, e, t0, dir / "summary.json", rank == 0);
     throw;
   }
 }
