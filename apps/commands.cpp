@@ -134,6 +134,8 @@ int run_lattice_in(const io::Scenario& s, const std::filesystem::path& dir, io::
     j["frames"] = r.frames;
     j["neighbour_rebuilds"] = r.neighbour_rebuilds;
     j["bond_updates_per_second"] = r.bond_updates_per_s;
+    j["peak_resident_mb"] = r.peak_resident_bytes / 1e6;
+    j["peak_resident_bytes_per_site"] = r.sites > 0 ? static_cast<double>(r.peak_resident_bytes) / r.sites : 0.0;
     j["checkpoints_written"] = r.checkpoints;
     if (r.resumed_from_step >= 0) j["resumed_from_step"] = r.resumed_from_step;
     j["energy"] = {{"tool_work", b.tool_work},       {"elastic", b.elastic.total()}, {"repulsion", b.repulsion},

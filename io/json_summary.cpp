@@ -91,6 +91,43 @@ void atomic_write_file(const std::filesystem::path& path, std::string_view bytes
   if (sync) sync_directory(dir);
 }
 
+void atomic_write_file_with(const std::filesystem::path& path,
+                            const std::function<void(const std::filesystem::path&)>& write_temporary, bool sync) {
+  if (path.filename().empty())
+    throw std::runtime_error(fmt::format("tearlab::io: cannot write '{}': not a file name", path.string()));
+  const std::filesystem::path dir = path.parent_path();
+  const std::filesystem::path tmp =
+      dir / fmt::format(".{}.tmp.{}.{}", path.filename().string(), static_cast<long>(::getpid()),
+                        g_temp_counter.fetch_add(1));
+  try {
+    write_temporary(tmp);
+  } catch (...) {
+    ::unlink(tmp.c_str());
+    throw;
+  }
+  if (sync) {
+    const int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) {
+      const int err = errno;
+      ::unlink(tmp.c_str());
+      throw_errno("open for fsync", path, err);
+    }
+    const int rc = ::fsync(fd);
+    const int err = errno;
+    ::close(fd);
+    if (rc != 0) {
+      ::unlink(tmp.c_str());
+      throw_errno("fsync", path, err);
+    }
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw_errno("rename temporary file onto", path, err);
+  }
+  if (sync) sync_directory(dir);
+}
+
 std::size_t remove_atomic_temp_files(const std::filesystem::path& dir, std::string_view prefix) {
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec)) return 0;

@@ -23,6 +23,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -35,6 +36,15 @@ namespace tearlab::io {
 /// Throws std::runtime_error whose message names `path` and the failing system call with
 /// strerror(errno) when any step fails; the temporary file is removed in that case.
 void atomic_write_file(const std::filesystem::path& path, std::string_view bytes, bool sync = false);
+
+/// The same contract for a writer that makes the file itself: `write_temporary` is called with
+/// the temporary path (in the directory of `path`) and must create and fill that file (e.g. a
+/// library's writer given a file name); then it is fsync'ed when `sync`, renamed onto `path` and
+/// the directory fsync'ed. An exception from `write_temporary` (or a failing step) removes the
+/// temporary file and propagates. Saves holding the whole file in memory.
+void atomic_write_file_with(const std::filesystem::path& path,
+                            const std::function<void(const std::filesystem::path&)>& write_temporary,
+                            bool sync = false);
 
 /// Remove leftovers of interrupted atomic writes in `dir` (not recursive): regular files named
 /// `.<prefix>*.tmp.<digits>.<digits>`. With an empty prefix every such file goes. Returns the

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <stdexcept>
@@ -13,6 +15,27 @@
 #include <fmt/format.h>
 
 namespace tearlab::io {
+
+namespace {
+std::uint64_t proc_status_kb(const char* key) {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (!f) return 0;
+  char line[256];
+  std::uint64_t kb = 0;
+  const std::size_t n = std::strlen(key);
+  while (std::fgets(line, sizeof line, f))
+    if (std::strncmp(line, key, n) == 0) {
+      kb = std::strtoull(line + n, nullptr, 10);
+      break;
+    }
+  std::fclose(f);
+  return kb;
+}
+}  // namespace
+
+std::uint64_t peak_resident_bytes() { return proc_status_kb("VmHWM:") * 1024; }
+std::uint64_t current_resident_bytes() { return proc_status_kb("VmRSS:") * 1024; }
+
 
 namespace {
 

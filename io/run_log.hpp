@@ -52,6 +52,11 @@ std::string format_duration(double seconds);
 /// 4.5e6 -> "4.50M/s".
 std::string format_rate(double per_second);
 
+/// The process's resident memory [bytes] from /proc/self/status: the peak so far (VmHWM) and
+/// the current (VmRSS); 0 where unavailable (not Linux).
+std::uint64_t peak_resident_bytes();
+std::uint64_t current_resident_bytes();
+
 class RunLog {
  public:
   /// Open (truncate, or append when options.append) the log file at `path`.

@@ -252,23 +252,28 @@ vtkSmartPointer<vtkDataArray> to_vtk_array(const Field& f) {
     for (std::size_t i = 0; i < f.values.size(); ++i) dst[i] = static_cast<int>(f.values[i]);
     return a;
   }
+  // the frame's values themselves, not a copy (save = 1: VTK does not free them); the frame
+  // outlives the grid built from it
   auto a = vtkSmartPointer<vtkDoubleArray>::New();
   a->SetName(f.name.c_str());
   a->SetNumberOfComponents(f.components);
-  a->SetNumberOfTuples(tuples);
-  std::copy(f.values.begin(), f.values.end(), a->GetPointer(0));
+  if (!f.values.empty()) a->SetArray(const_cast<double*>(f.values.data()), static_cast<vtkIdType>(f.values.size()), 1);
   return a;
 }
 
-/// Serialize a validated frame to the bytes of a .vtu file.
-std::string vtu_bytes(const Frame& frame) {
-  vtkNew<vtkUnstructuredGrid> grid;
+/// The unstructured grid of a validated frame, for vtkXMLUnstructuredGridWriter. The points, the
+/// double fields and (where vtkIdType is 64-bit, as the frame's) the cell arrays are the frame's
+/// own arrays, not copies: `frame` must outlive the grid.
+vtkSmartPointer<vtkUnstructuredGrid> vtu_grid(const Frame& frame) {
+  auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
 
   const vtkIdType n = static_cast<vtkIdType>(frame.point_count());
   vtkNew<vtkDoubleArray> coords;
   coords->SetNumberOfComponents(3);
-  coords->SetNumberOfTuples(n);
-  if (n > 0) std::copy(frame.points.data(), frame.points.data() + 3 * n, coords->GetPointer(0));
+  if (n > 0)
+    coords->SetArray(const_cast<double*>(frame.points.data()), 3 * n, 1);
+  else
+    coords->SetNumberOfTuples(0);
   vtkNew<vtkPoints> points;
   points->SetData(coords);
   grid->SetPoints(points);
@@ -276,13 +281,25 @@ std::string vtu_bytes(const Frame& frame) {
   const std::size_t m = frame.cell_count();
   vtkNew<vtkIdTypeArray> offsets;
   vtkNew<vtkIdTypeArray> conn;
-  offsets->SetNumberOfValues(static_cast<vtkIdType>(m + 1));
-  conn->SetNumberOfValues(static_cast<vtkIdType>(frame.connectivity.size()));
-  offsets->SetValue(0, 0);
-  for (std::size_t c = 0; c < m; ++c)
-    offsets->SetValue(static_cast<vtkIdType>(c + 1), static_cast<vtkIdType>(frame.cell_offsets[c + 1]));
-  for (std::size_t i = 0; i < frame.connectivity.size(); ++i)
-    conn->SetValue(static_cast<vtkIdType>(i), static_cast<vtkIdType>(frame.connectivity[i]));
+  if constexpr (sizeof(vtkIdType) == sizeof(std::int64_t)) {
+    if (m > 0) {
+      offsets->SetArray(reinterpret_cast<vtkIdType*>(const_cast<std::int64_t*>(frame.cell_offsets.data())),
+                        static_cast<vtkIdType>(m + 1), 1);
+      conn->SetArray(reinterpret_cast<vtkIdType*>(const_cast<std::int64_t*>(frame.connectivity.data())),
+                     static_cast<vtkIdType>(frame.connectivity.size()), 1);
+    } else {
+      offsets->SetNumberOfValues(1);
+      offsets->SetValue(0, 0);
+    }
+  } else {
+    offsets->SetNumberOfValues(static_cast<vtkIdType>(m + 1));
+    conn->SetNumberOfValues(static_cast<vtkIdType>(frame.connectivity.size()));
+    offsets->SetValue(0, 0);
+    for (std::size_t c = 0; c < m; ++c)
+      offsets->SetValue(static_cast<vtkIdType>(c + 1), static_cast<vtkIdType>(frame.cell_offsets[c + 1]));
+    for (std::size_t i = 0; i < frame.connectivity.size(); ++i)
+      conn->SetValue(static_cast<vtkIdType>(i), static_cast<vtkIdType>(frame.connectivity[i]));
+  }
   vtkNew<vtkCellArray> cells;
   cells->SetData(offsets, conn);
   vtkNew<vtkUnsignedCharArray> types;
@@ -306,22 +323,35 @@ std::string vtu_bytes(const Frame& frame) {
     grid->GetFieldData()->AddArray(s);
   }
 
-  vtkNew<vtkXMLUnstructuredGridWriter> writer;
-  writer->SetInputData(grid);
+  return grid;
+}
+
+void configure(vtkXMLUnstructuredGridWriter* writer) {
   writer->SetDataModeToAppended();
   writer->EncodeAppendedDataOff();
   writer->SetCompressorTypeToZLib();
   writer->SetHeaderTypeToUInt64();
-  writer->WriteToOutputStringOn();
-  if (writer->Write() != 1) throw std::runtime_error("tearlab::io::write_vtu: vtkXMLUnstructuredGridWriter failed");
-  return writer->GetOutputString();
 }
 
 }  // namespace
 
 void write_vtu(const fs::path& path, const Frame& frame, bool sync) {
   frame.validate();
-  atomic_write_file(path, vtu_bytes(frame), sync);
+  const vtkSmartPointer<vtkUnstructuredGrid> grid = vtu_grid(frame);
+  // written by VTK straight into the temporary file (compressed block by block), not assembled as
+  // a string first: a frame of the 411 281-site lattice is ~40 MB on disk
+  atomic_write_file_with(
+      path,
+      [&](const fs::path& tmp) {
+        vtkNew<vtkXMLUnstructuredGridWriter> writer;
+        writer->SetInputData(grid);
+        configure(writer);
+        writer->SetFileName(tmp.c_str());
+        if (writer->Write() != 1 || writer->GetErrorCode() != 0)
+          throw std::runtime_error(fmt::format("tearlab::io::write_vtu: vtkXMLUnstructuredGridWriter failed writing '{}'",
+                                               path.string()));
+      },
+      sync);
 }
 
 // ------------------------------------------------------------------ .pvd index

@@ -303,8 +303,10 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
                            info.threads, omp_get_max_threads()));
   }
 
-  log.info(fmt::format("lattice: {} sites, {} bonds, {} clamped; nu = {:.3f} (k_s/k_n = k_t/k_b = {:.4f})", m.n,
-                       m.bonds.size(), std::count(m.fixed.begin(), m.fixed.end(), 1), s.material.nu, m.r_ratio));
+  log.info(fmt::format("lattice: {} sites, {} bonds, {} clamped; nu = {:.3f} (k_s/k_n = k_t/k_b = {:.4f}); resident "
+                       "memory {:.0f} MB (peak {:.0f} MB)",
+                       m.n, m.bonds.size(), std::count(m.fixed.begin(), m.fixed.end(), 1), s.material.nu, m.r_ratio,
+                       io::current_resident_bytes() / 1e6, io::peak_resident_bytes() / 1e6));
   log.info(fmt::format("time step dt = {:.4g} {} ({} x the stability limit), damping {:.3g} c/h, {} steps for a "
                        "tool travel of {} at {} c",
                        p.dt * c / h, u_time(s), s.lattice.dt_factor, s.lattice.damping, total_steps, s.tool.travel,
@@ -505,8 +507,11 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
     if (fs::remove(opt.checkpoint_file, ec)) log.info("run complete: removed " + opt.checkpoint_file.string());
   }
   const EnergyBudget& b = r.budget;
-  log.info(fmt::format("done: {} steps in {:.1f} s ({:.3g} bond updates/s), {} bonds broken, {} neighbour rebuilds",
-                       r.steps, r.wall_s, r.bond_updates_per_s, r.broken, r.neighbour_rebuilds));
+  r.peak_resident_bytes = io::peak_resident_bytes();
+  log.info(fmt::format("done: {} steps in {:.1f} s ({:.3g} bond updates/s), {} bonds broken, {} neighbour rebuilds; "
+                       "peak resident memory {:.0f} MB ({:.0f} B per site)",
+                       r.steps, r.wall_s, r.bond_updates_per_s, r.broken, r.neighbour_rebuilds,
+                       r.peak_resident_bytes / 1e6, static_cast<double>(r.peak_resident_bytes) / m.n));
   log.info(fmt::format(
       "energy balance [{}]: tool work {:.6g} = elastic {:.6g} + repulsion {:.6g} + contact {:.6g} + kinetic {:.6g} + "
       "plastic {:.6g} + fracture {:.6g} + damping {:.6g} + friction {:.6g}; error {:.3g} ({:.2f} % of the tool work)",

@@ -57,6 +57,7 @@ struct LatticeRunResult {
   bool interrupted = false;           // stopped by the stop flag (a checkpoint was written)
   int stop_signal = 0;                // the flag's value then (the signal number)
   EnergyGuardStats energy_guard;      // margin of the energy-jump check (lattice/guards.hpp)
+  std::uint64_t peak_resident_bytes = 0;  // of the process so far (io::peak_resident_bytes; 0: unknown)
 };
 
 /// A run stopped by a blow-up guard. what() is the one-line message (BlowUp::message plus where

@@ -536,6 +536,25 @@ TEST_F(OutputTest, AtomicWriteLeavesNoTempFiles) {
   EXPECT_TRUE(fs::exists(dir_ / "keep.tmp.txt"));
 }
 
+// The writer that makes the file itself (used by write_vtu with VTK's file writer): the file appears
+// whole under its name; a writer that fails leaves the old file as it was and no temporary behind.
+TEST_F(OutputTest, AtomicWriteWithAWriterOfItsOwnReplacesWholeOrNotAtAll) {
+  const fs::path p = dir_ / "frame.vtu";
+  atomic_write_file(p, "old\n");
+  atomic_write_file_with(p, [](const fs::path& tmp) { std::ofstream(tmp) << "new\n"; }, /*sync=*/true);
+  EXPECT_EQ(slurp(p), "new\n");
+  EXPECT_THROW(atomic_write_file_with(p,
+                                      [](const fs::path& tmp) {
+                                        std::ofstream(tmp) << "half";
+                                        throw std::runtime_error("writer failed");
+                                      }),
+               std::runtime_error);
+  EXPECT_EQ(slurp(p), "new\n");
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"frame.vtu"});
+}
+
 TEST_F(OutputTest, UnwritablePathThrowsNamingThePath) {
   // A regular file used as a directory fails even for root (ENOTDIR), unlike permission bits.
   const fs::path blocker = dir_ / "not_a_dir";
