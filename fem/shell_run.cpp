@@ -95,7 +95,8 @@ void check_shell_groups(const io::Scenario& s, const meshing::TriMesh& mesh) {
     std::vector<char> in(static_cast<std::size_t>(mesh.num_nodes()), 0);
     for (int v : groups.at(g)) in[static_cast<std::size_t>(v)] = 1;
     const bool any = std::any_of(edge_faces.begin(), edge_faces.end(), [&](const auto& e) {
-      return e.second == 1 && in[static_cast<std::size_t>(e.first.first)] && in[static_cast<std::size_t>(e.first.second)];
+      const auto [a, b] = e.first;
+      return e.second == 1 && in[static_cast<std::size_t>(a)] && in[static_cast<std::size_t>(b)];
     });
     if (!any)
       throw io::SpecError(s.source_file, s.resolved.line("shell.edge_moment_groups"), "shell.edge_moment_groups",

@@ -348,8 +348,8 @@ void write_vtu(const fs::path& path, const Frame& frame, bool sync) {
         configure(writer);
         writer->SetFileName(tmp.c_str());
         if (writer->Write() != 1 || writer->GetErrorCode() != 0)
-          throw std::runtime_error(fmt::format("tearlab::io::write_vtu: vtkXMLUnstructuredGridWriter failed writing '{}'",
-                                               path.string()));
+          throw std::runtime_error(
+              fmt::format("tearlab::io::write_vtu: vtkXMLUnstructuredGridWriter failed writing '{}'", path.string()));
       },
       sync);
 }
