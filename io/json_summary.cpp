@@ -50,14 +50,31 @@ bool has_temp_suffix(std::string_view s) {
 
 }  // namespace
 
-void atomic_write_file(const std::filesystem::path& path, std::string_view bytes, bool sync) {
+namespace {
+
+// The temporary file of an atomic write of `path`: `.<name>.tmp.<pid>.<counter>` beside it.
+std::filesystem::path temporary_for(const std::filesystem::path& path) {
   if (path.filename().empty())
     throw std::runtime_error(fmt::format("tearlab::io: cannot write '{}': not a file name", path.string()));
-  const std::filesystem::path dir = path.parent_path();
-  const std::filesystem::path tmp =
-      dir / fmt::format(".{}.tmp.{}.{}", path.filename().string(), static_cast<long>(::getpid()),
-                        g_temp_counter.fetch_add(1));
+  return path.parent_path() / fmt::format(".{}.tmp.{}.{}", path.filename().string(), static_cast<long>(::getpid()),
+                                          g_temp_counter.fetch_add(1));
+}
 
+// Renames the finished temporary onto `path` (removing it on failure), then fsyncs the directory
+// when `sync`.
+void publish(const std::filesystem::path& tmp, const std::filesystem::path& path, bool sync) {
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw_errno("rename temporary file onto", path, err);
+  }
+  if (sync) sync_directory(path.parent_path());
+}
+
+}  // namespace
+
+void atomic_write_file(const std::filesystem::path& path, std::string_view bytes, bool sync) {
+  const std::filesystem::path tmp = temporary_for(path);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
   if (fd < 0) throw_errno("create temporary file for", path, errno);
 
@@ -83,22 +100,12 @@ void atomic_write_file(const std::filesystem::path& path, std::string_view bytes
     ::unlink(tmp.c_str());
     throw_errno("close", path, err);
   }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw_errno("rename temporary file onto", path, err);
-  }
-  if (sync) sync_directory(dir);
+  publish(tmp, path, sync);
 }
 
 void atomic_write_file_with(const std::filesystem::path& path,
                             const std::function<void(const std::filesystem::path&)>& write_temporary, bool sync) {
-  if (path.filename().empty())
-    throw std::runtime_error(fmt::format("tearlab::io: cannot write '{}': not a file name", path.string()));
-  const std::filesystem::path dir = path.parent_path();
-  const std::filesystem::path tmp =
-      dir / fmt::format(".{}.tmp.{}.{}", path.filename().string(), static_cast<long>(::getpid()),
-                        g_temp_counter.fetch_add(1));
+  const std::filesystem::path tmp = temporary_for(path);
   try {
     write_temporary(tmp);
   } catch (...) {
@@ -120,12 +127,7 @@ void atomic_write_file_with(const std::filesystem::path& path,
       throw_errno("fsync", path, err);
     }
   }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw_errno("rename temporary file onto", path, err);
-  }
-  if (sync) sync_directory(dir);
+  publish(tmp, path, sync);
 }
 
 std::size_t remove_atomic_temp_files(const std::filesystem::path& dir, std::string_view prefix) {

@@ -146,3 +146,23 @@ TEST(ShellScenario, CantileverUnderAnEndMomentFollowsThePureBendingArcToAClosedC
   EXPECT_NEAR(static_cast<double>(j["energy"]["external_work"]), U_ref, 0.01 * U_ref);
   fs::remove_all(out.parent_path());
 }
+
+// An edge moment on a node group without boundary edges (known only once the mesh exists, so not in
+// the parser's corpus): exit code 2, one line naming the file and the key, no output directory.
+TEST(ShellScenario, EdgeMomentOnAGroupWithoutBoundaryEdgesIsBadInput) {
+  const fs::path out = scratch("moment_bad");
+  const fs::path sc = out.parent_path() / "moment_bad.toml";
+  std::ofstream(sc) << "[sheet]\nlength = 40.0\nwidth = 10.0\nnotch_length = 0.0\n"
+                       "[shell]\nenabled = true\nclamped = [\"x0\"]\nedge_moment = 1e-4\n"
+                       "edge_moment_groups = [\"notch\"]\n"
+                       "[solver]\nkind = \"fem\"\n[solver.fem]\nmesh_size = 2.0\nband_size = 2.0\n";
+  const fs::path err = out.string() + ".err";
+  EXPECT_EQ(run("run " + sc.string() + " --out " + out.string(), err), 2);
+  const std::string msg = slurp(err);
+  EXPECT_NE(msg.find(sc.string()), std::string::npos) << msg;
+  EXPECT_NE(msg.find("key 'shell.edge_moment_groups'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("no boundary edge"), std::string::npos) << msg;
+  EXPECT_EQ(std::count(msg.begin(), msg.end(), '\n'), 1) << msg;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(out.parent_path());
+}
