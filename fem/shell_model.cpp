@@ -83,43 +83,30 @@ ShellModel::ShellModel(ShellMesh mesh, ShellParams params, std::vector<Support> 
         for (int v : g) f_ext_.segment<3>(3 * v) += l.vec / static_cast<double>(g.size());
         break;
       }
-      case LoadKind::EdgeForce: {
-        const std::vector<int> gv = group_nodes(l.group);
-        std::vector<char> in(static_cast<std::size_t>(nodes()), 0);
-        for (int v : gv) in[v] = 1;
-        for (int f = 0; f < faces(); ++f)
-          for (int i = 0; i < 3; ++i) {
-            if (topo_[f].nb[i] >= 0) continue;
-            const int a = mesh_.tris[f][(i + 1) % 3], b = mesh_.tris[f][(i + 2) % 3];
-            if (!in[a] || !in[b]) continue;
-            const double len = (mesh_.X.col(a) - mesh_.X.col(b)).norm();
-            f_ext_.segment<3>(3 * a) += 0.5 * len * l.vec;
-            f_ext_.segment<3>(3 * b) += 0.5 * len * l.vec;
-          }
+      case LoadKind::EdgeForce:
+        for (const auto& [f, i] : group_boundary_edges(l.group)) {
+          const int a = mesh_.tris[f][(i + 1) % 3], b = mesh_.tris[f][(i + 2) % 3];
+          const double len = (mesh_.X.col(a) - mesh_.X.col(b)).norm();
+          f_ext_.segment<3>(3 * a) += 0.5 * len * l.vec;
+          f_ext_.segment<3>(3 * b) += 0.5 * len * l.vec;
+        }
         break;
-      }
       case LoadKind::EdgeMoment: {
-        const std::vector<int> gv = group_nodes(l.group);
-        std::vector<char> in(static_cast<std::size_t>(nodes()), 0);
-        for (int v : gv) in[v] = 1;
-        const std::size_t before = moment_edges_.size();
-        for (int f = 0; f < faces(); ++f)
-          for (int i = 0; i < 3; ++i) {
-            if (topo_[f].nb[i] >= 0) continue;
-            const auto& t = mesh_.tris[f];
-            MomentEdge me;
-            me.face = f;
-            me.nodes = {t[(i + 1) % 3], t[(i + 2) % 3], t[i]};
-            if (!in[me.nodes[0]] || !in[me.nodes[1]]) continue;
-            const Eigen::Vector3d xa = mesh_.X.col(me.nodes[0]), xb = mesh_.X.col(me.nodes[1]);
-            me.mL = l.value * (xb - xa).norm();
-            me.axis = (xb - xa).normalized();
-            me.n_c = (xb - xa).cross(Eigen::Vector3d(mesh_.X.col(me.nodes[2])) - xa).normalized();
-            moment_edges_.push_back(me);
-          }
-        if (moment_edges_.size() == before)
+        const std::vector<std::pair<int, int>> edges = group_boundary_edges(l.group);
+        if (edges.empty())
           throw std::invalid_argument("shell: the edge moment's node group \"" + l.group +
                                       "\" contains no boundary edge (both nodes of a free edge in the group)");
+        for (const auto& [f, i] : edges) {
+          const auto& t = mesh_.tris[f];
+          MomentEdge me;
+          me.face = f;
+          me.nodes = {t[(i + 1) % 3], t[(i + 2) % 3], t[i]};
+          const Eigen::Vector3d xa = mesh_.X.col(me.nodes[0]), xb = mesh_.X.col(me.nodes[1]);
+          me.mL = l.value * (xb - xa).norm();
+          me.axis = (xb - xa).normalized();
+          me.n_c = (xb - xa).cross(Eigen::Vector3d(mesh_.X.col(me.nodes[2])) - xa).normalized();
+          moment_edges_.push_back(me);
+        }
         break;
       }
       case LoadKind::Pressure:
@@ -166,6 +153,17 @@ double ShellModel::moment_force_scale() const {
   double s = 0;
   for (const MomentEdge& me : moment_edges_) s += std::pow(me.mL / ref_[static_cast<std::size_t>(me.face)].size, 2);
   return std::sqrt(s);
+}
+
+std::vector<std::pair<int, int>> ShellModel::group_boundary_edges(const std::string& g) const {
+  std::vector<char> in(static_cast<std::size_t>(nodes()), 0);
+  for (int v : group_nodes(g)) in[static_cast<std::size_t>(v)] = 1;
+  std::vector<std::pair<int, int>> edges;
+  for (int f = 0; f < faces(); ++f)
+    for (int i = 0; i < 3; ++i)
+      if (topo_[f].nb[i] < 0 && in[mesh_.tris[f][(i + 1) % 3]] && in[mesh_.tris[f][(i + 2) % 3]])
+        edges.emplace_back(f, i);
+  return edges;
 }
 
 std::vector<int> ShellModel::group_nodes(const std::string& g) const {

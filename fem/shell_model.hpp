@@ -190,6 +190,8 @@ class ShellModel {
   void classify_edges();
   void rebuild_reference(int f);
   std::vector<int> group_nodes(const std::string& g) const;
+  /// Boundary edges (face f, edge i opposite its node i) with both nodes in group g, face order.
+  std::vector<std::pair<int, int>> group_boundary_edges(const std::string& g) const;
 
   ShellMesh mesh_;
   ShellParams params_;

@@ -84,13 +84,13 @@ std::map<std::string, std::vector<int>> groups_with_all(const meshing::TriMesh& 
 void check_shell_groups(const io::Scenario& s, const meshing::TriMesh& mesh) {
   std::vector<Support> sup;
   std::vector<Load> loads;
-  shell_conditions(s, groups_with_all(mesh), sup, loads);
+  const auto groups = groups_with_all(mesh);
+  shell_conditions(s, groups, sup, loads);
   // an edge moment needs boundary edges (both nodes in the group) to act on
   if (s.shell.edge_moment == 0 || s.shell.edge_moment_groups.empty()) return;
   std::map<std::pair<int, int>, int> edge_faces;
   for (const auto& t : mesh.F)
     for (int i = 0; i < 3; ++i) ++edge_faces[std::minmax(t[(i + 1) % 3], t[(i + 2) % 3])];
-  const auto groups = groups_with_all(mesh);
   for (const std::string& g : s.shell.edge_moment_groups) {
     std::vector<char> in(static_cast<std::size_t>(mesh.num_nodes()), 0);
     for (int v : groups.at(g)) in[static_cast<std::size_t>(v)] = 1;

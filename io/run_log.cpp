@@ -36,7 +36,6 @@ std::uint64_t proc_status_kb(const char* key) {
 std::uint64_t peak_resident_bytes() { return proc_status_kb("VmHWM:") * 1024; }
 std::uint64_t current_resident_bytes() { return proc_status_kb("VmRSS:") * 1024; }
 
-
 namespace {
 
 const char* level_name(LogLevel l) {

@@ -142,7 +142,7 @@ TEST(ShellScenario, CantileverUnderAnEndMomentFollowsThePureBendingArcToAClosedC
   EXPECT_NEAR(static_cast<double>(mid[2]), L / M_PI, 0.006 * L);
   // the moment's work is in the book and equals the bending energy 1/2 EI (2 pi)^2 / L
   const double EI = 1.0 * 1.0 * 1e-3 / 12, U_ref = 0.5 * EI * 4 * M_PI * M_PI / L;
-  EXPECT_LT(static_cast<double>(j["energy"]["balance_error_relative"]), 2e-3);  // measured 5.0e-4
+  EXPECT_LT(static_cast<double>(j["energy"]["balance_error_relative"]), 1e-3);  // measured 5.0e-4
   EXPECT_NEAR(static_cast<double>(j["energy"]["external_work"]), U_ref, 0.01 * U_ref);
   fs::remove_all(out.parent_path());
 }

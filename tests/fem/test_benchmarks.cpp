@@ -79,7 +79,7 @@ TEST(FemBenchmark, CantileverRollsUpIntoACircleUnderEndMoment) {
   p.thickness = h;
   std::vector<Support> sup{{"x0", SupportKind::Clamped, {}, 0.0}};
   std::vector<Load> loads{{LoadKind::EdgeMoment, "x1", Eigen::Vector3d::Zero(), M / b}};
-  // 4 cells across: on 2 the lateral drift of the tip (below) ends the load stepping near lambda = 0.8
+  // 4 cells across: on 48 x 2 the tip's sideways drift ends the load stepping at lambda = 0.975
   ShellModel model(strip_mesh(L, b, 48, 4), p, sup, loads);
   ShellSolverOptions o = quiet_options();
   o.newton.atol = 1e-9 * M / (L / 48);
@@ -103,7 +103,7 @@ TEST(FemBenchmark, CantileverRollsUpIntoACircleUnderEndMoment) {
     EXPECT_NEAR(uz, uz_ref, 0.01 * L) << lam;
     EXPECT_NEAR(solver.energy().elastic, U_ref, 0.02 * U_ref) << lam;
     // measured 5.0e-4 U at lambda = 1 (the moment is not exactly conservative, docs/fem.md)
-    EXPECT_NEAR(solver.energy().external_work, solver.energy().elastic, 2e-3 * U_ref) << lam;
+    EXPECT_NEAR(solver.energy().external_work, solver.energy().elastic, 1e-3 * U_ref) << lam;
     // the tip edge's accumulated rotation is the arc angle
     for (const MomentEdge& me : model.moment_edges()) EXPECT_NEAR(me.theta_c, a, 0.02 * a) << lam;
   }
