@@ -43,6 +43,8 @@ Dynamics::Dynamics(Model& m, DynamicsParams p)
       excl_(contact::ExclusionList::from_pairs(m.n, intact_bond_pairs(m))),
       verlet_(m.material.h, p_.skin) {
   if (!(p_.dt > 0)) throw std::invalid_argument("time step must be positive");
+  if (!bonds_in_owner_order(m_.bonds))
+    throw std::invalid_argument("the bonds must be sorted by their first site, with i < j (as build_model makes them)");
   update_rotation_cache(m_);
   evaluate_forces();
   initial_ = budget().stored();

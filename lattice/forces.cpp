@@ -17,31 +17,48 @@ inline void chunk(std::size_t n, int t, int T, std::size_t& b, std::size_t& e) {
 }
 }  // namespace
 
+bool bonds_in_owner_order(const std::vector<Bond>& bonds) {
+  for (std::size_t b = 0; b < bonds.size(); ++b) {
+    if (bonds[b].i >= bonds[b].j) return false;
+    if (b > 0 && bonds[b].i < bonds[b - 1].i) return false;
+  }
+  return true;
+}
+
 ForceSummary compute_forces(Model& m, double time, const std::vector<contact::IndexPair>& pairs,
                             double k_rep, ForceWorkspace& ws, Eigen::Matrix3Xd& F, Eigen::Matrix3Xd& T) {
   const int nt = omp_get_max_threads();
-  if (static_cast<int>(ws.F.size()) != nt || (nt > 0 && ws.F[0].cols() != m.n)) {
-    ws.F.assign(static_cast<std::size_t>(nt), Eigen::Matrix3Xd::Zero(3, m.n));
-    ws.T.assign(static_cast<std::size_t>(nt), Eigen::Matrix3Xd::Zero(3, m.n));
-  }
+  if (static_cast<int>(ws.remote.size()) < nt) ws.remote.resize(static_cast<std::size_t>(nt));
+  F.resize(3, m.n);  // no-ops at the right size
+  T.resize(3, m.n);
   std::vector<ForceSummary> part(static_cast<std::size_t>(nt));
   const double h = m.material.h;
+  using Remote = ForceWorkspace::RemoteLoad;
 
   int team = nt;
 #pragma omp parallel num_threads(nt)
   {
-    // chunks follow the team that really runs (OMP_DYNAMIC or a thread limit may give fewer
-    // threads than requested); every chunk of bonds, pairs and sites is then covered
+    // ranges follow the team that really runs (OMP_DYNAMIC or a thread limit may give fewer
+    // threads than requested); every site, bond and pair is then covered
 #pragma omp single
     team = omp_get_num_threads();
     const int t = omp_get_thread_num();
-    Eigen::Matrix3Xd& Ft = ws.F[static_cast<std::size_t>(t)];
-    Eigen::Matrix3Xd& Tt = ws.T[static_cast<std::size_t>(t)];
-    Ft.setZero();
-    Tt.setZero();
     ForceSummary& s = part[static_cast<std::size_t>(t)];
-    std::size_t b0, b1;
-    chunk(m.bonds.size(), t, team, b0, b1);
+    std::vector<Remote>& remote = ws.remote[static_cast<std::size_t>(t)];
+    remote.clear();
+    std::size_t s0, s1;
+    chunk(static_cast<std::size_t>(m.n), t, team, s0, s1);
+    const int own_end = static_cast<int>(s1);
+    F.middleCols(static_cast<Eigen::Index>(s0), static_cast<Eigen::Index>(s1 - s0)).setZero();
+    T.middleCols(static_cast<Eigen::Index>(s0), static_cast<Eigen::Index>(s1 - s0)).setZero();
+
+    const auto first_bond = [&](std::size_t site) {
+      return static_cast<std::size_t>(
+          std::partition_point(m.bonds.begin(), m.bonds.end(),
+                               [site](const Bond& b) { return static_cast<std::size_t>(b.i) < site; }) -
+          m.bonds.begin());
+    };
+    const std::size_t b0 = first_bond(s0), b1 = first_bond(s1);
     for (std::size_t bi = b0; bi < b1; ++bi) {
       Bond& b = m.bonds[bi];
       if (b.broken()) continue;
@@ -51,19 +68,30 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
         s.broken.push_back(static_cast<int>(bi));
         continue;
       }
-      s.plastic_work += u.plastic_work;
-      b.plastic_work += u.plastic_work;
+      if (u.plastic_work != 0) {  // written only when it changes: an elastic step leaves the bond untouched
+        s.plastic_work += u.plastic_work;
+        b.plastic_work += u.plastic_work;
+      }
       s.bond_energy.axial += u.energy.axial;
       s.bond_energy.shear += u.energy.shear;
       s.bond_energy.bending += u.energy.bending;
       s.bond_energy.torsion += u.energy.torsion;
-      Ft.col(b.i) += u.load.f_i;
-      Ft.col(b.j) += u.load.f_j;
-      Tt.col(b.i) += u.load.tau_i;
-      Tt.col(b.j) += u.load.tau_j;
+      F.col(b.i) += u.load.f_i;
+      T.col(b.i) += u.load.tau_i;
+      if (b.j < own_end) {
+        F.col(b.j) += u.load.f_j;
+        T.col(b.j) += u.load.tau_j;
+      } else {
+        remote.push_back({b.j, u.load.f_j, u.load.tau_j});
+      }
     }
-    std::size_t p0, p1;
-    chunk(pairs.size(), t, team, p0, p1);
+    const auto first_pair = [&](std::size_t site) {
+      return static_cast<std::size_t>(
+          std::partition_point(pairs.begin(), pairs.end(),
+                               [site](const contact::IndexPair& q) { return static_cast<std::size_t>(q.i) < site; }) -
+          pairs.begin());
+    };
+    const std::size_t p0 = first_pair(s0), p1 = first_pair(s1);
     for (std::size_t pi = p0; pi < p1; ++pi) {
       const int i = pairs[pi].i, j = pairs[pi].j;
       const Vec3 d = m.X.col(i) - m.X.col(j);
@@ -79,21 +107,19 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
       }
       const double ov = rc - r;
       const Vec3 f = (k_rep * ov / r) * d;
-      Ft.col(i) += f;
-      Ft.col(j) -= f;
+      F.col(i) += f;
+      if (j < own_end) F.col(j) -= f;
+      else remote.push_back({j, -f, Vec3::Zero()});
       s.repulsion_energy += 0.5 * k_rep * ov * ov;
     }
 #pragma omp barrier
-    // Deterministic reduction: sites split into chunks, buffers summed in thread order.
-    std::size_t s0, s1;
-    chunk(static_cast<std::size_t>(m.n), t, team, s0, s1);
-    const Eigen::Index c0 = static_cast<Eigen::Index>(s0), cn = static_cast<Eigen::Index>(s1 - s0);
-    F.middleCols(c0, cn) = ws.F[0].middleCols(c0, cn);
-    T.middleCols(c0, cn) = ws.T[0].middleCols(c0, cn);
-    for (int u = 1; u < team; ++u) {
-      F.middleCols(c0, cn) += ws.F[static_cast<std::size_t>(u)].middleCols(c0, cn);
-      T.middleCols(c0, cn) += ws.T[static_cast<std::size_t>(u)].middleCols(c0, cn);
-    }
+    // loads on this thread's sites from the bonds and pairs of earlier threads, in thread order
+    for (int u = 0; u < t; ++u)
+      for (const Remote& x : ws.remote[static_cast<std::size_t>(u)])
+        if (static_cast<std::size_t>(x.site) >= s0 && static_cast<std::size_t>(x.site) < s1) {
+          F.col(x.site) += x.f;
+          T.col(x.site) += x.tau;
+        }
   }
 
   ForceSummary out;

@@ -3,10 +3,16 @@
 // bond_update() that tests call for a single bond) and the self-avoidance repulsion between
 // non-bonded sites.
 //
-// Threading and determinism: bonds (and repulsion pairs) are split into T contiguous static
-// chunks; thread t accumulates into its own force/torque buffer, the buffers are summed in
-// thread order. Results are therefore bitwise reproducible for a given thread count.
-// Bonds that break are collected per chunk and reported in bond order.
+// Threading and determinism (owner computes): the sites are split into T contiguous ranges, one
+// per thread; thread t zeroes and accumulates the force and torque of its own sites directly in
+// F and T. It evaluates the bonds (i, j) whose first site i is its own (Model::bonds is sorted
+// by i, i < j, so they form one contiguous range) and the repulsion pairs likewise (the broad
+// phase returns them sorted by (i, j)); the load on an end j owned by a later thread is kept in
+// a small list (only bonds and pairs that straddle two ranges: O(sqrt N) with the Hilbert order
+// of the sites) and added by j's owner after a barrier, lists in thread order. No per-thread
+// copies of the force arrays; the summation order of every site is fixed by the thread count, so
+// results are bitwise reproducible for a given thread count (and on one thread equal to a plain
+// serial loop over the bonds, then the pairs). Bonds that break are reported in bond order.
 //
 // Self-avoidance (PRL: "elastic repulsion with range h between any two non-neighbouring
 // lattice sites"): E = k/2 (r_c - r)^2 for r < r_c with r_c = min(h, |X_ref,i - X_ref,j|),
@@ -33,8 +39,17 @@ struct ForceSummary {
 
 /// Scratch buffers of the force evaluation (one per solver).
 struct ForceWorkspace {
-  std::vector<Eigen::Matrix3Xd> F, T;  // per thread
+  /// Load on a site owned by another thread (see the file comment).
+  struct RemoteLoad {
+    int site = 0;
+    Eigen::Vector3d f, tau;
+  };
+  std::vector<std::vector<RemoteLoad>> remote;  // per thread, kept between calls
 };
+
+/// True when `bonds` is sorted by its first site (as build_model() makes it) with i < j for every
+/// bond: the order compute_forces() relies on.
+bool bonds_in_owner_order(const std::vector<Bond>& bonds);
 
 /// Computes forces F and torques T (3 x N, overwritten) of all intact bonds at `time`,
 /// applying plasticity and fracture to the bonds (Model::bonds is updated), plus the repulsion

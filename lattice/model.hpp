@@ -67,7 +67,7 @@ struct Model {
   Eigen::VectorXd area;  // dual (Voronoi) area of each site [h^2], for energy densities
   std::vector<std::uint8_t> fixed;  // 1: clamped (position and rotation held)
   std::vector<std::uint8_t> edge_flags;
-  std::vector<Bond> bonds;
+  std::vector<Bond> bonds;  // sorted by i, i < j (the lattice's order; compute_forces relies on it)
   BondLimits limits;
   SheetMaterial material;
   double r_ratio = 0;  // k_s / k_n = k_t / k_b

@@ -2,6 +2,8 @@
 // the bulk kernel against single-bond evaluation, determinism.
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
 #include <random>
 
 #include "lattice/dynamics.hpp"
@@ -113,6 +115,64 @@ TEST(Dynamics, BulkKernelEqualsSingleBondEvaluation) {
   EXPECT_LT(max_abs(F - F1), 1e-12);
   EXPECT_LT(max_abs(T - T1), 1e-12);
   EXPECT_GT(max_abs(F), 1e-3);  // the state is really deformed
+}
+
+// Owner-computes threading (forces.hpp): on 1, 2 and 3 threads the forces and torques agree to
+// rounding, including the bonds and repulsion pairs whose two sites belong to different threads,
+// and every bond is evaluated once (the energies agree too).
+TEST(Dynamics, ForcesDoNotDependOnTheThreadCount) {
+  Model m = small_model(30, 20, 7);
+  std::mt19937_64 g(3);
+  std::normal_distribution<double> N(0, 1);
+  for (int k = 0; k < m.n; ++k) {
+    m.X.col(k) += 0.15 * Vec3(N(g), N(g), N(g));
+    const Vec3 phi = 0.2 * Vec3(N(g), N(g), N(g));
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(phi.norm(), phi.normalized()));
+    m.Q.col(k) << q.w(), q.x(), q.y(), q.z();
+  }
+  update_rotation_cache(m);
+  // every non-bonded pair closer than h (found as the solver does, bonds excluded)
+  const contact::ExclusionList excl = contact::ExclusionList::from_pairs(m.n, [&] {
+    std::vector<contact::IndexPair> p;
+    for (const Bond& b : m.bonds) p.push_back({b.i, b.j});
+    return p;
+  }());
+  const std::vector<contact::IndexPair> pairs = contact::find_close_pairs(m.X, 1.5, &excl);  // h + skin, as the Verlet list
+  ASSERT_GT(pairs.size(), 10u);
+  auto run = [&](int threads, ForceSummary& s) {
+    const int before = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    Model c = m;
+    ForceWorkspace ws;
+    Eigen::Matrix3Xd F, T;
+    s = compute_forces(c, 0, pairs, 1.0, ws, F, T);
+    omp_set_num_threads(before);
+    Eigen::Matrix<double, 6, Eigen::Dynamic> FT(6, m.n);
+    FT << F, T;
+    return FT;
+  };
+  ForceSummary s1, s2, s3;
+  const Eigen::Matrix<double, 6, Eigen::Dynamic> a = run(1, s1), b = run(2, s2), c = run(3, s3);
+  EXPECT_GT(s1.repulsion_energy, 0);
+  double scale = 0, d2 = 0, d3 = 0;
+  for (Eigen::Index k = 0; k < a.size(); ++k) {
+    scale = std::max(scale, std::abs(a.data()[k]));
+    d2 = std::max(d2, std::abs(a.data()[k] - b.data()[k]));
+    d3 = std::max(d3, std::abs(a.data()[k] - c.data()[k]));
+  }
+  EXPECT_GT(scale, 1e-2);
+  EXPECT_LT(d2, 1e-12 * scale);
+  EXPECT_LT(d3, 1e-12 * scale);
+  EXPECT_NEAR(s2.bond_energy.total(), s1.bond_energy.total(), 1e-12 * s1.bond_energy.total());
+  EXPECT_NEAR(s3.repulsion_energy, s1.repulsion_energy, 1e-12 * s1.repulsion_energy);
+}
+
+TEST(Dynamics, RejectsBondsOutOfOwnerOrder) {
+  Model m = small_model(8, 8, 2);
+  std::swap(m.bonds.front(), m.bonds.back());
+  DynamicsParams p;
+  p.dt = 0.01;
+  EXPECT_THROW({ Dynamics d(m, p); }, std::invalid_argument);
 }
 
 TEST(Dynamics, SameInputSameTrajectory) {
