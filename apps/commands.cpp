@@ -10,6 +10,7 @@
 #include <optional>
 #include <csignal>
 #include <filesystem>
+#include <utility>
 
 #include "apps/sheet_setup.hpp"
 #include "io/hash.hpp"
@@ -118,11 +119,11 @@ int run_lattice_in(const io::Scenario& s, const std::filesystem::path& dir, io::
   o.resume = resume;
   o.stop_flag = &g_stop_signal;
   try {
-    const meshing::Lattice lat = build_lattice(s, log);
+    meshing::Lattice lat = build_lattice(s, log);
     // Installed after meshing (gmsh may install handlers of its own); a signal before this
     // point ends the process before its first step, with nothing to save.
     const StopSignals stop;
-    const lattice::LatticeRunResult r = lattice::run_lattice(s, lat, dir, log, o);
+    const lattice::LatticeRunResult r = lattice::run_lattice(s, std::move(lat), dir, log, o);
     const auto& b = r.budget;
     j["sites"] = r.sites;
     j["bonds"] = r.bonds;
@@ -183,7 +184,7 @@ int cmd_mesh(const io::Scenario& s, const RunDirOptions& opt) {
   j["threads"] = omp_get_max_threads();
   try {
     if (!s.shell.enabled) {
-      const meshing::Lattice lat = build_lattice(s, log);
+      meshing::Lattice lat = build_lattice(s, log);
       const meshing::LatticeStats ls = meshing::lattice_stats(lat, s.sheet.thickness);
       log.info(meshing::format_stats(ls));
       io::Frame lf = lattice_reference_frame(s, lat);

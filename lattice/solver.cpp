@@ -123,60 +123,100 @@ std::string u_time(const io::Scenario& s) { return s.si_units ? "s" : "h/c"; }
 std::string u_force(const io::Scenario& s) { return s.si_units ? "N" : "E h^2"; }
 std::string u_energy(const io::Scenario& s) { return s.si_units ? "J" : "E h^3"; }
 
+// The frame of the current state. Every field is computed straight into the array the frame
+// keeps (no temporaries beside them): at the peak of a run the frame is the largest allocation
+// next to the model.
 io::Frame make_frame(const io::Scenario& s, const Model& m, double time) {
-  Eigen::Matrix2Xi B(2, static_cast<Eigen::Index>(m.bonds.size()));
-  for (std::size_t b = 0; b < m.bonds.size(); ++b) {
-    B(0, static_cast<Eigen::Index>(b)) = m.bonds[b].i;
-    B(1, static_cast<Eigen::Index>(b)) = m.bonds[b].j;
+  const std::size_t nb = m.bonds.size(), ns = static_cast<std::size_t>(m.n);
+  io::Frame f;
+  f.points = m.X;
+  f.cell_types.assign(nb, io::vtk_cell::line);
+  f.cell_offsets.resize(nb + 1);
+  f.connectivity.resize(2 * nb);
+  for (std::size_t b = 0; b <= nb; ++b) f.cell_offsets[b] = static_cast<std::int64_t>(2 * b);
+  for (std::size_t b = 0; b < nb; ++b) {
+    f.connectivity[2 * b] = m.bonds[b].i;
+    f.connectivity[2 * b + 1] = m.bonds[b].j;
   }
-  io::Frame f = io::points_and_lines(m.X, B);
   f.time = time;
   auto want = [&](const char* name) {
     return std::find(s.output.fields.begin(), s.output.fields.end(), name) != s.output.fields.end();
   };
+  auto field = [](const char* name, int components, std::size_t count, bool is_integer = false) {
+    io::Field x;
+    x.name = name;
+    x.components = components;
+    x.values.assign(static_cast<std::size_t>(components) * count, 0.0);
+    x.is_integer = is_integer;
+    return x;
+  };
+  auto vector_field = [&](const char* name, const Eigen::Matrix3Xd& v) {
+    io::Field x = field(name, 3, ns);
+    std::copy(v.data(), v.data() + 3 * ns, x.values.begin());
+    return x;
+  };
   const double h = m.material.h;
-  if (want("displacement")) f.add_point_vector("displacement", m.X - m.X_ref);
-  if (want("velocity")) f.add_point_vector("velocity", m.V);
-  if (want("reference_position")) f.add_point_vector("reference_position", m.X_ref);
+  if (want("displacement")) {
+    io::Field u = vector_field("displacement", m.X);
+    for (std::size_t k = 0; k < 3 * ns; ++k) u.values[k] -= m.X_ref.data()[k];
+    f.add_point_field(std::move(u));
+  }
+  if (want("velocity")) f.add_point_field(vector_field("velocity", m.V));
+  if (want("reference_position")) f.add_point_field(vector_field("reference_position", m.X_ref));
   const bool se = want("stretching_energy"), be = want("bending_energy"), ps = want("plastic_strain"),
              bs = want("bond_strain"), br = want("broken");
-  Eigen::VectorXd e_s = Eigen::VectorXd::Zero(m.n), e_b = Eigen::VectorXd::Zero(m.n), wp = Eigen::VectorXd::Zero(m.n);
-  Eigen::VectorXd strain(static_cast<Eigen::Index>(m.bonds.size()));
-  std::vector<int> broken(m.bonds.size());
-  Eigen::VectorXd btime(static_cast<Eigen::Index>(m.bonds.size()));
-  const Eigen::VectorXd& area = m.area;
-  for (std::size_t bi = 0; bi < m.bonds.size(); ++bi) {
+  io::Field e_s = field("stretching_energy_density", 1, se ? ns : 0),
+            e_b = field("bending_energy_density", 1, be ? ns : 0), ep = field("plastic_strain", 1, ps ? ns : 0);
+  io::Field strain = field("bond_strain", 1, bs ? nb : 0), broken = field("broken", 1, br ? nb : 0, true),
+            btime = field("break_time", 1, br ? nb : 0);
+  for (std::size_t bi = 0; bi < nb; ++bi) {
     const Bond& b = m.bonds[bi];
+    const auto i = static_cast<std::size_t>(b.i), j = static_cast<std::size_t>(b.j);
     const Eigen::Map<const Mat3> Ri(m.R.col(b.i).data()), Rj(m.R.col(b.j).data());
-    const BondStrain st = bond_strain(b, m.X.col(b.i), Ri, m.X.col(b.j), Rj);
-    strain[static_cast<Eigen::Index>(bi)] = st.eps_total;
-    broken[bi] = b.broken() ? b.mode : 0;
-    btime[static_cast<Eigen::Index>(bi)] = b.break_time;
-    wp[b.i] += 0.5 * b.plastic_work;
-    wp[b.j] += 0.5 * b.plastic_work;
-    if (b.broken()) continue;
+    if (bs) strain.values[bi] = bond_strain(b, m.X.col(b.i), Ri, m.X.col(b.j), Rj).eps_total;
+    if (br) {
+      broken.values[bi] = b.broken() ? b.mode : 0;
+      btime.values[bi] = b.break_time;
+    }
+    if (ps) {
+      ep.values[i] += 0.5 * b.plastic_work;
+      ep.values[j] += 0.5 * b.plastic_work;
+    }
+    if (b.broken() || !(se || be)) continue;
     const BondEnergy e = bond_energy(b, m.X.col(b.i), Ri, m.X.col(b.j), Rj);
-    e_s[b.i] += 0.5 * (e.axial + e.shear);
-    e_s[b.j] += 0.5 * (e.axial + e.shear);
-    e_b[b.i] += 0.5 * (e.bending + e.torsion);
-    e_b[b.j] += 0.5 * (e.bending + e.torsion);
+    if (se) {
+      e_s.values[i] += 0.5 * (e.axial + e.shear);
+      e_s.values[j] += 0.5 * (e.axial + e.shear);
+    }
+    if (be) {
+      e_b.values[i] += 0.5 * (e.bending + e.torsion);
+      e_b.values[j] += 0.5 * (e.bending + e.torsion);
+    }
   }
-  if (se) f.add_point_scalar("stretching_energy_density", e_s.cwiseQuotient(area));
-  if (be) f.add_point_scalar("bending_energy_density", e_b.cwiseQuotient(area));
+  const Eigen::VectorXd& area = m.area;
+  if (se) {
+    for (std::size_t k = 0; k < ns; ++k) e_s.values[k] /= area[static_cast<Eigen::Index>(k)];
+    f.add_point_field(std::move(e_s));
+  }
+  if (be) {
+    for (std::size_t k = 0; k < ns; ++k) e_b.values[k] /= area[static_cast<Eigen::Index>(k)];
+    f.add_point_field(std::move(e_b));
+  }
   if (ps) {
     // equivalent plastic strain: plastic work per volume over sigma_y
     const double sy = m.material.yield_strain * m.material.E;
-    Eigen::VectorXd ep = std::isfinite(sy) ? Eigen::VectorXd(wp.cwiseQuotient(area) / (sy * h))
-                                           : Eigen::VectorXd::Zero(m.n);
-    f.add_point_scalar("plastic_strain", ep);
+    for (std::size_t k = 0; k < ns; ++k)
+      ep.values[k] = std::isfinite(sy) ? ep.values[k] / area[static_cast<Eigen::Index>(k)] / (sy * h) : 0.0;
+    f.add_point_field(std::move(ep));
   }
-  if (bs) f.add_cell_scalar("bond_strain", strain);
+  if (bs) f.add_cell_field(std::move(strain));
   if (br) {
-    f.add_cell_int("broken", broken);
-    f.add_cell_scalar("break_time", btime);
+    f.add_cell_field(std::move(broken));
+    f.add_cell_field(std::move(btime));
   }
-  std::vector<int> fixed(m.fixed.begin(), m.fixed.end());
-  f.add_point_int("clamped", fixed);
+  io::Field fixed = field("clamped", 1, ns, true);
+  for (std::size_t k = 0; k < ns; ++k) fixed.values[k] = m.fixed[k];
+  f.add_point_field(std::move(fixed));
   f.add_string("units", io::units_banner(s));
   f.add_string("solver", "lattice");
   return f;
@@ -267,7 +307,7 @@ void apply_fault(const FaultInjection& f, Dynamics& dyn) {
 
 }  // namespace
 
-LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat, const fs::path& out_dir,
+LatticeRunResult run_lattice(const io::Scenario& s, meshing::Lattice lat, const fs::path& out_dir,
                              io::RunLog& log, const LatticeRunOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   FaultInjection fault = opt.fault;
@@ -275,6 +315,7 @@ LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
     if (const char* env = std::getenv("TEARLAB_TEST_FAULT"); env != nullptr && *env != '\0')
       fault = parse_fault_injection(env);
   Model m = model_from_scenario(s, lat);
+  lat = meshing::Lattice{};  // everything the run needs is in the model now
   DynamicsParams params = dynamics_from_scenario(s, m);
   if (fault.kind == FaultInjection::Kind::dt_scale) params.dt *= fault.dt_scale;
   Dynamics dyn(m, std::move(params));

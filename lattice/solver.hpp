@@ -123,7 +123,9 @@ DynamicsParams dynamics_from_scenario(const io::Scenario& s, const Model& m);
 /// BlowUpError (a std::runtime_error) on a blow-up, CheckpointError for a checkpoint that cannot
 /// be resumed.
 /// A run that completes removes its checkpoint file (nothing is left to resume).
-LatticeRunResult run_lattice(const io::Scenario& s, const meshing::Lattice& lat,
+/// `lat` is taken by value and released once the model is built (move it in: the model keeps all
+/// it needs, and the lattice of the paper's sheet is ~100 bytes per site).
+LatticeRunResult run_lattice(const io::Scenario& s, meshing::Lattice lat,
                              const std::filesystem::path& out_dir, io::RunLog& log,
                              const LatticeRunOptions& opt = {});
 
