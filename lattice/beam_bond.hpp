@@ -72,6 +72,9 @@ struct Bond {
   double break_time = -1;  ///< < 0 while intact
   std::int8_t mode = 0;    ///< 0 intact, 1 tensile, 2 shear (when broken)
   bool rotated = false;    ///< chord directors moved by plastic flow (else d_i = d_j = n0)
+  /// Mark of the bond journal (Dynamics::mark_bonds) the bond was last copied into; bookkeeping
+  /// of the run, not of the bond law (not in checkpoints).
+  std::uint32_t journal_mark = 0;
   bool broken() const { return mode != 0; }
 };
 
@@ -124,6 +127,13 @@ struct BondUpdate {
 /// is marked (mode, break_time) and carries no load.
 inline BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const Vec3& x_i, const Mat3& R_i,
                        const Vec3& x_j, const Mat3& R_j);
+
+/// As above; `before_change()` is called once, just before the bond's state is first changed
+/// (fracture or plastic flow), and not at all in an elastic update (the bond journal of
+/// compute_forces uses it to copy the bond as it was).
+template <class BeforeChange>
+inline BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const Vec3& x_i, const Mat3& R_i,
+                              const Vec3& x_j, const Mat3& R_j, BeforeChange&& before_change);
 
 }  // namespace tearlab::lattice
 

@@ -89,6 +89,12 @@ inline BondLoad bond_load(const Bond& b, const Vec3& xi, const Mat3& Ri, const V
 
 inline BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const Vec3& xi, const Mat3& Ri,
                        const Vec3& xj, const Mat3& Rj) {
+  return bond_update(b, lim, time, xi, Ri, xj, Rj, [] {});
+}
+
+template <class BeforeChange>
+inline BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const Vec3& xi, const Mat3& Ri,
+                              const Vec3& xj, const Mat3& Rj, BeforeChange&& before_change) {
   BondUpdate u;
   detail::Kin k = detail::kinematics(b, xi, Ri, xj, Rj);
 
@@ -98,6 +104,7 @@ inline BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const
   // has rotated the chord directors)
   const double shear_total = b.rotated ? (0.5 * (Ri * b.n0 + Rj * b.n0)).cross(k.n).norm() : k.s.norm();
   if (eps_total > lim.fracture_strain || shear_total > lim.fracture_strain) {
+    before_change();
     u.fracture_energy = detail::energy_of(b, k).total();
     b.mode = eps_total > lim.fracture_strain ? 1 : 2;
     b.break_time = time;
@@ -115,6 +122,7 @@ inline BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const
   const bool yields = std::abs(eps_el) > ey || k.s.squaredNorm() > ey * ey ||
                       b.k_b * b.k_b * k.b.squaredNorm() > b.M_p * b.M_p || b.k_t * std::abs(k.t) > b.M_p;
   if (yields) {
+    before_change();
     const double e_before = detail::energy_of(b, k).total();
     bool flowed = false;
     const double eps = (k.L - b.L0) / b.L0;

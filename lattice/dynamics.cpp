@@ -50,6 +50,28 @@ Dynamics::Dynamics(Model& m, DynamicsParams p)
   initial_ = budget().stored();
 }
 
+void Dynamics::mark_bonds() {
+  if (++ws_.journal_mark == 0) {  // wrapped after 2^32 marks: no bond may carry the new mark
+    for (Bond& b : m_.bonds) b.journal_mark = 0;
+    ws_.journal_mark = 1;
+  }
+  for (auto& j : ws_.journal) j.clear();
+}
+
+void Dynamics::undo_bonds() {
+  for (auto& j : ws_.journal) {
+    for (const ForceWorkspace::JournalEntry& e : j) m_.bonds[static_cast<std::size_t>(e.bond)] = e.before;
+    j.clear();
+  }
+  ws_.journal_mark = 0;
+}
+
+std::size_t Dynamics::journaled_bonds() const {
+  std::size_t n = 0;
+  for (const auto& j : ws_.journal) n += j.size();
+  return n;
+}
+
 void Dynamics::evaluate_forces() {
   verlet_.update(m_.X, &excl_);
   last_ = compute_forces(m_, t_, verlet_.pairs(), p_.k_rep, ws_, F_, T_);

@@ -107,6 +107,17 @@ class Dynamics {
   std::int64_t neighbour_rebuilds() const { return verlet_.rebuilds(); }
   const Eigen::Matrix3Xd& forces() const { return F_; }
 
+  /// Bond journal, for going back to an earlier state of the bonds without a copy of them all:
+  /// mark_bonds() starts a new journal at the current state; from then on every bond that fracture
+  /// or plastic flow changes is copied, as it was at the mark, before its first change (memory:
+  /// ~210 bytes per changed bond). undo_bonds() puts the copies back, so that Model::bonds are as
+  /// at the last mark (the rest of the state, e.g. the exclusion list and broken_count(), is not
+  /// undone: for writing that state, at the end of a run), and ends the journal.
+  void mark_bonds();
+  void undo_bonds();
+  /// Bonds copied since the last mark.
+  std::size_t journaled_bonds() const;
+
   /// The state at the current step boundary (a copy; see DynamicsState).
   DynamicsState state() const;
   /// Continues from `s`. The Model's own state (X, V, W, Q, fixed, bonds, reduced_range) is not

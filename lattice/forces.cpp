@@ -29,6 +29,8 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
                             double k_rep, ForceWorkspace& ws, Eigen::Matrix3Xd& F, Eigen::Matrix3Xd& T) {
   const int nt = omp_get_max_threads();
   if (static_cast<int>(ws.remote.size()) < nt) ws.remote.resize(static_cast<std::size_t>(nt));
+  if (static_cast<int>(ws.journal.size()) < nt) ws.journal.resize(static_cast<std::size_t>(nt));
+  const std::uint32_t mark = ws.journal_mark;
   F.resize(3, m.n);  // no-ops at the right size
   T.resize(3, m.n);
   std::vector<ForceSummary> part(static_cast<std::size_t>(nt));
@@ -46,6 +48,7 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
     ForceSummary& s = part[static_cast<std::size_t>(t)];
     std::vector<Remote>& remote = ws.remote[static_cast<std::size_t>(t)];
     remote.clear();
+    std::vector<ForceWorkspace::JournalEntry>& journal = ws.journal[static_cast<std::size_t>(t)];
     std::size_t s0, s1;
     chunk(static_cast<std::size_t>(m.n), t, team, s0, s1);
     const int own_end = static_cast<int>(s1);
@@ -62,7 +65,13 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
     for (std::size_t bi = b0; bi < b1; ++bi) {
       Bond& b = m.bonds[bi];
       if (b.broken()) continue;
-      const BondUpdate u = bond_update(b, m.limits, time, m.X.col(b.i), rot_of(m, b.i), m.X.col(b.j), rot_of(m, b.j));
+      const BondUpdate u = bond_update(b, m.limits, time, m.X.col(b.i), rot_of(m, b.i), m.X.col(b.j), rot_of(m, b.j),
+                                       [&] {
+                                         if (mark != 0 && b.journal_mark != mark) {
+                                           journal.push_back({static_cast<int>(bi), b});
+                                           b.journal_mark = mark;
+                                         }
+                                       });
       if (u.broke) {
         s.fracture_energy += u.fracture_energy;
         s.broken.push_back(static_cast<int>(bi));

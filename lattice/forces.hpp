@@ -45,6 +45,15 @@ struct ForceWorkspace {
     Eigen::Vector3d f, tau;
   };
   std::vector<std::vector<RemoteLoad>> remote;  // per thread, kept between calls
+  /// Bond journal (Dynamics::mark_bonds): while `journal_mark` != 0, a bond whose
+  /// Bond::journal_mark differs from it is copied here, as it was, just before fracture or plastic
+  /// flow first changes it, and takes the mark. Per thread, in bond order within each thread.
+  struct JournalEntry {
+    int bond = 0;
+    Bond before;
+  };
+  std::uint32_t journal_mark = 0;
+  std::vector<std::vector<JournalEntry>> journal;
 };
 
 /// True when `bonds` is sorted by its first site (as build_model() makes it) with i < j for every

@@ -235,44 +235,32 @@ void remove_last_good_frames(const fs::path& frames_dir) {
 }
 
 // The state of the last check that passed, enough to write its frame (make_frame) once a later
-// check fails: the sites' X, V, W, Q (104 bytes per site) and, when the material can yield, a
-// copy of the bonds (plastic flow moves their rest state; ~210 bytes per bond). Without
-// plasticity the bonds change only by breaking, which does not touch their rest state: the
-// bonds of the last good state are then the current ones with the breaks after it undone.
+// check fails: the sites' X, V, Q (80 bytes per site; W is not in a frame) and the bonds through
+// the dynamics' bond journal (Dynamics::mark_bonds: only the bonds that broke or flowed since the
+// check are copied, as they were).
 struct LastGoodState {
   std::int64_t step = -1;
   double time = 0;
-  Eigen::Matrix3Xd X, V, W;
+  Eigen::Matrix3Xd X, V;
   Eigen::Matrix4Xd Q;
-  std::vector<Bond> bonds;
-  bool copy_bonds = false;
 
-  explicit LastGoodState(const Model& m) : copy_bonds(std::isfinite(m.limits.yield_strain)) {}
-  void capture(const Model& m, std::int64_t at_step, double at_time) {
+  void capture(Dynamics& dyn, std::int64_t at_step, double at_time) {
+    const Model& m = dyn.model();
     step = at_step;
     time = at_time;
     X = m.X;
     V = m.V;
-    W = m.W;
     Q = m.Q;
-    if (copy_bonds) bonds = m.bonds;
+    dyn.mark_bonds();
   }
-  // Puts the captured state back into `m` (the run is over when this is called).
-  void restore_into(Model& m) const {
+  // Puts the captured state back into the model of `dyn` (the run is over when this is called).
+  void restore_into(Dynamics& dyn) const {
+    Model& m = dyn.model();
     m.X = X;
     m.V = V;
-    m.W = W;
     m.Q = Q;
     update_rotation_cache(m);
-    if (copy_bonds) {
-      m.bonds = bonds;
-    } else {
-      for (Bond& b : m.bonds)
-        if (b.broken() && b.break_time > time) {
-          b.mode = 0;
-          b.break_time = -1;
-        }
-    }
+    dyn.undo_bonds();
   }
 };
 
@@ -403,7 +391,7 @@ LatticeRunResult run_lattice(const io::Scenario& s, meshing::Lattice lat, const 
   limits.energy_unit = ue;
   limits.time_unit = ut;
   BlowUpGuard guard(limits);
-  LastGoodState last_good(m);
+  LastGoodState last_good;
   std::int64_t checked_step = -1;
   bool fault_pending = fault.kind == FaultInjection::Kind::energy || fault.kind == FaultInjection::Kind::nan_velocity;
   auto fail = [&](const BlowUp& bad) {
@@ -413,7 +401,7 @@ LatticeRunResult run_lattice(const io::Scenario& s, meshing::Lattice lat, const 
     if (last_good.step >= 0) {
       const fs::path f = series.frames_dir() / fmt::format("last_good_{:06d}.vtu", guard.last_good_step());
       try {
-        last_good.restore_into(m);
+        last_good.restore_into(dyn);
         io::write_vtu(f, make_frame(s, m, last_good.time));
         frame = f;
         where = fmt::format("; last good state (step {}, t = {:.6g} {}) written to {}", guard.last_good_step(),
@@ -441,7 +429,7 @@ LatticeRunResult run_lattice(const io::Scenario& s, meshing::Lattice lat, const 
     checked_budget = dyn.budget();
     if (const std::optional<BlowUp> bad = guard.check(dyn, checked_budget)) fail(*bad);
     checked_step = dyn.steps();
-    last_good.capture(m, dyn.steps(), dyn.time());
+    last_good.capture(dyn, dyn.steps(), dyn.time());
     guard_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
     return checked_budget;
   };

@@ -12,9 +12,8 @@
 // checkpoint the state is checked for non-finite values, an energy jump (mechanical energy rising
 // by more than the tool and external forces put in, plus a tolerance) and a runaway displacement.
 // The state of the last check that passed is kept in memory (positions, velocities and
-// rotations: 104 bytes per site, a copy at each check; with a finite yield strain also the bonds,
-// ~210 bytes per bond, since plastic flow changes them; without, the bonds of that state are the
-// current ones with the later breaks undone). When a check fails, the frame of that state is
+// rotations: 80 bytes per site, a copy at each check; the bonds through the bond journal of the
+// dynamics, Dynamics::mark_bonds: a copy of each bond that broke or flowed since). When a check fails, the frame of that state is
 // written to OUT/frames/last_good_<step, 6 digits>.vtu, beside the series (not listed in
 // series.pvd), the log says where, and run_lattice throws BlowUpError, whose one-line message
 // names the step, the quantity, its value, the site with its position and the last good frame.

@@ -175,6 +175,44 @@ TEST(Dynamics, RejectsBondsOutOfOwnerOrder) {
   EXPECT_THROW({ Dynamics d(m, p); }, std::invalid_argument);
 }
 
+// The bond journal (Dynamics::mark_bonds / undo_bonds) takes the bonds back to the mark after
+// plastic flow and fracture, and copies nothing while the bonds stay elastic.
+TEST(Dynamics, BondJournalUndoesFlowAndFracture) {
+  Model m = small_model(16, 12, 4, 0.01);
+  m.limits.fracture_strain = 0.06;
+  std::mt19937_64 g(5);
+  std::normal_distribution<double> N(0, 1);
+  DynamicsParams p;
+  p.k_rep = 1;
+  p.dt = 0.3 * critical_time_step(m, 6 * p.k_rep);
+  Dynamics d(m, p);
+  d.mark_bonds();
+  for (int s = 0; s < 20; ++s) d.step();
+  EXPECT_EQ(d.journaled_bonds(), 0u) << "a sheet at rest changes no bond";
+  d.mark_bonds();
+  const std::vector<Bond> at_mark = m.bonds;
+  for (int k = 0; k < m.n; ++k) m.V.col(k) += 0.3 * Vec3(N(g), N(g), N(g));  // a violent kick
+  for (int s = 0; s < 40; ++s) d.step();
+  std::size_t broken = 0, flowed = 0;
+  for (std::size_t b = 0; b < m.bonds.size(); ++b) {
+    broken += m.bonds[b].broken() && !at_mark[b].broken();
+    flowed += m.bonds[b].L0 != at_mark[b].L0 || m.bonds[b].d_i != at_mark[b].d_i;
+  }
+  EXPECT_GT(broken, 5u);
+  EXPECT_GT(flowed, 5u);
+  EXPECT_LE(d.journaled_bonds(), m.bonds.size());
+  EXPECT_GE(d.journaled_bonds(), flowed);
+  d.undo_bonds();
+  for (std::size_t b = 0; b < m.bonds.size(); ++b) {
+    const Bond &x = m.bonds[b], &y = at_mark[b];
+    ASSERT_TRUE(x.L0 == y.L0 && x.d_i == y.d_i && x.d_j == y.d_j && x.e_i == y.e_i && x.e_j == y.e_j &&
+                x.mode == y.mode && x.break_time == y.break_time && x.plastic_work == y.plastic_work &&
+                x.rotated == y.rotated)
+        << "bond " << b;
+  }
+  EXPECT_EQ(d.journaled_bonds(), 0u);
+}
+
 TEST(Dynamics, SameInputSameTrajectory) {
   auto run = [] {
     Model m = small_model(15, 15, 4);
