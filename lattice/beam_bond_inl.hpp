@@ -11,6 +11,12 @@ namespace tearlab::lattice {
 
 namespace detail {
 
+#if defined(__GNUC__)
+#define TEARLAB_HOT_INLINE inline __attribute__((always_inline))
+#else
+#define TEARLAB_HOT_INLINE inline
+#endif
+
 // Rotates v by angle `ang` about the unit axis u (Rodrigues).
 inline Vec3 rotate(const Vec3& v, const Vec3& u, double ang) {
   const double c = std::cos(ang), s = std::sin(ang);
@@ -22,7 +28,7 @@ struct Kin {
   double L, t;
 };
 
-inline Kin kinematics(const Bond& b, const Vec3& xi, const Mat3& Ri, const Vec3& xj, const Mat3& Rj) {
+TEARLAB_HOT_INLINE Kin kinematics(const Bond& b, const Vec3& xi, const Mat3& Ri, const Vec3& xj, const Mat3& Rj) {
   Kin k;
   k.r = xj - xi;
   k.L = k.r.norm();
@@ -39,7 +45,7 @@ inline Kin kinematics(const Bond& b, const Vec3& xi, const Mat3& Ri, const Vec3&
   return k;
 }
 
-inline BondEnergy energy_of(const Bond& b, const Kin& k) {
+TEARLAB_HOT_INLINE BondEnergy energy_of(const Bond& b, const Kin& k) {
   BondEnergy e;
   const double dl = k.L - b.L0;
   e.axial = 0.5 * b.k_n * dl * dl;
@@ -49,7 +55,7 @@ inline BondEnergy energy_of(const Bond& b, const Kin& k) {
   return e;
 }
 
-inline BondLoad load_of(const Bond& b, const Kin& k) {
+TEARLAB_HOT_INLINE BondLoad load_of(const Bond& b, const Kin& k) {
   BondLoad l;
   const double ks2 = b.k_s * b.L0 * b.L0;
   // dU/dn (unprojected), then g = k_n (L - L0) n + P dU/dn / L with P = I - n n^T.
@@ -93,7 +99,7 @@ inline BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const
 }
 
 template <class BeforeChange>
-inline BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const Vec3& xi, const Mat3& Ri,
+TEARLAB_HOT_INLINE BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const Vec3& xi, const Mat3& Ri,
                               const Vec3& xj, const Mat3& Rj, BeforeChange&& before_change) {
   BondUpdate u;
   detail::Kin k = detail::kinematics(b, xi, Ri, xj, Rj);
