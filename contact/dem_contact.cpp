@@ -102,8 +102,24 @@ long apply_tool_contact(const Tool& tool, double t, double dt, const Eigen::Matr
 #pragma omp parallel for schedule(static) if (nblocks > 1)
   for (Eigen::Index b = 0; b < nblocks; ++b) {
     Partial& acc = part[static_cast<std::size_t>(b)];
-    const Eigen::Index j1 = std::min(n, (b + 1) * kBlock);
-    for (Eigen::Index j = b * kBlock; j < j1; ++j) {
+    const Eigen::Index j0 = b * kBlock, j1 = std::min(n, (b + 1) * kBlock);
+    // Cull a block that is far from the tool: phi is an exact distance (1-Lipschitz,
+    // contact/sdf.hpp), so phi(x) >= phi(c) - |x - c| >= phi(c) - half-diagonal of the block's box
+    // around its centre c. A block without history whose bound clears the radius (with a margin
+    // for rounding) has no contact: the loop below would skip each of its points.
+    Eigen::Vector3d lo = X.col(j0), hi = X.col(j0);
+    bool history_in_block = false;
+    for (Eigen::Index j = j0; j < j1; ++j) {
+      lo = lo.cwiseMin(X.col(j));
+      hi = hi.cwiseMax(X.col(j));
+      history_in_block = history_in_block || history.col(j).squaredNorm() != 0.0;
+    }
+    if (!history_in_block) {
+      const Eigen::Vector3d c = 0.5 * (lo + hi);
+      const double bound = tool.eval_at(c, p).phi - 0.5 * (hi - lo).norm();
+      if (bound > radius + 1e-9 * (1.0 + std::abs(bound))) continue;
+    }
+    for (Eigen::Index j = j0; j < j1; ++j) {
       const Eigen::Vector3d x = X.col(j);
       const SdfEval e = tool.eval_at(x, p);
       Eigen::Vector3d xi = history.col(j);

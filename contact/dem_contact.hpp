@@ -110,7 +110,8 @@ struct ToolReaction {
 ///   history:  3 x N tangential histories (in/out; resized and zeroed if its size differs);
 ///   F:        3 x N forces, the contact forces are ADDED;
 ///   reaction: begin_step() is called, every contact is added, then end_step(v_tool(t), dt).
-/// The tool is evaluated at p(t) with surface velocity v(t). Runs with OpenMP over fixed
+/// The tool is evaluated at p(t) with surface velocity v(t); blocks of points that are provably
+/// farther than `radius` from it and carry no history are skipped. Runs with OpenMP over fixed
 /// blocks of points and sums the reaction block by block in block order, so the result does
 /// not depend on the number of threads. Returns reaction.contacts.
 long apply_tool_contact(const Tool& tool, double t, double dt, const Eigen::Matrix3Xd& X,

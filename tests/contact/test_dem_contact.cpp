@@ -278,6 +278,56 @@ TEST(DemTool, ReactionIsMinusSumOfPointForcesAndWorkIsIntegrated) {
 #endif
 }
 
+// Blocks of points far from the tool are skipped (apply_tool_contact culls them with the SDF's
+// distance bound); forces and histories are those of the plain loop over every point, also for a
+// far point that still carries a history (it must be released).
+TEST(DemTool, CullingFarBlocksChangesNothing) {
+  ToolSpec ts;
+  ts.shape = "cylinder";
+  ts.diameter = 10.0;
+  ts.height = 6.0;
+  ts.direction = {1.0, 0.0, 0.0};
+  ts.speed = 0.1;
+  ts.start = {0.0, 0.0, 0.0};
+  const Tool tool = make_tool(ts);
+  DemContactParams p;
+  p.kn = 50.0;
+  p.gamma_n = 1.0;
+  p.kt = 40.0;
+  p.mu = 0.25;
+  const int n = 5 * 4096;  // five blocks along a strip; the tool near the second one
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> uy(-3.0, 3.0), uz(-0.5, 0.5), uv(-0.2, 0.2);
+  Eigen::Matrix3Xd X(3, n), V(3, n);
+  for (int j = 0; j < n; ++j) {
+    X.col(j) = Eigen::Vector3d(-30.0 + 120.0 * j / n, uy(rng), uz(rng));  // ordered along x
+    V.col(j) = Eigen::Vector3d(uv(rng), uv(rng), uv(rng));
+  }
+  const double dt = 0.05, r = 0.5, t = 0.0;
+  Eigen::Matrix3Xd H = Eigen::Matrix3Xd::Zero(3, n), F = Eigen::Matrix3Xd::Zero(3, n);
+  H.col(n - 10) = Eigen::Vector3d(0.01, 0.0, 0.0);  // far, with a history
+  Eigen::Matrix3Xd Hr = H, Fr = F;
+  ToolReaction reaction;
+  const long nc = apply_tool_contact(tool, t, dt, X, V, r, p, H, F, reaction);
+  long nr = 0;
+  const Eigen::Vector3d pos = tool.position(t), vt = tool.velocity(t);
+  for (int j = 0; j < n; ++j) {
+    const SdfEval e = tool.eval_at(X.col(j), pos);
+    Eigen::Vector3d xi = Hr.col(j);
+    if (!(e.phi < r) && xi.squaredNorm() == 0.0) continue;
+    const DemContactResult c = dem_contact_force(e, r, V.col(j) - vt, dt, p, xi);
+    Hr.col(j) = xi;
+    if (!c.in_contact) continue;
+    Fr.col(j) += c.force;
+    ++nr;
+  }
+  EXPECT_GT(nc, 100);
+  EXPECT_EQ(nc, nr);
+  EXPECT_EQ(F, Fr);
+  EXPECT_EQ(H, Hr);
+  EXPECT_EQ(H.col(n - 10).squaredNorm(), 0.0);
+}
+
 // The substrate does no work, but the friction it exerts dissipates energy, mu N per unit slip.
 TEST(DemTool, SubstrateBooksFrictionButNoWork) {
   const Tool substrate = make_substrate(0.0);
