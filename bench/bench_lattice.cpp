@@ -99,7 +99,7 @@ void BM_BroadPhaseRebuild(benchmark::State& st) {
   omp_set_num_threads(static_cast<int>(st.range(0)));
   const Model m = deformed_model();
   std::vector<contact::IndexPair> bonds;
-  for (const Bond& b : m.bonds) bonds.push_back({b.i, b.j});
+  for (const BondRecord& b : m.bonds) bonds.push_back({b.i, b.j});
   const auto excl = contact::ExclusionList::from_pairs(m.n, bonds);
   contact::VerletList v(1.0, 0.3);
   for (auto _ : st) {

@@ -58,7 +58,8 @@ namespace tearlab::lattice {
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 
-/// Rest state and constants of one bond. Directors in the body frames of the ends.
+/// Rest state and constants of one bond. Directors in the body frames of the ends. (The bond law's
+/// whole view of a bond; the model stores bonds more compactly: BondRecord, lattice/model.hpp.)
 struct Bond {
   std::int32_t i = 0, j = 0;
   double L0 = 1;       ///< current rest length (plastic)
@@ -72,9 +73,6 @@ struct Bond {
   double break_time = -1;  ///< < 0 while intact
   std::int8_t mode = 0;    ///< 0 intact, 1 tensile, 2 shear (when broken)
   bool rotated = false;    ///< chord directors moved by plastic flow (else d_i = d_j = n0)
-  /// Mark of the bond journal (Dynamics::mark_bonds) the bond was last copied into; bookkeeping
-  /// of the run, not of the bond law (not in checkpoints).
-  std::uint32_t journal_mark = 0;
   bool broken() const { return mode != 0; }
 };
 

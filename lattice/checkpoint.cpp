@@ -136,7 +136,8 @@ void write_payload(Writer& w, const Dynamics& dyn, const RunLoopState& loop) {
   w.u64(m.fixed.size());
   w.bytes(m.fixed.data(), m.fixed.size());
   w.u64(m.bonds.size());
-  for (const Bond& b : m.bonds) {
+  for (const BondRecord& r : m.bonds) {
+    const Bond b = m.bond(r);  // the format holds every bond's directors (and n0)
     w.pod(b.i);
     w.pod(b.j);
     for (double x : {b.L0, b.L0_ref, b.k_n, b.k_s, b.k_b, b.k_t, b.M_p}) w.f64(x);
@@ -358,6 +359,7 @@ constexpr std::size_t kBondBytes = 2 * 4 + 7 * 8 + 15 * 8 + 2 * 8 + 1 + 1;
 // Tripwires: a field added to these structs must be added to the checkpoint (write_payload,
 // load_checkpoint) with a new kCheckpointVersion, then the sizes here updated.
 static_assert(sizeof(Bond) == 208, "Bond changed: update the lattice checkpoint format");
+static_assert(sizeof(BondRecord) == 120, "BondRecord changed: update the lattice checkpoint format");
 static_assert(sizeof(contact::ToolReaction) == 64, "ToolReaction changed: update the lattice checkpoint format");
 static_assert(sizeof(BreakEvent) == 24, "BreakEvent changed: update the lattice checkpoint format");
 
@@ -381,7 +383,8 @@ std::uint64_t reference_fingerprint(const Model& m) {
   f.add(m.mass.data(), static_cast<std::size_t>(m.mass.size()) * sizeof(double));
   f.add(m.inertia.data(), static_cast<std::size_t>(m.inertia.size()) * sizeof(double));
   f.add(m.fixed.data(), m.fixed.size());
-  for (const Bond& b : m.bonds) {
+  for (const BondRecord& r : m.bonds) {
+    const Bond b = m.bond(r);
     f.add_pod(b.i);
     f.add_pod(b.j);
     for (double x : {b.L0_ref, b.k_n, b.k_s, b.k_b, b.k_t, b.M_p}) f.add_pod(x);
@@ -578,7 +581,13 @@ CheckpointInfo load_checkpoint(const fs::path& path, std::uint64_t scenario_hash
   m.W = std::move(md.W);
   m.Q = std::move(md.Q);
   m.fixed = std::move(md.fixed);
-  m.bonds = std::move(md.bonds);
+  m.bond_frames.clear();
+  for (std::size_t b = 0; b < md.bonds.size(); ++b) {
+    BondRecord& rec = m.bonds[b];  // i, j and the constants are the model's (checked by the fingerprint)
+    rec.frame = -1;
+    rec.journal_mark = 0;
+    m.store_bond(rec, md.bonds[b]);
+  }
   m.reduced_range.clear();
   m.reduced_range.reserve(md.reduced_range.size());
   for (const auto& [k, v] : md.reduced_range) m.reduced_range.emplace(k, v);

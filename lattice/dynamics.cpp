@@ -13,7 +13,7 @@ namespace {
 std::vector<contact::IndexPair> intact_bond_pairs(const Model& m) {
   std::vector<contact::IndexPair> p;
   p.reserve(m.bonds.size());
-  for (const Bond& b : m.bonds)
+  for (const BondRecord& b : m.bonds)
     if (!b.broken()) p.push_back({std::min(b.i, b.j), std::max(b.i, b.j)});
   return p;
 }
@@ -52,7 +52,7 @@ Dynamics::Dynamics(Model& m, DynamicsParams p)
 
 void Dynamics::mark_bonds() {
   if (++ws_.journal_mark == 0) {  // wrapped after 2^32 marks: no bond may carry the new mark
-    for (Bond& b : m_.bonds) b.journal_mark = 0;
+    for (BondRecord& b : m_.bonds) b.journal_mark = 0;
     ws_.journal_mark = 1;
   }
   for (auto& j : ws_.journal) j.clear();
@@ -60,7 +60,10 @@ void Dynamics::mark_bonds() {
 
 void Dynamics::undo_bonds() {
   for (auto& j : ws_.journal) {
-    for (const ForceWorkspace::JournalEntry& e : j) m_.bonds[static_cast<std::size_t>(e.bond)] = e.before;
+    for (const ForceWorkspace::JournalEntry& e : j) {
+      m_.bonds[static_cast<std::size_t>(e.bond)] = e.before;  // a BondFrame appended since stays unused
+      if (e.before.frame >= 0) m_.bond_frames[static_cast<std::size_t>(e.before.frame)] = e.frame_before;
+    }
     j.clear();
   }
   ws_.journal_mark = 0;
@@ -78,7 +81,7 @@ void Dynamics::evaluate_forces() {
   plastic_ += last_.plastic_work;
   fracture_ += last_.fracture_energy;
   for (int b : last_.broken) {
-    const Bond& bd = m_.bonds[static_cast<std::size_t>(b)];
+    const BondRecord& bd = m_.bonds[static_cast<std::size_t>(b)];
     excl_.remove(bd.i, bd.j);
     const double r = (m_.X.col(bd.i) - m_.X.col(bd.j)).norm();
     if (r < std::min(m_.material.h, (m_.X_ref.col(bd.i) - m_.X_ref.col(bd.j)).norm()))

@@ -10,6 +10,30 @@ namespace tearlab::lattice {
 namespace {
 inline Eigen::Map<const Mat3> rot_of(const Model& m, int k) { return Eigen::Map<const Mat3>(m.R.col(k).data()); }
 
+#if defined(__GNUC__)
+#define TEARLAB_COLD __attribute__((noinline, cold))
+#else
+#define TEARLAB_COLD
+#endif
+
+// The rare paths of the bond loop, kept out of it (register pressure of the hot path).
+TEARLAB_COLD void journal_bond(std::vector<ForceWorkspace::JournalEntry>& journal, const Model& m, std::size_t bi,
+                               BondRecord& rec, std::uint32_t mark) {
+  journal.push_back({static_cast<int>(bi), rec,
+                     rec.frame >= 0 ? m.bond_frames[static_cast<std::size_t>(rec.frame)] : BondFrame{}});
+  rec.journal_mark = mark;
+}
+
+TEARLAB_COLD void write_back(Model& m, std::vector<ForceWorkspace::NewFrame>& new_frames, std::size_t bi,
+                             BondRecord& rec, Bond& b, double plastic_work) {
+  b.plastic_work += plastic_work;
+  Model::store_state(rec, b);
+  if (rec.frame >= 0)
+    m.bond_frames[static_cast<std::size_t>(rec.frame)] = {b.d_i, b.d_j, b.e_i, b.e_j};
+  else if (!Model::reference_directors(b))
+    new_frames.push_back({bi, {b.d_i, b.d_j, b.e_i, b.e_j}});
+}
+
 // [begin, end) of chunk t of n items split into T chunks.
 inline void chunk(std::size_t n, int t, int T, std::size_t& b, std::size_t& e) {
   b = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(T);
@@ -17,7 +41,7 @@ inline void chunk(std::size_t n, int t, int T, std::size_t& b, std::size_t& e) {
 }
 }  // namespace
 
-bool bonds_in_owner_order(const std::vector<Bond>& bonds) {
+bool bonds_in_owner_order(const std::vector<BondRecord>& bonds) {
   for (std::size_t b = 0; b < bonds.size(); ++b) {
     if (bonds[b].i >= bonds[b].j) return false;
     if (b > 0 && bonds[b].i < bonds[b - 1].i) return false;
@@ -30,6 +54,7 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
   const int nt = omp_get_max_threads();
   if (static_cast<int>(ws.remote.size()) < nt) ws.remote.resize(static_cast<std::size_t>(nt));
   if (static_cast<int>(ws.journal.size()) < nt) ws.journal.resize(static_cast<std::size_t>(nt));
+  if (static_cast<int>(ws.new_frames.size()) < nt) ws.new_frames.resize(static_cast<std::size_t>(nt));
   const std::uint32_t mark = ws.journal_mark;
   F.resize(3, m.n);  // no-ops at the right size
   T.resize(3, m.n);
@@ -49,6 +74,8 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
     std::vector<Remote>& remote = ws.remote[static_cast<std::size_t>(t)];
     remote.clear();
     std::vector<ForceWorkspace::JournalEntry>& journal = ws.journal[static_cast<std::size_t>(t)];
+    std::vector<ForceWorkspace::NewFrame>& new_frames = ws.new_frames[static_cast<std::size_t>(t)];
+    new_frames.clear();
     std::size_t s0, s1;
     chunk(static_cast<std::size_t>(m.n), t, team, s0, s1);
     const int own_end = static_cast<int>(s1);
@@ -58,29 +85,29 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
     const auto first_bond = [&](std::size_t site) {
       return static_cast<std::size_t>(
           std::partition_point(m.bonds.begin(), m.bonds.end(),
-                               [site](const Bond& b) { return static_cast<std::size_t>(b.i) < site; }) -
+                               [site](const BondRecord& b) { return static_cast<std::size_t>(b.i) < site; }) -
           m.bonds.begin());
     };
     const std::size_t b0 = first_bond(s0), b1 = first_bond(s1);
     for (std::size_t bi = b0; bi < b1; ++bi) {
-      Bond& b = m.bonds[bi];
-      if (b.broken()) continue;
+      BondRecord& rec = m.bonds[bi];
+      if (rec.broken()) continue;
+      Bond b = m.bond(rec);
+      bool changed = false;
       const BondUpdate u = bond_update(b, m.limits, time, m.X.col(b.i), rot_of(m, b.i), m.X.col(b.j), rot_of(m, b.j),
                                        [&] {
-                                         if (mark != 0 && b.journal_mark != mark) {
-                                           journal.push_back({static_cast<int>(bi), b});
-                                           b.journal_mark = mark;
-                                         }
+                                         changed = true;
+                                         if (mark != 0 && rec.journal_mark != mark)
+                                           journal_bond(journal, m, bi, rec, mark);
                                        });
+      // written back only when changed: an elastic step leaves the record untouched
+      if (changed) write_back(m, new_frames, bi, rec, b, u.plastic_work);
       if (u.broke) {
         s.fracture_energy += u.fracture_energy;
         s.broken.push_back(static_cast<int>(bi));
         continue;
       }
-      if (u.plastic_work != 0) {  // written only when it changes: an elastic step leaves the bond untouched
-        s.plastic_work += u.plastic_work;
-        b.plastic_work += u.plastic_work;
-      }
+      s.plastic_work += u.plastic_work;
       s.bond_energy.axial += u.energy.axial;
       s.bond_energy.shear += u.energy.shear;
       s.bond_energy.bending += u.energy.bending;
@@ -131,6 +158,13 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
         }
   }
 
+  // directors that left the reference this evaluation get their BondFrame (serial: appends)
+  for (int t = 0; t < team; ++t)
+    for (const ForceWorkspace::NewFrame& f : ws.new_frames[static_cast<std::size_t>(t)]) {
+      m.bonds[f.bond].frame = static_cast<std::int32_t>(m.bond_frames.size());
+      m.bond_frames.push_back(f.frame);
+    }
+
   ForceSummary out;
   part.resize(static_cast<std::size_t>(team));
   for (const ForceSummary& s : part) {
@@ -148,8 +182,9 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
 
 BondEnergy total_bond_energy(const Model& m) {
   BondEnergy e;
-  for (const Bond& b : m.bonds) {
-    if (b.broken()) continue;
+  for (const BondRecord& r : m.bonds) {
+    if (r.broken()) continue;
+    const Bond b = m.bond(r);
     const BondEnergy x = bond_energy(b, m.X.col(b.i), rot_of(m, b.i), m.X.col(b.j), rot_of(m, b.j));
     e.axial += x.axial;
     e.shear += x.shear;

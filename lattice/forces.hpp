@@ -50,15 +50,23 @@ struct ForceWorkspace {
   /// flow first changes it, and takes the mark. Per thread, in bond order within each thread.
   struct JournalEntry {
     int bond = 0;
-    Bond before;
+    BondRecord before;
+    BondFrame frame_before;  ///< its directors, when before.frame >= 0
   };
   std::uint32_t journal_mark = 0;
   std::vector<std::vector<JournalEntry>> journal;
+  /// Directors of bonds that left the reference directors in this evaluation (appended to
+  /// Model::bond_frames after the parallel loop, in thread order). Per thread.
+  struct NewFrame {
+    std::size_t bond = 0;
+    BondFrame frame;
+  };
+  std::vector<std::vector<NewFrame>> new_frames;
 };
 
 /// True when `bonds` is sorted by its first site (as build_model() makes it) with i < j for every
 /// bond: the order compute_forces() relies on.
-bool bonds_in_owner_order(const std::vector<Bond>& bonds);
+bool bonds_in_owner_order(const std::vector<BondRecord>& bonds);
 
 /// Computes forces F and torques T (3 x N, overwritten) of all intact bonds at `time`,
 /// applying plasticity and fracture to the bonds (Model::bonds is updated), plus the repulsion

@@ -80,7 +80,7 @@ Model build_model(const meshing::Lattice& lat, const SheetMaterial& mat, std::ui
   const double mp_coef = cal.C_p / (4 * (1 + 2 / M_PI));
   m.bonds.resize(lat.bonds.size());
   for (std::size_t b = 0; b < lat.bonds.size(); ++b) {
-    Bond& bd = m.bonds[b];
+    BondRecord& bd = m.bonds[b];  // reference directors (d = n0, e = z): no BondFrame
     bd.i = lat.bonds[b][0];
     bd.j = lat.bonds[b][1];
     const Vec3 d = lat.X.col(bd.j) - lat.X.col(bd.i);
@@ -89,8 +89,6 @@ Model build_model(const meshing::Lattice& lat, const SheetMaterial& mat, std::ui
     const double w = l / L;
     bd.L0 = bd.L0_ref = L;
     bd.n0 = d / L;
-    bd.d_i = bd.d_j = bd.n0;
-    bd.e_i = bd.e_j = Vec3::UnitZ();
     bd.k_n = cal.C_n * alpha * mat.E * h * w;
     bd.k_s = r * bd.k_n;
     bd.k_b = cal.C_b * beta * mat.E * h * h * h * w;
@@ -118,11 +116,14 @@ void apply_imperfection(Model& m, double amplitude, std::uint64_t seed) {
     m.X(2, k) += amplitude * (2 * u - 1);
   }
   m.X_ref = m.X;
-  for (Bond& b : m.bonds) {
+  for (BondRecord& b : m.bonds) {
     const Vec3 d = m.X.col(b.j) - m.X.col(b.i);
     b.L0 = b.L0_ref = d.norm();
     b.n0 = d / b.L0;
-    b.d_i = b.d_j = b.n0;
+    if (b.frame >= 0) {
+      BondFrame& f = m.bond_frames[static_cast<std::size_t>(b.frame)];
+      f.d_i = f.d_j = b.n0;
+    }
     b.rotated = false;
   }
 }
@@ -147,7 +148,7 @@ void update_rotation_cache(Model& m) {
 double critical_time_step(const Model& m, double extra_stiffness) {
   Eigen::VectorXd kt = Eigen::VectorXd::Constant(m.n, extra_stiffness);
   Eigen::VectorXd kr = Eigen::VectorXd::Zero(m.n);
-  for (const Bond& b : m.bonds) {
+  for (const BondRecord& b : m.bonds) {
     const double t = 2 * (b.k_n + b.k_s);
     const double rr = 4 * (b.k_b + b.k_t) + b.k_s * b.L0 * b.L0;
     kt[b.i] += t;

@@ -58,6 +58,31 @@ struct SheetMaterial {
   double fracture_strain = 0;  // gamma_s
 };
 
+/// How the model stores a bond (120 bytes instead of the 208 of a Bond): the bond law's constants,
+/// its reference chord n0 and rest state, without the directors while they are those of the
+/// reference state, d_i = d_j = n0 and e_i = e_j = z (the sheet normal). That holds for every bond of an elastic sheet; a bond whose directors
+/// plastic flow has moved keeps them in Model::bond_frames[frame]. Model::bond() gives the Bond,
+/// Model::store_bond() writes one back.
+struct BondRecord {
+  std::int32_t i = 0, j = 0;
+  double L0 = 1, L0_ref = 1;
+  double k_n = 0, k_s = 0, k_b = 0, k_t = 0, M_p = 0;
+  Vec3 n0;  ///< reference chord direction (X_ref_j - X_ref_i) / L0_ref
+  double plastic_work = 0, break_time = -1;
+  std::int32_t frame = -1;  ///< index into Model::bond_frames; -1: reference directors
+  /// Mark of the bond journal (Dynamics::mark_bonds) the bond was last copied into; bookkeeping
+  /// of the run, not of the bond law (not in checkpoints).
+  std::uint32_t journal_mark = 0;
+  std::int8_t mode = 0;
+  bool rotated = false;
+  bool broken() const { return mode != 0; }
+};
+
+/// The four directors of a bond whose rest state plastic flow has moved (see BondRecord).
+struct BondFrame {
+  Vec3 d_i, d_j, e_i, e_j;
+};
+
 struct Model {
   int n = 0;
   Eigen::Matrix3Xd X, V, W, X_ref;
@@ -67,7 +92,8 @@ struct Model {
   Eigen::VectorXd area;  // dual (Voronoi) area of each site [h^2], for energy densities
   std::vector<std::uint8_t> fixed;  // 1: clamped (position and rotation held)
   std::vector<std::uint8_t> edge_flags;
-  std::vector<Bond> bonds;  // sorted by i, i < j (the lattice's order; compute_forces relies on it)
+  std::vector<BondRecord> bonds;  // sorted by i, i < j (the lattice's order; compute_forces relies on it)
+  std::vector<BondFrame> bond_frames;  // directors of the bonds that have them (BondRecord::frame)
   BondLimits limits;
   SheetMaterial material;
   double r_ratio = 0;  // k_s / k_n = k_t / k_b
@@ -77,6 +103,63 @@ struct Model {
   std::unordered_map<std::uint64_t, double> reduced_range;
   static std::uint64_t pair_key(int i, int j) {
     return (static_cast<std::uint64_t>(std::min(i, j)) << 32) | static_cast<std::uint32_t>(std::max(i, j));
+  }
+
+  /// The Bond (the bond law's view) of record `r`: its directors from bond_frames, or the
+  /// reference ones.
+  Bond bond(const BondRecord& r) const {
+    Bond b;
+    b.i = r.i;
+    b.j = r.j;
+    b.L0 = r.L0;
+    b.L0_ref = r.L0_ref;
+    b.k_n = r.k_n;
+    b.k_s = r.k_s;
+    b.k_b = r.k_b;
+    b.k_t = r.k_t;
+    b.M_p = r.M_p;
+    b.n0 = r.n0;
+    if (r.frame < 0) {
+      b.d_i = b.d_j = b.n0;
+      b.e_i = b.e_j = Vec3::UnitZ();
+    } else {
+      const BondFrame& f = bond_frames[static_cast<std::size_t>(r.frame)];
+      b.d_i = f.d_i;
+      b.d_j = f.d_j;
+      b.e_i = f.e_i;
+      b.e_j = f.e_j;
+    }
+    b.plastic_work = r.plastic_work;
+    b.break_time = r.break_time;
+    b.mode = r.mode;
+    b.rotated = r.rotated;
+    return b;
+  }
+  Bond bond(std::size_t k) const { return bond(bonds[k]); }
+
+  /// True when the directors of `b` are the reference ones (no BondFrame needed).
+  static bool reference_directors(const Bond& b) {
+    return b.d_i == b.n0 && b.d_j == b.n0 && b.e_i == Vec3::UnitZ() && b.e_j == Vec3::UnitZ();
+  }
+  /// Writes the rest state of `b` back into record `r` (the constants, i and j stay); directors
+  /// that left the reference go to r's BondFrame, one is appended if r has none (not thread-safe:
+  /// compute_forces appends after its parallel loop).
+  void store_bond(BondRecord& r, const Bond& b) {
+    store_state(r, b);
+    if (r.frame < 0 && reference_directors(b)) return;
+    if (r.frame < 0) {
+      r.frame = static_cast<std::int32_t>(bond_frames.size());
+      bond_frames.emplace_back();
+    }
+    bond_frames[static_cast<std::size_t>(r.frame)] = {b.d_i, b.d_j, b.e_i, b.e_j};
+  }
+  /// The scalar rest state of `b` (L0, plastic work, break time, mode, rotated) into `r`.
+  static void store_state(BondRecord& r, const Bond& b) {
+    r.L0 = b.L0;
+    r.plastic_work = b.plastic_work;
+    r.break_time = b.break_time;
+    r.mode = b.mode;
+    r.rotated = b.rotated;
   }
 };
 

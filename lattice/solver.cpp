@@ -170,7 +170,7 @@ io::Frame make_frame(const io::Scenario& s, const Model& m, double time) {
   io::Field strain = field("bond_strain", 1, bs ? nb : 0), broken = field("broken", 1, br ? nb : 0, true),
             btime = field("break_time", 1, br ? nb : 0);
   for (std::size_t bi = 0; bi < nb; ++bi) {
-    const Bond& b = m.bonds[bi];
+    const Bond b = m.bond(bi);
     const auto i = static_cast<std::size_t>(b.i), j = static_cast<std::size_t>(b.j);
     const Eigen::Map<const Mat3> Ri(m.R.col(b.i).data()), Rj(m.R.col(b.j).data());
     if (bs) strain.values[bi] = bond_strain(b, m.X.col(b.i), Ri, m.X.col(b.j), Rj).eps_total;
@@ -380,7 +380,7 @@ LatticeRunResult run_lattice(const io::Scenario& s, meshing::Lattice lat, const 
   };
   auto write_breaks = [&]() {
     for (const BreakEvent& e : dyn.take_breaks()) {
-      const Bond& b = m.bonds[static_cast<std::size_t>(e.bond)];
+      const BondRecord& b = m.bonds[static_cast<std::size_t>(e.bond)];
       const Vec3 mid = 0.5 * (m.X_ref.col(b.i) + m.X_ref.col(b.j));
       crack.write_row({mid.x(), mid.y(), mid.z(), e.time, p.tool->travelled(e.time), static_cast<double>(e.mode)});
     }

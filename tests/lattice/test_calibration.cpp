@@ -195,7 +195,7 @@ double bonds_area(const Sheet& s, const std::vector<int>& bonds) {
 double bonds_energy(const Model& m, const std::vector<int>& bonds) {
   double e = 0;
   for (int bi : bonds) {
-    const Bond& b = m.bonds[static_cast<std::size_t>(bi)];
+    const Bond b = m.bond(static_cast<std::size_t>(bi));
     e += bond_energy(b, m.X.col(b.i), rot_of(m, b.i), m.X.col(b.j), rot_of(m, b.j)).total();
   }
   return e;
@@ -212,8 +212,9 @@ double section_moment(const Model& m, double kappa, double xc, const std::vector
   for (double x_s : xs) {
     const double phi = kappa * (x_s - xc);
     const Vec3 p = kappa == 0 ? Vec3(x_s, 0, 0) : Vec3(xc + std::sin(phi) / kappa, 0, (1 - std::cos(phi)) / kappa);
-    for (const Bond& b : m.bonds) {
-      if (b.broken()) continue;
+    for (const BondRecord& r : m.bonds) {
+      if (r.broken()) continue;
+      const Bond b = m.bond(r);
       const double xi = m.X_ref(0, b.i), xj = m.X_ref(0, b.j);
       if ((xi < x_s) == (xj < x_s)) continue;
       if (std::abs(m.X_ref(1, b.i)) >= ymax || std::abs(m.X_ref(1, b.j)) >= ymax) continue;

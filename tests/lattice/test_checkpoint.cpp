@@ -97,7 +97,8 @@ std::uint64_t state_hash(const Dynamics& d) {
   h.mat(m.V);
   h.mat(m.W);
   h.mat(m.Q);
-  for (const Bond& b : m.bonds) {
+  for (std::size_t k = 0; k < m.bonds.size(); ++k) {
+    const Bond b = m.bond(k);
     for (double x : {b.L0, b.plastic_work, b.break_time}) h.add(&x, sizeof x);
     for (const Vec3* v : {&b.d_i, &b.d_j, &b.e_i, &b.e_j}) h.mat(*v);
     h.add(&b.mode, sizeof b.mode);
@@ -138,6 +139,7 @@ TEST(Checkpoint, RestartContinuesBitwiseIdentically) {
   Sim first(s);
   first.run(kSteps / 2);
   RunLoopState loop{1.5, 2.5, 3.5, 12345};
+  ASSERT_GT(first.m.bond_frames.size(), 0u) << "plastic flow should have moved some bonds' directors";
   write_checkpoint(file, kHash, *first.d, loop);
   const std::uint64_t at_half = state_hash(*first.d);
 

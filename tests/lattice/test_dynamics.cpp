@@ -104,7 +104,8 @@ TEST(Dynamics, BulkKernelEqualsSingleBondEvaluation) {
   Model copy = m;
   compute_forces(m, 0, {}, 1.0, ws, F, T);
   Eigen::Matrix3Xd F1 = Eigen::Matrix3Xd::Zero(3, m.n), T1 = Eigen::Matrix3Xd::Zero(3, m.n);
-  for (Bond& b : copy.bonds) {
+  for (std::size_t k = 0; k < copy.bonds.size(); ++k) {
+    Bond b = copy.bond(k);
     const Eigen::Map<const Mat3> Ri(copy.R.col(b.i).data()), Rj(copy.R.col(b.j).data());
     const BondUpdate u = bond_update(b, copy.limits, 0, copy.X.col(b.i), Ri, copy.X.col(b.j), Rj);
     F1.col(b.i) += u.load.f_i;
@@ -134,7 +135,7 @@ TEST(Dynamics, ForcesDoNotDependOnTheThreadCount) {
   // every non-bonded pair closer than h (found as the solver does, bonds excluded)
   const contact::ExclusionList excl = contact::ExclusionList::from_pairs(m.n, [&] {
     std::vector<contact::IndexPair> p;
-    for (const Bond& b : m.bonds) p.push_back({b.i, b.j});
+    for (const BondRecord& b : m.bonds) p.push_back({b.i, b.j});
     return p;
   }());
   const std::vector<contact::IndexPair> pairs = contact::find_close_pairs(m.X, 1.5, &excl);  // h + skin, as the Verlet list
@@ -190,21 +191,24 @@ TEST(Dynamics, BondJournalUndoesFlowAndFracture) {
   for (int s = 0; s < 20; ++s) d.step();
   EXPECT_EQ(d.journaled_bonds(), 0u) << "a sheet at rest changes no bond";
   d.mark_bonds();
-  const std::vector<Bond> at_mark = m.bonds;
+  std::vector<Bond> at_mark;
+  for (std::size_t b = 0; b < m.bonds.size(); ++b) at_mark.push_back(m.bond(b));
   for (int k = 0; k < m.n; ++k) m.V.col(k) += 0.3 * Vec3(N(g), N(g), N(g));  // a violent kick
   for (int s = 0; s < 40; ++s) d.step();
   std::size_t broken = 0, flowed = 0;
   for (std::size_t b = 0; b < m.bonds.size(); ++b) {
-    broken += m.bonds[b].broken() && !at_mark[b].broken();
-    flowed += m.bonds[b].L0 != at_mark[b].L0 || m.bonds[b].d_i != at_mark[b].d_i;
+    const Bond x = m.bond(b);
+    broken += x.broken() && !at_mark[b].broken();
+    flowed += x.L0 != at_mark[b].L0 || x.d_i != at_mark[b].d_i;
   }
   EXPECT_GT(broken, 5u);
   EXPECT_GT(flowed, 5u);
+  EXPECT_GT(m.bond_frames.size(), 0u);  // directors that left the reference state (BondRecord::frame)
   EXPECT_LE(d.journaled_bonds(), m.bonds.size());
   EXPECT_GE(d.journaled_bonds(), flowed);
   d.undo_bonds();
   for (std::size_t b = 0; b < m.bonds.size(); ++b) {
-    const Bond &x = m.bonds[b], &y = at_mark[b];
+    const Bond x = m.bond(b), &y = at_mark[b];
     ASSERT_TRUE(x.L0 == y.L0 && x.d_i == y.d_i && x.d_j == y.d_j && x.e_i == y.e_i && x.e_j == y.e_j &&
                 x.mode == y.mode && x.break_time == y.break_time && x.plastic_work == y.plastic_work &&
                 x.rotated == y.rotated)

@@ -60,7 +60,7 @@ TEST(Toughness, SteadyBrittleTrouserTear) {
     for (int k : down) d.model().X(2, k) -= dz;
     d.step();
     for (const BreakEvent& e : d.take_breaks()) {
-      const Bond& b = m.bonds[static_cast<std::size_t>(e.bond)];
+      const BondRecord& b = m.bonds[static_cast<std::size_t>(e.bond)];
       crack_tip = std::max(crack_tip, 0.5 * (m.X_ref(0, b.i) + m.X_ref(0, b.j)));
     }
     const EnergyBudget bud = d.budget();
