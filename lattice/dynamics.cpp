@@ -38,8 +38,9 @@ Dynamics::Dynamics(Model& m, DynamicsParams p)
       p_(std::move(p)),
       F_(Eigen::Matrix3Xd::Zero(3, m.n)),
       T_(Eigen::Matrix3Xd::Zero(3, m.n)),
-      hist_tool_(Eigen::Matrix3Xd::Zero(3, m.n)),
-      hist_sub_(Eigen::Matrix3Xd::Zero(3, m.n)),
+      // contact histories only for the bodies there are (24 bytes per site each)
+      hist_tool_(Eigen::Matrix3Xd::Zero(3, p_.tool ? m.n : 0)),
+      hist_sub_(Eigen::Matrix3Xd::Zero(3, p_.substrate ? m.n : 0)),
       excl_(contact::ExclusionList::from_pairs(m.n, intact_bond_pairs(m))),
       verlet_(m.material.h, p_.skin) {
   if (!(p_.dt > 0)) throw std::invalid_argument("time step must be positive");
@@ -181,8 +182,9 @@ DynamicsState Dynamics::state() const {
   s.steps = steps_;
   s.F = F_;
   s.T = T_;
-  s.hist_tool = hist_tool_;
-  s.hist_sub = hist_sub_;
+  // a body that is absent has no history: zeros in the state (and the checkpoint format)
+  s.hist_tool = hist_tool_.cols() == m_.n ? hist_tool_ : Eigen::Matrix3Xd::Zero(3, m_.n);
+  s.hist_sub = hist_sub_.cols() == m_.n ? hist_sub_ : Eigen::Matrix3Xd::Zero(3, m_.n);
   s.excluded = excl_.to_pairs();
   s.verlet = verlet_.state();
   s.tool_reaction = tool_r_;
@@ -222,8 +224,8 @@ void Dynamics::restore(DynamicsState s) {
   steps_ = s.steps;
   F_ = std::move(s.F);
   T_ = std::move(s.T);
-  hist_tool_ = std::move(s.hist_tool);
-  hist_sub_ = std::move(s.hist_sub);
+  hist_tool_ = p_.tool ? std::move(s.hist_tool) : Eigen::Matrix3Xd(3, 0);
+  hist_sub_ = p_.substrate ? std::move(s.hist_sub) : Eigen::Matrix3Xd(3, 0);
   excl_ = std::move(excl);
   tool_r_ = s.tool_reaction;
   sub_r_ = s.substrate_reaction;
