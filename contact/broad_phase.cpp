@@ -323,9 +323,16 @@ bool VerletList::update(const Eigen::Matrix3Xd& X, const ExclusionList* exclusio
   return true;
 }
 
-void VerletList::include_pair(int i, int j) {
-  if (i == j) throw std::invalid_argument("VerletList::include_pair: i == j");
-  m_pairs.push_back({std::min(i, j), std::max(i, j)});
+void VerletList::include_pairs(std::vector<IndexPair> add) {
+  for (IndexPair& p : add) {
+    if (p.i == p.j) throw std::invalid_argument("VerletList::include_pairs: i == j");
+    p = {std::min(p.i, p.j), std::max(p.i, p.j)};
+  }
+  if (add.empty()) return;
+  std::sort(add.begin(), add.end());
+  const auto mid = static_cast<std::ptrdiff_t>(m_pairs.size());
+  m_pairs.insert(m_pairs.end(), add.begin(), add.end());
+  std::inplace_merge(m_pairs.begin(), m_pairs.begin() + mid, m_pairs.end());
 }
 
 VerletList::State VerletList::state() const {
@@ -349,6 +356,9 @@ void VerletList::restore(State s) {
   m_rebuilds = s.rebuilds;
   m_reference = std::move(s.reference);
   m_pairs = std::move(s.pairs);
+  // sorted by (i, j) as include_pairs() keeps it (a state saved by an older build may have its
+  // included pairs appended at the end)
+  if (!std::is_sorted(m_pairs.begin(), m_pairs.end())) std::sort(m_pairs.begin(), m_pairs.end());
 }
 
 }  // namespace tearlab::contact

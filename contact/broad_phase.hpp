@@ -123,10 +123,12 @@ class VerletList {
   double max_displacement(const Eigen::Matrix3Xd& X) const;
   /// Forces the next update() to rebuild (e.g. after the exclusions changed wholesale).
   void invalidate() { m_valid = false; }
-  /// Adds a pair that is no longer excluded (a bond broke) without a rebuild; it is appended
-  /// after the sorted pairs (order stays deterministic) and dropped or re-sorted at the next
-  /// rebuild. Requires i != j; stored as (min, max).
-  void include_pair(int i, int j);
+  /// Adds pairs that are no longer excluded (bonds broke) without a rebuild, merged into the
+  /// list so that it stays sorted by (i, j) (the lattice's force kernel splits it by i). Each
+  /// pair requires i != j, is stored as (min, max), and must not be in the list already.
+  /// O(pairs) per call: give all pairs of a step at once.
+  void include_pairs(std::vector<IndexPair> add);
+  void include_pair(int i, int j) { include_pairs({{i, j}}); }
 
   /// Pairs within cutoff + skin at the last build (plus included ones).
   const std::vector<IndexPair>& pairs() const { return m_pairs; }

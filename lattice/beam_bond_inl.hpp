@@ -9,13 +9,15 @@
 
 namespace tearlab::lattice {
 
-namespace detail {
-
+// The kinematics, energy and loads are forced inline into the bulk kernel (GCC kept them as calls,
+// and inlining made the kernel 30 % faster); #undef'd at the end of this header.
 #if defined(__GNUC__)
 #define TEARLAB_HOT_INLINE inline __attribute__((always_inline))
 #else
 #define TEARLAB_HOT_INLINE inline
 #endif
+
+namespace detail {
 
 // Rotates v by angle `ang` about the unit axis u (Rodrigues).
 inline Vec3 rotate(const Vec3& v, const Vec3& u, double ang) {
@@ -178,3 +180,5 @@ TEARLAB_HOT_INLINE BondUpdate bond_update(Bond& b, const BondLimits& lim, double
 }
 
 }  // namespace tearlab::lattice
+
+#undef TEARLAB_HOT_INLINE

@@ -56,6 +56,7 @@ void Dynamics::mark_bonds() {
     for (BondRecord& b : m_.bonds) b.journal_mark = 0;
     ws_.journal_mark = 1;
   }
+  ws_.journal_on = true;
   for (auto& j : ws_.journal) j.clear();
 }
 
@@ -67,7 +68,7 @@ void Dynamics::undo_bonds() {
     }
     j.clear();
   }
-  ws_.journal_mark = 0;
+  ws_.journal_on = false;  // the mark number keeps growing: no record carries the next one
 }
 
 std::size_t Dynamics::journaled_bonds() const {
@@ -81,16 +82,18 @@ void Dynamics::evaluate_forces() {
   last_ = compute_forces(m_, t_, verlet_.pairs(), p_.k_rep, ws_, F_, T_);
   plastic_ += last_.plastic_work;
   fracture_ += last_.fracture_energy;
+  std::vector<contact::IndexPair> freed;  // the two sites of a broken bond now repel
   for (int b : last_.broken) {
     const BondRecord& bd = m_.bonds[static_cast<std::size_t>(b)];
     excl_.remove(bd.i, bd.j);
     const double r = (m_.X.col(bd.i) - m_.X.col(bd.j)).norm();
     if (r < std::min(m_.material.h, (m_.X_ref.col(bd.i) - m_.X_ref.col(bd.j)).norm()))
       m_.reduced_range[Model::pair_key(bd.i, bd.j)] = r;
-    verlet_.include_pair(bd.i, bd.j);
+    freed.push_back({bd.i, bd.j});
     breaks_.push_back({b, t_, bd.mode});
     ++broken_total_;
   }
+  verlet_.include_pairs(std::move(freed));
   if (p_.tool)
     contact::apply_tool_contact(*p_.tool, t_, p_.dt, m_.X, m_.V, p_.contact_radius, p_.tool_contact, hist_tool_, F_,
                                 tool_r_);
@@ -224,6 +227,8 @@ void Dynamics::restore(DynamicsState s) {
   steps_ = s.steps;
   F_ = std::move(s.F);
   T_ = std::move(s.T);
+  for (auto& j : ws_.journal) j.clear();  // a journal of the state before does not apply
+  ws_.journal_on = false;
   hist_tool_ = p_.tool ? std::move(s.hist_tool) : Eigen::Matrix3Xd(3, 0);
   hist_sub_ = p_.substrate ? std::move(s.hist_sub) : Eigen::Matrix3Xd(3, 0);
   excl_ = std::move(excl);

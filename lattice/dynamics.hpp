@@ -110,9 +110,10 @@ class Dynamics {
   /// Bond journal, for going back to an earlier state of the bonds without a copy of them all:
   /// mark_bonds() starts a new journal at the current state; from then on every bond that fracture
   /// or plastic flow changes is copied, as it was at the mark, before its first change (memory:
-  /// ~210 bytes per changed bond). undo_bonds() puts the copies back, so that Model::bonds are as
+  /// 224 bytes per changed bond). undo_bonds() puts the copies back, so that Model::bonds are as
   /// at the last mark (the rest of the state, e.g. the exclusion list and broken_count(), is not
-  /// undone: for writing that state, at the end of a run), and ends the journal.
+  /// undone: for writing that state, at the end of a run; a BondFrame appended since the mark stays,
+  /// unused), and ends the journal. restore() ends it too.
   void mark_bonds();
   void undo_bonds();
   /// Bonds copied since the last mark.

@@ -55,7 +55,7 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
   if (static_cast<int>(ws.remote.size()) < nt) ws.remote.resize(static_cast<std::size_t>(nt));
   if (static_cast<int>(ws.journal.size()) < nt) ws.journal.resize(static_cast<std::size_t>(nt));
   if (static_cast<int>(ws.new_frames.size()) < nt) ws.new_frames.resize(static_cast<std::size_t>(nt));
-  const std::uint32_t mark = ws.journal_mark;
+  const std::uint32_t mark = ws.journal_on ? ws.journal_mark : 0;  // 0: no journal
   F.resize(3, m.n);  // no-ops at the right size
   T.resize(3, m.n);
   std::vector<ForceSummary> part(static_cast<std::size_t>(nt));

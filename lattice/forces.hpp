@@ -3,16 +3,17 @@
 // bond_update() that tests call for a single bond) and the self-avoidance repulsion between
 // non-bonded sites.
 //
-// Threading and determinism (owner computes): the sites are split into T contiguous ranges, one
-// per thread; thread t zeroes and accumulates the force and torque of its own sites directly in
-// F and T. It evaluates the bonds (i, j) whose first site i is its own (Model::bonds is sorted
-// by i, i < j, so they form one contiguous range) and the repulsion pairs likewise (the broad
-// phase returns them sorted by (i, j)); the load on an end j owned by a later thread is kept in
-// a small list (only bonds and pairs that straddle two ranges: O(sqrt N) with the Hilbert order
-// of the sites) and added by j's owner after a barrier, lists in thread order. No per-thread
-// copies of the force arrays; the summation order of every site is fixed by the thread count, so
-// results are bitwise reproducible for a given thread count (and on one thread equal to a plain
-// serial loop over the bonds, then the pairs). Bonds that break are reported in bond order.
+// Threading and determinism (owner computes): the sites are split into T contiguous ranges, one per
+// thread; thread t zeroes and accumulates the force and torque of its own sites directly in F and
+// T. It evaluates the bonds (i, j) whose first site i is its own (Model::bonds is sorted by i, i <
+// j, so they form one contiguous range) and the repulsion pairs likewise (the broad phase returns
+// them sorted by (i, j), VerletList::include_pairs keeps them so); the load on an end j owned by a
+// later thread is kept in a small list (only bonds and pairs that straddle two ranges: O(sqrt N)
+// with the Hilbert order of the sites) and added by j's owner after a barrier, lists in thread
+// order. No per-thread copies of the force arrays; the summation order of every site is fixed by
+// the thread count, so results are bitwise reproducible for a given thread count (and on one thread
+// equal to a plain serial loop over the bonds, then the pairs). Bonds that break are reported in
+// bond order.
 //
 // Self-avoidance (PRL: "elastic repulsion with range h between any two non-neighbouring
 // lattice sites"): E = k/2 (r_c - r)^2 for r < r_c with r_c = min(h, |X_ref,i - X_ref,j|),
@@ -45,15 +46,17 @@ struct ForceWorkspace {
     Eigen::Vector3d f, tau;
   };
   std::vector<std::vector<RemoteLoad>> remote;  // per thread, kept between calls
-  /// Bond journal (Dynamics::mark_bonds): while `journal_mark` != 0, a bond whose
-  /// Bond::journal_mark differs from it is copied here, as it was, just before fracture or plastic
-  /// flow first changes it, and takes the mark. Per thread, in bond order within each thread.
+  /// Bond journal (Dynamics::mark_bonds): while `journal_on`, a bond whose
+  /// BondRecord::journal_mark differs from `journal_mark` is copied here, as it was, just before
+  /// fracture or plastic flow first changes it, and takes the mark (marks only grow, from 1).
+  /// Per thread, in bond order within each thread.
   struct JournalEntry {
     int bond = 0;
     BondRecord before;
     BondFrame frame_before;  ///< its directors, when before.frame >= 0
   };
   std::uint32_t journal_mark = 0;
+  bool journal_on = false;
   std::vector<std::vector<JournalEntry>> journal;
   /// Directors of bonds that left the reference directors in this evaluation (appended to
   /// Model::bond_frames after the parallel loop, in thread order). Per thread.

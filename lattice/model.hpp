@@ -60,9 +60,9 @@ struct SheetMaterial {
 
 /// How the model stores a bond (120 bytes instead of the 208 of a Bond): the bond law's constants,
 /// its reference chord n0 and rest state, without the directors while they are those of the
-/// reference state, d_i = d_j = n0 and e_i = e_j = z (the sheet normal). That holds for every bond of an elastic sheet; a bond whose directors
-/// plastic flow has moved keeps them in Model::bond_frames[frame]. Model::bond() gives the Bond,
-/// Model::store_bond() writes one back.
+/// reference state, d_i = d_j = n0 and e_i = e_j = z (the sheet normal). That holds for every bond
+/// of an elastic sheet; a bond whose directors plastic flow has moved keeps them in
+/// Model::bond_frames[frame]. Model::bond() gives the Bond, Model::store_bond() writes one back.
 struct BondRecord {
   std::int32_t i = 0, j = 0;
   double L0 = 1, L0_ref = 1;

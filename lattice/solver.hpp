@@ -11,16 +11,15 @@
 // Blow-up guards (lattice/guards.hpp): at every history row, every frame and before every
 // checkpoint the state is checked for non-finite values, an energy jump (mechanical energy rising
 // by more than the tool and external forces put in, plus a tolerance) and a runaway displacement.
-// The state of the last check that passed is kept in memory (positions, velocities and
-// rotations: 80 bytes per site, a copy at each check; the bonds through the bond journal of the
-// dynamics, Dynamics::mark_bonds: a copy of each bond that broke or flowed since). When a check fails, the frame of that state is
-// written to OUT/frames/last_good_<step, 6 digits>.vtu, beside the series (not listed in
-// series.pvd), the log says where, and run_lattice throws BlowUpError, whose one-line message
-// names the step, the quantity, its value, the site with its position and the last good frame.
-// A step that throws on a state the guards then refuse (e.g. the neighbour search on
-// astronomically spread positions) is reported the same way. A fresh or resumed run first
-// removes last_good_*.vtu files of an earlier run. Checkpoints are only written of states that
-// pass.
+// The state of the last check that passed is kept in memory (positions, velocities and rotations:
+// 80 bytes per site, a copy at each check; the bonds through the bond journal of the dynamics,
+// Dynamics::mark_bonds: a copy of each bond that broke or flowed since). When a check fails, the
+// frame of that state is written to OUT/frames/last_good_<step, 6 digits>.vtu, beside the series
+// (not listed in series.pvd), the log says where, and run_lattice throws BlowUpError, whose
+// one-line message names the step, the quantity, its value, the site with its position and the last
+// good frame. A step that throws on a state the guards then refuse (e.g. the neighbour search on
+// astronomically spread positions) is reported the same way. A fresh or resumed run first removes
+// last_good_*.vtu files of an earlier run. Checkpoints are only written of states that pass.
 //
 // Restart (LatticeRunOptions::resume): the run continues from the checkpoint bitwise identically
 // to the uninterrupted run (same OpenMP thread count); series.pvd is reopened keeping the frames

@@ -223,6 +223,32 @@ TEST(VerletList, BrokenBondIsIncludedWithoutRebuild) {
   EXPECT_THROW(v.include_pair(2, 2), std::invalid_argument);
 }
 
+// Included pairs are merged in order: the list stays sorted by (i, j), which the lattice's
+// owner-computes force kernel relies on (lattice/forces.hpp).
+TEST(VerletList, IncludedPairsKeepTheListSorted) {
+  Eigen::Matrix3Xd X(3, 6);
+  X << 0.0, 0.4, 0.8, 1.2, 1.6, 2.0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0;
+  // a chain of bonds 0-1-2-3-4-5 excluded; non-bonded neighbours within 1.2 listed
+  ExclusionList ex = ExclusionList::from_pairs(6, {{0, 1}, {1, 2}, {2, 3}, {3, 4}, {4, 5}});
+  VerletList v(1.0, 0.2);
+  v.update(X, &ex);
+  ASSERT_FALSE(v.pairs().empty());
+  ASSERT_TRUE(ex.remove(3, 4));
+  ASSERT_TRUE(ex.remove(0, 1));
+  v.include_pairs({{4, 3}, {0, 1}});
+  EXPECT_TRUE(std::is_sorted(v.pairs().begin(), v.pairs().end()));
+  EXPECT_TRUE(std::binary_search(v.pairs().begin(), v.pairs().end(), IndexPair{0, 1}));
+  EXPECT_TRUE(std::binary_search(v.pairs().begin(), v.pairs().end(), IndexPair{3, 4}));
+  v.include_pair(2, 1);
+  EXPECT_TRUE(std::is_sorted(v.pairs().begin(), v.pairs().end()));
+  // a saved state with pairs out of order is put in order on restore
+  VerletList::State st = v.state();
+  std::reverse(st.pairs.begin(), st.pairs.end());
+  VerletList w(1.0, 0.2);
+  w.restore(st);
+  EXPECT_EQ(w.pairs(), v.pairs());
+}
+
 TEST(BroadPhase, RebuildOf400kPointSheetIsFast) {
   // 1000 x 400 points at spacing 1 (a 1000h x 400h sheet at ~1 site per h^2), cutoff h + skin.
   const Eigen::Matrix3Xd X = jittered_sheet(1000, 400, 1.0, 29);

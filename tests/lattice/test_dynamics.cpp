@@ -138,7 +138,8 @@ TEST(Dynamics, ForcesDoNotDependOnTheThreadCount) {
     for (const BondRecord& b : m.bonds) p.push_back({b.i, b.j});
     return p;
   }());
-  const std::vector<contact::IndexPair> pairs = contact::find_close_pairs(m.X, 1.5, &excl);  // h + skin, as the Verlet list
+  // cutoff h + skin, as the Verlet list
+  const std::vector<contact::IndexPair> pairs = contact::find_close_pairs(m.X, 1.5, &excl);
   ASSERT_GT(pairs.size(), 10u);
   auto run = [&](int threads, ForceSummary& s) {
     const int before = omp_get_max_threads();
@@ -215,6 +216,34 @@ TEST(Dynamics, BondJournalUndoesFlowAndFracture) {
         << "bond " << b;
   }
   EXPECT_EQ(d.journaled_bonds(), 0u);
+}
+
+// A violent, tearing run (plastic flow, fracture, the sites of broken bonds added to the
+// self-contact list between rebuilds) on one and on two threads: the same breaks, positions equal
+// to rounding.
+TEST(Dynamics, TearingRunAgreesOnOneAndTwoThreads) {
+  auto run = [](int threads, std::int64_t& broken) {
+    const int before = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    Model m = small_model(16, 12, 4, 0.01);
+    m.limits.fracture_strain = 0.06;
+    DynamicsParams p;
+    p.k_rep = 1;
+    p.dt = 0.3 * critical_time_step(m, 6 * p.k_rep);
+    Dynamics d(m, p);
+    std::mt19937_64 g(5);
+    std::normal_distribution<double> N(0, 1);
+    for (int k = 0; k < m.n; ++k) m.V.col(k) += 0.3 * Vec3(N(g), N(g), N(g));
+    for (int s = 0; s < 60; ++s) d.step();
+    broken = d.broken_count();
+    omp_set_num_threads(before);
+    return Eigen::Matrix3Xd(m.X);
+  };
+  std::int64_t b1 = 0, b2 = 0;
+  const Eigen::Matrix3Xd x1 = run(1, b1), x2 = run(2, b2);
+  EXPECT_GT(b1, 20);
+  EXPECT_EQ(b1, b2);
+  EXPECT_LT(max_abs(x1 - x2), 1e-9);
 }
 
 TEST(Dynamics, SameInputSameTrajectory) {
