@@ -17,6 +17,16 @@ namespace {
 
 using test::close;
 
+// The contact law of the many-point tests: k_n 50, gamma_n 1, k_t 40, mu 0.25.
+DemContactParams many_point_params() {
+  DemContactParams p;
+  p.kn = 50.0;
+  p.gamma_n = 1.0;
+  p.kt = 40.0;
+  p.mu = 0.25;
+  return p;
+}
+
 TEST(DemContact, NormalSpringAndDashpot) {
   SdfEval e;
   e.phi = 0.3;
@@ -231,11 +241,7 @@ TEST(DemTool, ReactionIsMinusSumOfPointForcesAndWorkIsIntegrated) {
   ts.speed = 0.1;
   ts.start = {0.0, 0.0, -1.0};
   const Tool tool = make_tool(ts);
-  DemContactParams p;
-  p.kn = 50.0;
-  p.gamma_n = 1.0;
-  p.kt = 40.0;
-  p.mu = 0.25;
+  const DemContactParams p = many_point_params();
   const int n = 20000;
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> ux(-4.0, 8.0), uy(-5.0, 5.0), uz(-2.0, 2.0), uv(-0.2, 0.2);
@@ -290,11 +296,7 @@ TEST(DemTool, CullingFarBlocksChangesNothing) {
   ts.speed = 0.1;
   ts.start = {0.0, 0.0, 0.0};
   const Tool tool = make_tool(ts);
-  DemContactParams p;
-  p.kn = 50.0;
-  p.gamma_n = 1.0;
-  p.kt = 40.0;
-  p.mu = 0.25;
+  const DemContactParams p = many_point_params();
   const int n = 5 * 4096;  // five blocks along a strip; the tool near the second one
   std::mt19937 rng(8);
   std::uniform_real_distribution<double> uy(-3.0, 3.0), uz(-0.5, 0.5), uv(-0.2, 0.2);

@@ -35,6 +35,20 @@ void perturb(Model& m, std::uint64_t seed, double v, double w) {
   }
 }
 
+// Random deformed state: every site displaced by dx N(0, 1) per component and rotated by a
+// rotation vector of dphi N(0, 1) per component (large rotations for dphi ~ 0.3).
+void scramble(Model& m, std::uint64_t seed, double dx, double dphi) {
+  std::mt19937_64 g(seed);
+  std::normal_distribution<double> N(0, 1);
+  for (int k = 0; k < m.n; ++k) {
+    m.X.col(k) += dx * Vec3(N(g), N(g), N(g));
+    const Vec3 phi = dphi * Vec3(N(g), N(g), N(g));
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(phi.norm(), phi.normalized()));
+    m.Q.col(k) << q.w(), q.x(), q.y(), q.z();
+  }
+  update_rotation_cache(m);
+}
+
 // max |a_ij| with a plain loop (Eigen's vectorised maxCoeff trips a GCC 12 AVX-512
 // -Wmaybe-uninitialized false positive)
 double max_abs(const Eigen::Matrix3Xd& a) {
@@ -90,15 +104,7 @@ TEST(Dynamics, IntegratorIsSecondOrder) {
 TEST(Dynamics, BulkKernelEqualsSingleBondEvaluation) {
   Model m = small_model(12, 10, 5);
   perturb(m, 2, 0.0, 0.0);
-  std::mt19937_64 g(9);
-  std::normal_distribution<double> N(0, 1);
-  for (int k = 0; k < m.n; ++k) {
-    m.X.col(k) += 0.05 * Vec3(N(g), N(g), N(g));
-    const Vec3 phi = 0.3 * Vec3(N(g), N(g), N(g));
-    const Eigen::Quaterniond q(Eigen::AngleAxisd(phi.norm(), phi.normalized()));
-    m.Q.col(k) << q.w(), q.x(), q.y(), q.z();
-  }
-  update_rotation_cache(m);
+  scramble(m, 9, 0.05, 0.3);
   Eigen::Matrix3Xd F(3, m.n), T(3, m.n);
   ForceWorkspace ws;
   Model copy = m;
@@ -123,15 +129,7 @@ TEST(Dynamics, BulkKernelEqualsSingleBondEvaluation) {
 // and every bond is evaluated once (the energies agree too).
 TEST(Dynamics, ForcesDoNotDependOnTheThreadCount) {
   Model m = small_model(30, 20, 7);
-  std::mt19937_64 g(3);
-  std::normal_distribution<double> N(0, 1);
-  for (int k = 0; k < m.n; ++k) {
-    m.X.col(k) += 0.15 * Vec3(N(g), N(g), N(g));
-    const Vec3 phi = 0.2 * Vec3(N(g), N(g), N(g));
-    const Eigen::Quaterniond q(Eigen::AngleAxisd(phi.norm(), phi.normalized()));
-    m.Q.col(k) << q.w(), q.x(), q.y(), q.z();
-  }
-  update_rotation_cache(m);
+  scramble(m, 3, 0.15, 0.2);
   // every non-bonded pair closer than h (found as the solver does, bonds excluded)
   const contact::ExclusionList excl = contact::ExclusionList::from_pairs(m.n, [&] {
     std::vector<contact::IndexPair> p;
