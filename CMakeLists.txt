@@ -52,6 +52,7 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 # VTK: list components; keep HDF5-based IO modules out (PETSc links another HDF5).
 find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
+find_package(ZLIB REQUIRED)  # the .vtu writer's compression (io/vtk_writer.cpp)
 
 # gmsh ships neither a CMake config nor a .pc file.
 find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)

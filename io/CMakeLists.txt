@@ -23,5 +23,5 @@ add_library(tearlab::io ALIAS tearlab_io)
 target_include_directories(tearlab_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tearlab_io
   PUBLIC tearlab_scenario Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt ${VTK_LIBRARIES} tearlab_warnings tearlab_flags)
+  PRIVATE fmt::fmt ZLIB::ZLIB ${VTK_LIBRARIES} tearlab_warnings tearlab_flags)
 vtk_module_autoinit(TARGETS tearlab_io MODULES ${VTK_LIBRARIES})

@@ -9,24 +9,14 @@
 #include <stdexcept>
 #include <system_error>
 
-#include <fmt/format.h>
+#include <fstream>
 
-#include <vtkCellArray.h>
-#include <vtkCellData.h>
-#include <vtkDoubleArray.h>
-#include <vtkFieldData.h>
-#include <vtkIdTypeArray.h>
-#include <vtkIntArray.h>
+#include <fmt/format.h>
+#include <zlib.h>
+
 #include <vtkNew.h>
-#include <vtkPointData.h>
-#include <vtkPoints.h>
-#include <vtkSmartPointer.h>
-#include <vtkStringArray.h>
-#include <vtkUnsignedCharArray.h>
-#include <vtkUnstructuredGrid.h>
 #include <vtkXMLDataElement.h>
 #include <vtkXMLDataParser.h>
-#include <vtkXMLUnstructuredGridWriter.h>
 
 #include "io/json_summary.hpp"
 
@@ -45,6 +35,12 @@ void check_field(const Field& f, std::size_t count, const char* where) {
   if (f.name.empty()) invalid(fmt::format("{} field with an empty name", where));
   if (f.components < 1)
     invalid(fmt::format("{} field '{}' has {} components (must be >= 1)", where, f.name, f.components));
+  if (f.on_demand()) {
+    if (!f.values.empty())
+      invalid(fmt::format("{} field '{}' is made on demand but also has {} stored values", where, f.name,
+                          f.values.size()));
+    return;  // values checked as they are made (write_vtu)
+  }
   const std::size_t expected = static_cast<std::size_t>(f.components) * count;
   if (f.values.size() != expected)
     invalid(fmt::format("{} field '{}' has {} values, expected {} components x {} {}s = {}", where, f.name,
@@ -101,6 +97,7 @@ Field make_int_field(const std::string& name, const std::vector<int>& v) {
 }  // namespace
 
 Frame& Frame::add_cell(int type, std::initializer_list<int64_t> point_ids) {
+  if (lines_fill) invalid("add_cell on a frame whose line cells are made on demand");
   if (cell_offsets.empty()) cell_offsets.push_back(0);
   cell_types.push_back(type);
   connectivity.insert(connectivity.end(), point_ids.begin(), point_ids.end());
@@ -141,6 +138,25 @@ Frame& Frame::add_cell_int(const std::string& name, const std::vector<int>& v) {
   return add_cell_field(make_int_field(name, v));
 }
 
+Frame& Frame::add_point_fill(const std::string& name, int components, TupleFill fill, bool is_integer) {
+  if (!fill) invalid(fmt::format("point field '{}' made on demand without a fill function", name));
+  Field f;
+  f.name = name;
+  f.components = components;
+  f.is_integer = is_integer;
+  f.fill = std::move(fill);
+  return add_point_field(std::move(f));
+}
+Frame& Frame::add_cell_fill(const std::string& name, int components, TupleFill fill, bool is_integer) {
+  if (!fill) invalid(fmt::format("cell field '{}' made on demand without a fill function", name));
+  Field f;
+  f.name = name;
+  f.components = components;
+  f.is_integer = is_integer;
+  f.fill = std::move(fill);
+  return add_cell_field(std::move(f));
+}
+
 Frame& Frame::add_string(const std::string& key, const std::string& value) {
   if (key.empty()) invalid("field-data string with an empty key");
   if (key == kTimeValue) invalid("field-data key 'TimeValue' is reserved for the frame time");
@@ -153,10 +169,14 @@ Frame& Frame::add_string(const std::string& key, const std::string& value) {
 void Frame::validate() const {
   const std::size_t n = point_count();
   const std::size_t m = cell_count();
+  if (points_fill && points.cols() != 0) invalid("points are made on demand but also stored");
   if (!points.allFinite()) invalid("points contain NaN or inf");
   if (!std::isfinite(time)) invalid("time is not finite");
 
-  if (m == 0) {
+  if (lines_fill) {
+    if (!cell_types.empty() || !cell_offsets.empty() || !connectivity.empty())
+      invalid("line cells are made on demand but cell arrays are also stored");
+  } else if (m == 0) {
     if (!(cell_offsets.empty() || (cell_offsets.size() == 1 && cell_offsets[0] == 0)))
       invalid("cell_offsets must be empty or {0} when there are no cells");
     if (!connectivity.empty()) invalid("connectivity given but there are no cells");
@@ -225,6 +245,16 @@ Frame points_and_lines(const Eigen::Ref<const Eigen::Matrix3Xd>& X, const Eigen:
   return f;
 }
 
+Frame lines_on_demand(std::size_t n_points, TupleFill points, std::size_t n_lines, LineFill lines) {
+  if (!points || !lines) invalid("lines_on_demand needs both a point and a line fill function");
+  Frame f;
+  f.fill_points = n_points;
+  f.points_fill = std::move(points);
+  f.fill_lines = n_lines;
+  f.lines_fill = std::move(lines);
+  return f;
+}
+
 Frame triangles(const Eigen::Ref<const Eigen::Matrix3Xd>& V, const Eigen::Ref<const Eigen::Matrix3Xi>& F) {
   Frame f;
   f.points = V;
@@ -241,115 +271,334 @@ Frame triangles(const Eigen::Ref<const Eigen::Matrix3Xd>& V, const Eigen::Ref<co
 // ------------------------------------------------------------------ .vtu writing
 namespace {
 
-vtkSmartPointer<vtkDataArray> to_vtk_array(const Field& f) {
-  const vtkIdType tuples = static_cast<vtkIdType>(f.values.size() / static_cast<std::size_t>(f.components));
-  if (f.is_integer) {
-    auto a = vtkSmartPointer<vtkIntArray>::New();
-    a->SetName(f.name.c_str());
-    a->SetNumberOfComponents(f.components);
-    a->SetNumberOfTuples(tuples);
-    int* dst = a->GetPointer(0);
-    for (std::size_t i = 0; i < f.values.size(); ++i) dst[i] = static_cast<int>(f.values[i]);
-    return a;
+// The appended, zlib-compressed layout of vtkXMLWriter: every array is a header of UInt64
+// [number of blocks, block size, uncompressed size of the last block (0: it is full),
+// compressed size of each block] followed by the blocks, each compressed on its own (zlib
+// compress2). The XML part names each array with its byte offset into the appended data.
+constexpr std::size_t kBlockBytes = 32768;
+constexpr int kZlibLevel = 5;
+constexpr std::size_t kFillTuples = 4096;  // tuples made per call of a fill function
+constexpr int kOffsetWidth = 20;           // characters reserved for an offset in the XML
+
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
   }
-  // the frame's values themselves, not a copy (save = 1: VTK does not free them); the frame
-  // outlives the grid built from it
-  auto a = vtkSmartPointer<vtkDoubleArray>::New();
-  a->SetName(f.name.c_str());
-  a->SetNumberOfComponents(f.components);
-  if (!f.values.empty()) a->SetArray(const_cast<double*>(f.values.data()), static_cast<vtkIdType>(f.values.size()), 1);
+  return out;
+}
+
+/// The file being written, with its path for error messages.
+class VtuFile {
+ public:
+  VtuFile(const fs::path& tmp, const fs::path& target) : target_(target) {
+    out_.open(tmp, std::ios::binary | std::ios::trunc);
+    if (!out_) fail("cannot open the temporary file");
+    zbuf_.resize(compressBound(kBlockBytes));
+  }
+  void text(const std::string& s) { write(s.data(), s.size()); }
+  std::uint64_t pos() {
+    const auto p = out_.tellp();
+    if (p < 0) fail("cannot tell the file position");
+    return static_cast<std::uint64_t>(p);
+  }
+  void seek(std::uint64_t p) {
+    out_.seekp(static_cast<std::streamoff>(p));
+    if (!out_) fail("cannot seek");
+  }
+  void write(const void* data, std::size_t bytes) {
+    out_.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
+    if (!out_) fail("write failed (disk full?)");
+  }
+  void close() {
+    out_.close();
+    if (out_.fail()) fail("closing failed");
+  }
+  [[noreturn]] void fail(const char* what) const {
+    throw std::runtime_error(fmt::format("tearlab::io::write_vtu: {} while writing '{}'", what, target_.string()));
+  }
+
+  /// One compressed array of `bytes` uncompressed bytes, fed in pieces of any size through add().
+  void begin_array(std::uint64_t bytes) {
+    blocks_ = static_cast<std::size_t>((bytes + kBlockBytes - 1) / kBlockBytes);
+    last_ = static_cast<std::size_t>(bytes % kBlockBytes);
+    expected_ = bytes;
+    fed_ = 0;
+    sizes_.clear();
+    block_.clear();
+    header_at_ = pos();
+    std::vector<std::uint64_t> header(3 + blocks_, 0);
+    write(header.data(), header.size() * sizeof(std::uint64_t));
+  }
+  void add(const void* data, std::size_t bytes) {
+    const char* p = static_cast<const char*>(data);
+    fed_ += bytes;
+    while (bytes > 0) {
+      const std::size_t take = std::min(bytes, kBlockBytes - block_.size());
+      block_.insert(block_.end(), p, p + take);
+      p += take;
+      bytes -= take;
+      if (block_.size() == kBlockBytes) flush_block();
+    }
+  }
+  void end_array() {
+    if (!block_.empty()) flush_block();
+    if (fed_ != expected_ || sizes_.size() != blocks_) fail("array size mismatch (internal error)");
+    const std::uint64_t end = pos();
+    std::vector<std::uint64_t> header(3 + blocks_);
+    header[0] = blocks_;
+    header[1] = kBlockBytes;
+    header[2] = last_;
+    std::copy(sizes_.begin(), sizes_.end(), header.begin() + 3);
+    seek(header_at_);
+    write(header.data(), header.size() * sizeof(std::uint64_t));
+    seek(end);
+  }
+
+ private:
+  void flush_block() {
+    uLongf zlen = static_cast<uLongf>(zbuf_.size());
+    if (compress2(zbuf_.data(), &zlen, reinterpret_cast<const Bytef*>(block_.data()),
+                  static_cast<uLong>(block_.size()), kZlibLevel) != Z_OK)
+      fail("zlib compression failed");
+    write(zbuf_.data(), zlen);
+    sizes_.push_back(zlen);
+    block_.clear();
+  }
+
+  fs::path target_;
+  std::ofstream out_;
+  std::vector<Bytef> zbuf_;
+  std::vector<char> block_;
+  std::vector<std::uint64_t> sizes_;
+  std::size_t blocks_ = 0, last_ = 0;
+  std::uint64_t expected_ = 0, fed_ = 0, header_at_ = 0;
+};
+
+/// One array of the file: its XML element and a function that feeds its bytes.
+struct ArrayOut {
+  std::string open_tag;  // up to (excluding) the offset attribute's value
+  std::string close;     // after the offset value: e.g. "\"/>\n"
+  std::uint64_t bytes = 0;
+  std::function<void(VtuFile&)> feed;
+};
+
+std::string data_array_tag(const char* indent, const char* type, const std::string& name, int components,
+                           const char* element = "DataArray", const char* extra = "") {
+  std::string t = fmt::format("{}<{} type=\"{}\" Name=\"{}\"", indent, element, type, xml_escape(name));
+  if (components > 1) t += fmt::format(" NumberOfComponents=\"{}\"", components);
+  t += extra;
+  t += " format=\"appended\" offset=\"";
+  return t;
+}
+
+/// Feed `count` tuples of `components` doubles, from `stored` or made by `fill`, as Float64 or as
+/// checked Int32.
+void feed_values(VtuFile& f, const double* stored, const TupleFill& fill, std::size_t count, int components,
+                 bool as_int, bool check_finite, const std::string& what) {
+  const std::size_t c = static_cast<std::size_t>(components);
+  std::vector<double> buf;
+  std::vector<std::int32_t> ibuf;
+  for (std::size_t first = 0; first < count; first += kFillTuples) {
+    const std::size_t n = std::min(kFillTuples, count - first);
+    const double* v = stored ? stored + first * c : nullptr;
+    if (!stored) {
+      buf.assign(n * c, 0.0);
+      fill(first, n, buf.data());
+      v = buf.data();
+    }
+    if (check_finite)
+      for (std::size_t k = 0; k < n * c; ++k)
+        if (!std::isfinite(v[k])) invalid(fmt::format("{} has NaN or inf at tuple {}", what, first + k / c));
+    if (!as_int) {
+      f.add(v, n * c * sizeof(double));
+      continue;
+    }
+    ibuf.resize(n * c);
+    for (std::size_t k = 0; k < n * c; ++k) {
+      const double x = v[k];
+      if (!(x == std::floor(x)) || x < static_cast<double>(INT_MIN) || x > static_cast<double>(INT_MAX))
+        invalid(fmt::format("integer {} has the non-integer or out-of-range value {} at index {}", what, x,
+                            first * c + k));
+      ibuf[k] = static_cast<std::int32_t>(x);
+    }
+    f.add(ibuf.data(), ibuf.size() * sizeof(std::int32_t));
+  }
+}
+
+ArrayOut field_array(const Field& fld, std::size_t count, const char* where) {
+  ArrayOut a;
+  a.open_tag = data_array_tag("        ", fld.is_integer ? "Int32" : "Float64", fld.name, fld.components);
+  a.close = "\"/>\n";
+  a.bytes = static_cast<std::uint64_t>(count) * static_cast<std::uint64_t>(fld.components) *
+            (fld.is_integer ? sizeof(std::int32_t) : sizeof(double));
+  const std::string what = fmt::format("{} field '{}'", where, fld.name);
+  a.feed = [&fld, count, what](VtuFile& f) {
+    feed_values(f, fld.on_demand() ? nullptr : fld.values.data(), fld.fill, count, fld.components, fld.is_integer,
+                false, what);
+  };
   return a;
 }
 
-/// The unstructured grid of a validated frame, for vtkXMLUnstructuredGridWriter. The points, the
-/// double fields and (where vtkIdType is 64-bit, as the frame's) the cell arrays are the frame's
-/// own arrays, not copies: `frame` must outlive the grid.
-vtkSmartPointer<vtkUnstructuredGrid> vtu_grid(const Frame& frame) {
-  auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
-
-  const vtkIdType n = static_cast<vtkIdType>(frame.point_count());
-  vtkNew<vtkDoubleArray> coords;
-  coords->SetNumberOfComponents(3);
-  if (n > 0)
-    coords->SetArray(const_cast<double*>(frame.points.data()), 3 * n, 1);
-  else
-    coords->SetNumberOfTuples(0);
-  vtkNew<vtkPoints> points;
-  points->SetData(coords);
-  grid->SetPoints(points);
-
-  const std::size_t m = frame.cell_count();
-  vtkNew<vtkIdTypeArray> offsets;
-  vtkNew<vtkIdTypeArray> conn;
-  if constexpr (sizeof(vtkIdType) == sizeof(std::int64_t)) {
-    if (m > 0) {
-      offsets->SetArray(reinterpret_cast<vtkIdType*>(const_cast<std::int64_t*>(frame.cell_offsets.data())),
-                        static_cast<vtkIdType>(m + 1), 1);
-      conn->SetArray(reinterpret_cast<vtkIdType*>(const_cast<std::int64_t*>(frame.connectivity.data())),
-                     static_cast<vtkIdType>(frame.connectivity.size()), 1);
-    } else {
-      offsets->SetNumberOfValues(1);
-      offsets->SetValue(0, 0);
-    }
-  } else {
-    offsets->SetNumberOfValues(static_cast<vtkIdType>(m + 1));
-    conn->SetNumberOfValues(static_cast<vtkIdType>(frame.connectivity.size()));
-    offsets->SetValue(0, 0);
-    for (std::size_t c = 0; c < m; ++c)
-      offsets->SetValue(static_cast<vtkIdType>(c + 1), static_cast<vtkIdType>(frame.cell_offsets[c + 1]));
-    for (std::size_t i = 0; i < frame.connectivity.size(); ++i)
-      conn->SetValue(static_cast<vtkIdType>(i), static_cast<vtkIdType>(frame.connectivity[i]));
-  }
-  vtkNew<vtkCellArray> cells;
-  cells->SetData(offsets, conn);
-  vtkNew<vtkUnsignedCharArray> types;
-  types->SetNumberOfValues(static_cast<vtkIdType>(m));
-  for (std::size_t c = 0; c < m; ++c)
-    types->SetValue(static_cast<vtkIdType>(c), static_cast<unsigned char>(frame.cell_types[c]));
-  grid->SetCells(types, cells);
-
-  for (const auto& f : frame.point_fields) grid->GetPointData()->AddArray(to_vtk_array(f));
-  for (const auto& f : frame.cell_fields) grid->GetCellData()->AddArray(to_vtk_array(f));
-
-  vtkNew<vtkDoubleArray> time;
-  time->SetName(kTimeValue);
-  time->SetNumberOfTuples(1);
-  time->SetValue(0, frame.time);
-  grid->GetFieldData()->AddArray(time);
-  for (const auto& kv : frame.field_data_strings) {
-    vtkNew<vtkStringArray> s;
-    s->SetName(kv.first.c_str());
-    s->InsertNextValue(kv.second.c_str());
-    grid->GetFieldData()->AddArray(s);
-  }
-
-  return grid;
+ArrayOut string_array(const std::string& key, const std::string& value) {
+  ArrayOut a;
+  a.open_tag = fmt::format("      <Array type=\"String\" Name=\"{}\" NumberOfTuples=\"1\" format=\"appended\" offset=\"",
+                           xml_escape(key));
+  a.close = "\"/>\n";
+  a.bytes = value.size() + 1;  // each string ends with a NUL, as vtkXMLWriter writes string arrays
+  a.feed = [&value](VtuFile& f) { f.add(value.c_str(), value.size() + 1); };
+  return a;
 }
 
-void configure(vtkXMLUnstructuredGridWriter* writer) {
-  writer->SetDataModeToAppended();
-  writer->EncodeAppendedDataOff();
-  writer->SetCompressorTypeToZLib();
-  writer->SetHeaderTypeToUInt64();
+/// All arrays of a validated frame, in the order of the XML.
+std::vector<ArrayOut> frame_arrays(const Frame& fr, std::string& piece_tag) {
+  const std::size_t n = fr.point_count(), m = fr.cell_count();
+  std::vector<ArrayOut> arrays;
+
+  ArrayOut t;
+  t.open_tag = "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"appended\" offset=\"";
+  t.close = "\"/>\n";
+  t.bytes = sizeof(double);
+  t.feed = [&fr](VtuFile& f) { f.add(&fr.time, sizeof(double)); };
+  arrays.push_back(std::move(t));
+  for (const auto& kv : fr.field_data_strings) arrays.push_back(string_array(kv.first, kv.second));
+  arrays.back().close += "    </FieldData>\n";
+  piece_tag = fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", n, m);
+
+  for (const auto& fld : fr.point_fields) arrays.push_back(field_array(fld, n, "point"));
+  for (const auto& fld : fr.cell_fields) arrays.push_back(field_array(fld, m, "cell"));
+
+  ArrayOut p;
+  p.open_tag = data_array_tag("        ", "Float64", "Points", 3);
+  p.close = "\"/>\n";
+  p.bytes = static_cast<std::uint64_t>(n) * 3 * sizeof(double);
+  p.feed = [&fr, n](VtuFile& f) {
+    feed_values(f, fr.points_fill ? nullptr : fr.points.data(), fr.points_fill, n, 3, false, true, "points");
+  };
+  arrays.push_back(std::move(p));
+
+  ArrayOut conn;
+  conn.open_tag = data_array_tag("        ", "Int64", "connectivity", 1);
+  conn.close = "\"/>\n";
+  conn.bytes = static_cast<std::uint64_t>(fr.lines_fill ? 2 * m : fr.connectivity.size()) * sizeof(std::int64_t);
+  conn.feed = [&fr, n, m](VtuFile& f) {
+    if (!fr.lines_fill) {
+      f.add(fr.connectivity.data(), fr.connectivity.size() * sizeof(std::int64_t));
+      return;
+    }
+    std::vector<std::int64_t> ids;
+    for (std::size_t first = 0; first < m; first += kFillTuples) {
+      const std::size_t k = std::min(kFillTuples, m - first);
+      ids.assign(2 * k, 0);
+      fr.lines_fill(first, k, ids.data());
+      for (std::size_t q = 0; q < 2 * k; ++q)
+        if (ids[q] < 0 || ids[q] >= static_cast<std::int64_t>(n))
+          invalid(fmt::format("connectivity[{}] = {} is outside [0, {})", 2 * first + q, ids[q], n));
+      f.add(ids.data(), ids.size() * sizeof(std::int64_t));
+    }
+  };
+  arrays.push_back(std::move(conn));
+
+  ArrayOut off;
+  off.open_tag = data_array_tag("        ", "Int64", "offsets", 1);
+  off.close = "\"/>\n";
+  off.bytes = static_cast<std::uint64_t>(m) * sizeof(std::int64_t);
+  off.feed = [&fr, m](VtuFile& f) {
+    if (!fr.lines_fill) {  // VTK lists where each cell ends: cell_offsets without its leading 0
+      if (m > 0) f.add(fr.cell_offsets.data() + 1, m * sizeof(std::int64_t));
+      return;
+    }
+    std::vector<std::int64_t> o;
+    for (std::size_t first = 0; first < m; first += kFillTuples) {
+      const std::size_t k = std::min(kFillTuples, m - first);
+      o.resize(k);
+      for (std::size_t q = 0; q < k; ++q) o[q] = static_cast<std::int64_t>(2 * (first + q + 1));
+      f.add(o.data(), k * sizeof(std::int64_t));
+    }
+  };
+  arrays.push_back(std::move(off));
+
+  ArrayOut ty;
+  ty.open_tag = data_array_tag("        ", "UInt8", "types", 1);
+  ty.close = "\"/>\n";
+  ty.bytes = m;
+  ty.feed = [&fr, m](VtuFile& f) {
+    std::vector<std::uint8_t> b;
+    for (std::size_t first = 0; first < m; first += kBlockBytes) {
+      const std::size_t k = std::min(kBlockBytes, m - first);
+      b.resize(k);
+      for (std::size_t q = 0; q < k; ++q)
+        b[q] = static_cast<std::uint8_t>(fr.lines_fill ? vtk_cell::line : fr.cell_types[first + q]);
+      f.add(b.data(), k);
+    }
+  };
+  arrays.push_back(std::move(ty));
+  return arrays;
+}
+
+void write_vtu_file(VtuFile& f, const Frame& fr) {
+  std::string piece;
+  std::vector<ArrayOut> arrays = frame_arrays(fr, piece);
+  const std::size_t n_point = fr.point_fields.size(), n_cell = fr.cell_fields.size();
+  const std::size_t first_point = 1 + fr.field_data_strings.size();
+  const std::size_t points_at = first_point + n_point + n_cell;
+
+  // XML part, with blank offsets to be filled in once the arrays are written
+  f.text(
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt64\" compressor=\"vtkZLibDataCompressor\">\n  <UnstructuredGrid>\n    <FieldData>\n");
+  std::vector<std::uint64_t> offset_at(arrays.size());
+  for (std::size_t a = 0; a < arrays.size(); ++a) {
+    if (a == first_point) {
+      f.text(piece);
+      f.text("      <PointData>\n");
+    }
+    if (a == first_point + n_point) f.text("      </PointData>\n      <CellData>\n");
+    if (a == points_at) f.text("      </CellData>\n      <Points>\n");
+    if (a == points_at + 1) f.text("      </Points>\n      <Cells>\n");
+    f.text(arrays[a].open_tag);
+    offset_at[a] = f.pos();
+    f.text(std::string(kOffsetWidth, ' '));
+    f.text(arrays[a].close);
+  }
+  f.text("      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _");
+
+  // appended data, array by array
+  const std::uint64_t base = f.pos();
+  std::vector<std::uint64_t> offsets(arrays.size());
+  for (std::size_t a = 0; a < arrays.size(); ++a) {
+    offsets[a] = f.pos() - base;
+    f.begin_array(arrays[a].bytes);
+    arrays[a].feed(f);
+    f.end_array();
+  }
+  f.text("\n  </AppendedData>\n</VTKFile>\n");
+  const std::uint64_t end = f.pos();
+  for (std::size_t a = 0; a < arrays.size(); ++a) {
+    f.seek(offset_at[a]);
+    f.text(fmt::format("{}", offsets[a]));  // the rest of the reserved width stays blank
+  }
+  f.seek(end);
+  f.close();
 }
 
 }  // namespace
 
 void write_vtu(const fs::path& path, const Frame& frame, bool sync) {
   frame.validate();
-  const vtkSmartPointer<vtkUnstructuredGrid> grid = vtu_grid(frame);
-  // written by VTK straight into the temporary file (compressed block by block), not assembled as
-  // a string first: a frame of the 411 281-site lattice is ~40 MB on disk
+  // written straight into the temporary file, array by array and block by block (see the header);
+  // a value that fails its check on the way aborts the write and removes the temporary file
   atomic_write_file_with(
       path,
       [&](const fs::path& tmp) {
-        vtkNew<vtkXMLUnstructuredGridWriter> writer;
-        writer->SetInputData(grid);
-        configure(writer);
-        writer->SetFileName(tmp.c_str());
-        if (writer->Write() != 1 || writer->GetErrorCode() != 0)
-          throw std::runtime_error(
-              fmt::format("tearlab::io::write_vtu: vtkXMLUnstructuredGridWriter failed writing '{}'", path.string()));
+        VtuFile f(tmp, path);
+        write_vtu_file(f, frame);
       },
       sync);
 }

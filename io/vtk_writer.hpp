@@ -2,14 +2,20 @@
 // tearlab::io — ParaView output: one VTK XML unstructured grid (.vtu) per frame and a .pvd
 // time-series index (OUT/series.pvd listing OUT/frames/series_NNNNNN.vtu).
 //
-// File format (written through VTK 9.1's vtkXMLUnstructuredGridWriter):
-//   <VTKFile type="UnstructuredGrid" version="1.0" header_type="UInt64"
+// File format (the layout of VTK 9's vtkXMLUnstructuredGridWriter, read by ParaView and by
+// vtkXMLUnstructuredGridReader, with which the tests read every frame back):
+//   <VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64"
 //            compressor="vtkZLibDataCompressor">, data mode "appended", raw (not base64) binary,
-//   zlib-compressed. Points are Float64 (3 x N), cells are VTK_VERTEX (1), VTK_LINE (3),
-//   VTK_TRIANGLE (5), … with 64-bit connectivity. Real-valued fields are Float64 arrays;
-//   fields marked `is_integer` are Int32 arrays (flags, ids, counts). Field data holds a Float64
-//   "TimeValue" array (ParaView shows it as the frame time) plus one single-value
-//   vtkStringArray per entry of `Frame::field_data_strings` (e.g. {"units", "non-dimensional"}).
+//   zlib-compressed in blocks of 32 KiB. Points are Float64 (3 x N), cells are VTK_VERTEX (1),
+//   VTK_LINE (3), VTK_TRIANGLE (5), … with 64-bit connectivity. Real-valued fields are Float64
+//   arrays; fields marked `is_integer` are Int32 arrays (flags, ids, counts). Field data holds a
+//   Float64 "TimeValue" array (ParaView shows it as the frame time) plus one single-value string
+//   array per entry of `Frame::field_data_strings` (e.g. {"units", "non-dimensional"}).
+//
+// Streaming: the file is written array by array and each array block by block, so a field or the
+// points and line cells may be given as a function that makes its values on demand (TupleFill)
+// instead of stored: a frame of the 411 281-site lattice then costs a few MB of memory instead of
+// ~100 MB (VTK's own writer needs every array resident, which is why the writer is ours).
 //
 // Geometry and units follow the project conventions: sheet in the plane z = 0, x along the tool
 // path, y across; lengths in units of the thickness h, stresses in E, time in t0 (non-dimensional
@@ -34,6 +40,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <initializer_list>
 #include <limits>
 #include <string>
@@ -55,9 +62,20 @@ inline constexpr int triangle = 5;
 inline constexpr int quad = 9;
 }  // namespace vtk_cell
 
+/// Values made on demand: fill(first, n, out) writes the values of tuples first .. first + n - 1
+/// to out, tuple-major (components * n doubles for a field, 3 * n for points). The writer calls
+/// it for consecutive ranges of at most a few thousand tuples, once each, in order, on the
+/// writing thread; whatever it reads must stay alive and unchanged until write_vtu returns.
+using TupleFill = std::function<void(std::size_t first, std::size_t n, double* out)>;
+/// Point ids of line cells made on demand: fill(first, n, out) writes the 2 * n point indices of
+/// lines first .. first + n - 1 (out[2k], out[2k + 1]: the ends of line first + k).
+using LineFill = std::function<void(std::size_t first, std::size_t n, std::int64_t* out)>;
+
 /// One data array attached to the points or to the cells of a Frame.
 /// Layout: tuple-major, `values[k * components + c]` is component c of point/cell k, so
 /// values.size() == components * count. A column-major Eigen 3 x N matrix has exactly this layout.
+/// Or `fill` set and `values` empty: the values are made on demand while the frame is written
+/// (count = the frame's point or cell count).
 /// `is_integer`: written as a VTK Int32 array; every value must then be an integer in the int
 /// range (checked at write time). Otherwise written as Float64.
 struct Field {
@@ -65,6 +83,8 @@ struct Field {
   int components = 1;
   std::vector<double> values;
   bool is_integer = false;
+  TupleFill fill;
+  bool on_demand() const { return static_cast<bool>(fill); }
 };
 
 /// One output frame: an unstructured grid with point fields, cell fields and string field data.
@@ -79,6 +99,11 @@ struct Field {
 /// field_data_strings: (key, value) pairs written as single-value vtkStringArray field data.
 /// time:         frame time (written as field data "TimeValue" and, by PvdSeries, to the .pvd).
 ///
+/// On demand instead (a lattice frame, see lines_on_demand): `points_fill` makes the coordinates
+/// of `fill_points` points (then `points` is empty), `lines_fill` the ends of `fill_lines`
+/// VTK_LINE cells (then the CSR arrays are empty). Ids and coordinates made on demand are checked
+/// as they are written; a bad one aborts the write and leaves no file.
+///
 /// The add_* helpers check sizes and names immediately and throw std::invalid_argument naming the
 /// field; validate() re-checks the whole frame (write_vtu calls it).
 struct Frame {
@@ -89,14 +114,18 @@ struct Frame {
   std::vector<Field> point_fields, cell_fields;
   std::vector<std::pair<std::string, std::string>> field_data_strings;
   double time = 0;
+  std::size_t fill_points = 0, fill_lines = 0;
+  TupleFill points_fill;
+  LineFill lines_fill;
 
-  std::size_t point_count() const { return static_cast<std::size_t>(points.cols()); }
-  std::size_t cell_count() const { return cell_types.size(); }
+  std::size_t point_count() const { return points_fill ? fill_points : static_cast<std::size_t>(points.cols()); }
+  std::size_t cell_count() const { return lines_fill ? fill_lines : cell_types.size(); }
 
   /// Append a cell of `type` using the given point indices (extends the CSR arrays).
   Frame& add_cell(int type, std::initializer_list<int64_t> point_ids);
 
-  /// Attach a general field (size, name and uniqueness checked).
+  /// Attach a general field (size, name and uniqueness checked; a field made on demand must have
+  /// no stored values).
   Frame& add_point_field(Field f);
   Frame& add_cell_field(Field f);
   /// Scalar field, one value per point / cell.
@@ -109,6 +138,9 @@ struct Frame {
   /// Integer scalar field (flags, ids, counts), written as Int32.
   Frame& add_point_int(const std::string& name, const std::vector<int>& v);
   Frame& add_cell_int(const std::string& name, const std::vector<int>& v);
+  /// Field of `components` values per point / cell made on demand by `fill` (see TupleFill).
+  Frame& add_point_fill(const std::string& name, int components, TupleFill fill, bool is_integer = false);
+  Frame& add_cell_fill(const std::string& name, int components, TupleFill fill, bool is_integer = false);
   /// String field data, e.g. add_string("units", "non-dimensional (h = 1, E = 1, rho = 1)").
   Frame& add_string(const std::string& key, const std::string& value);
 
@@ -126,6 +158,11 @@ Frame points_as_vertices(const Eigen::Ref<const Eigen::Matrix3Xd>& X);
 /// the two site indices of bond b (cell b = bond b, so per-bond data become cell fields).
 Frame points_and_lines(const Eigen::Ref<const Eigen::Matrix3Xd>& X,
                        const Eigen::Ref<const Eigen::Matrix2Xi>& bonds);
+
+/// The same lattice frame with points and bonds made on demand: n_points points whose coordinates
+/// `points` makes, n_lines VTK_LINE cells whose ends `lines` makes (cell b = bond b). Nothing of
+/// size N or M is stored; the fields attached with add_*_fill need not be either.
+Frame lines_on_demand(std::size_t n_points, TupleFill points, std::size_t n_lines, LineFill lines);
 
 /// Triangle mesh frame: vertices V (3 x N) and faces F (3 x M, column f = vertex indices of
 /// triangle f, counter-clockwise seen from +z for the flat reference sheet, so the normal is +z).

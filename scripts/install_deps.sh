@@ -8,7 +8,7 @@ set -euo pipefail
 PKGS=(
   cmake g++ pkg-config ninja-build
   libpetsc-real-dev openmpi-bin libopenmpi-dev
-  libeigen3-dev libgmsh-dev libvtk9-dev
+  libeigen3-dev libgmsh-dev libvtk9-dev zlib1g-dev
   libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev
   python3-numpy python3-matplotlib python3-vtk9

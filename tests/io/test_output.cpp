@@ -190,6 +190,181 @@ TEST_F(OutputTest, LatticeFrameRoundTrip) {
   EXPECT_TRUE(temp_files_under(dir_).empty());
 }
 
+// A frame made on demand (points, line cells and fields from fill functions) is the same file as
+// the frame stored in full, byte for byte, and reads back the same. Sizes span many 32 KiB
+// compression blocks, not a multiple of the block or of the writer's fill range.
+TEST_F(OutputTest, FrameMadeOnDemandEqualsTheStoredFrame) {
+  const int n = 10007, m = 3 * n - 5;
+  Eigen::Matrix3Xd X(3, n), V(3, n);
+  for (int k = 0; k < n; ++k) {
+    X.col(k) << std::sin(0.1 * k), k / 7.0, 1e-3 * std::cos(k);
+    V.col(k) << 1.0 / (k + 1), -k * 1e-5, std::exp(-k * 1e-3);
+  }
+  Eigen::Matrix2Xi bonds(2, m);
+  Eigen::VectorXd strain(m), damage(n);
+  std::vector<int> broken(static_cast<std::size_t>(m)), fixed(static_cast<std::size_t>(n));
+  for (int b = 0; b < m; ++b) {
+    bonds(0, b) = b % n;
+    bonds(1, b) = (b * 7 + 3) % n;
+    strain(b) = 1e-4 * std::sin(b);
+    broken[static_cast<std::size_t>(b)] = b % 11 == 0 ? 2 : 0;
+  }
+  for (int k = 0; k < n; ++k) {
+    damage(k) = (k % 13) / 13.0;
+    fixed[static_cast<std::size_t>(k)] = k % 97 == 0;
+  }
+
+  Frame stored = points_and_lines(X, bonds);
+  stored.time = 2.5;
+  stored.add_point_vector("velocity", V)
+      .add_point_scalar("damage", damage)
+      .add_point_int("fixed", fixed)
+      .add_cell_scalar("bond_strain", strain)
+      .add_cell_int("broken", broken)
+      .add_string("units", "non-dimensional");
+
+  // every fill is called for consecutive ranges, once each, in order
+  std::vector<std::size_t> next(6, 0);
+  bool in_order = true;
+  auto track = [&](int which, std::size_t first, std::size_t count) {
+    in_order = in_order && first == next[static_cast<std::size_t>(which)];
+    next[static_cast<std::size_t>(which)] = first + count;
+  };
+  Frame lazy = lines_on_demand(
+      static_cast<std::size_t>(n),
+      [&](std::size_t first, std::size_t count, double* out) {
+        track(0, first, count);
+        std::copy_n(X.data() + 3 * first, 3 * count, out);
+      },
+      static_cast<std::size_t>(m),
+      [&](std::size_t first, std::size_t count, std::int64_t* out) {
+        track(1, first, count);
+        for (std::size_t q = 0; q < count; ++q) {
+          out[2 * q] = bonds(0, static_cast<Eigen::Index>(first + q));
+          out[2 * q + 1] = bonds(1, static_cast<Eigen::Index>(first + q));
+        }
+      });
+  lazy.time = 2.5;
+  lazy.add_point_fill("velocity", 3,
+                      [&](std::size_t first, std::size_t count, double* out) {
+                        track(2, first, count);
+                        std::copy_n(V.data() + 3 * first, 3 * count, out);
+                      })
+      .add_point_fill("damage", 1,
+                      [&](std::size_t first, std::size_t count, double* out) {
+                        std::copy_n(damage.data() + first, count, out);
+                      })
+      .add_point_fill(
+          "fixed", 1,
+          [&](std::size_t first, std::size_t count, double* out) {
+            for (std::size_t q = 0; q < count; ++q) out[q] = fixed[first + q];
+          },
+          true)
+      .add_cell_fill("bond_strain", 1,
+                     [&](std::size_t first, std::size_t count, double* out) {
+                       track(3, first, count);
+                       std::copy_n(strain.data() + first, count, out);
+                     })
+      .add_cell_fill(
+          "broken", 1,
+          [&](std::size_t first, std::size_t count, double* out) {
+            for (std::size_t q = 0; q < count; ++q) out[q] = broken[first + q];
+          },
+          true)
+      .add_string("units", "non-dimensional");
+  EXPECT_EQ(lazy.point_count(), static_cast<std::size_t>(n));
+  EXPECT_EQ(lazy.cell_count(), static_cast<std::size_t>(m));
+
+  write_vtu(dir_ / "stored.vtu", stored);
+  write_vtu(dir_ / "lazy.vtu", lazy);
+  EXPECT_TRUE(in_order);
+  EXPECT_EQ(next[0], static_cast<std::size_t>(n));
+  EXPECT_EQ(next[1], static_cast<std::size_t>(m));
+  EXPECT_EQ(next[2], static_cast<std::size_t>(n));
+  EXPECT_EQ(next[3], static_cast<std::size_t>(m));
+  const std::string a = slurp(dir_ / "stored.vtu"), b = slurp(dir_ / "lazy.vtu");
+  EXPECT_GT(a.size(), 100000u);
+  EXPECT_TRUE(a == b) << "the two files differ";
+
+  auto g = read_vtu(dir_ / "lazy.vtu");
+  ASSERT_EQ(g->GetNumberOfPoints(), n);
+  ASSERT_EQ(g->GetNumberOfCells(), m);
+  vtkNew<vtkIdList> ids;
+  int bad = 0;
+  for (int b2 = 0; b2 < m; ++b2) {
+    g->GetCellPoints(b2, ids);
+    bad += g->GetCellType(b2) != VTK_LINE || ids->GetNumberOfIds() != 2 || ids->GetId(0) != bonds(0, b2) ||
+           ids->GetId(1) != bonds(1, b2);
+  }
+  EXPECT_EQ(bad, 0);
+  for (int k = 0; k < n; k += 101)
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(g->GetPoint(k)[c], X(c, k));
+      EXPECT_EQ(g->GetPointData()->GetArray("velocity")->GetComponent(k, c), V(c, k));
+    }
+  vtkDataArray* s = g->GetCellData()->GetArray("bond_strain");
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->GetComponent(m - 1, 0), strain(m - 1));
+  vtkDataArray* br = g->GetCellData()->GetArray("broken");
+  ASSERT_NE(br, nullptr);
+  EXPECT_EQ(br->GetDataType(), VTK_INT);
+  EXPECT_EQ(br->GetComponent(11 * 100, 0), 2.0);
+}
+
+// Bad values made on demand abort the write: one error naming the offender, and no file.
+TEST_F(OutputTest, BadValuesMadeOnDemandLeaveNoFile) {
+  auto pts = [](std::size_t, std::size_t count, double* out) { std::fill_n(out, 3 * count, 0.5); };
+  auto ends = [](std::size_t first, std::size_t count, std::int64_t* out) {
+    for (std::size_t q = 0; q < 2 * count; ++q) out[q] = static_cast<std::int64_t>((first + q) % 5000);
+  };
+  auto expect_refused = [&](const Frame& f, const std::string& needle) {
+    const fs::path p = dir_ / "bad.vtu";
+    try {
+      write_vtu(p, f);
+      ADD_FAILURE() << "no exception, expected one mentioning '" << needle << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(p));
+    EXPECT_TRUE(temp_files_under(dir_).empty());
+  };
+  // a line end outside the points, in the second fill range
+  expect_refused(lines_on_demand(4999, pts, 6000, ends), "connectivity[");
+  // a NaN coordinate
+  expect_refused(lines_on_demand(
+                     5000,
+                     [](std::size_t first, std::size_t count, double* out) {
+                       std::fill_n(out, 3 * count, 1.0);
+                       if (first + count > 4321 && first <= 4321) out[3 * (4321 - first) + 1] = std::nan("");
+                     },
+                     10, ends),
+                 "points");
+  // a non-integer value of an integer field
+  Frame f = lines_on_demand(5000, pts, 10, ends);
+  f.add_cell_fill(
+      "broken", 1, [](std::size_t, std::size_t count, double* out) { std::fill_n(out, count, 0.5); }, true);
+  expect_refused(f, "broken");
+  // stored values beside a fill function
+  Field both;
+  both.name = "both";
+  both.values = {1.0};
+  both.fill = [](std::size_t, std::size_t, double*) {};
+  Frame g = lines_on_demand(1, pts, 0, ends);
+  EXPECT_THROW(g.add_point_field(both), std::invalid_argument);
+  EXPECT_THROW(g.add_cell(vtk_cell::line, {0, 0}), std::invalid_argument);
+}
+
+// A frame without points or cells is still a valid file.
+TEST_F(OutputTest, EmptyFrameRoundTrip) {
+  Frame f;
+  f.time = 1;
+  write_vtu(dir_ / "empty.vtu", f);
+  auto g = read_vtu(dir_ / "empty.vtu");
+  EXPECT_EQ(g->GetNumberOfPoints(), 0);
+  EXPECT_EQ(g->GetNumberOfCells(), 0);
+  EXPECT_EQ(g->GetFieldData()->GetArray("TimeValue")->GetComponent(0, 0), 1.0);
+}
+
 TEST_F(OutputTest, TriangleFrameRoundTrip) {
   // 3 x 3 vertex grid on [0,2] x [-1,1], 8 counter-clockwise triangles.
   Eigen::Matrix3Xd V(3, 9);
@@ -279,10 +454,10 @@ TEST_F(OutputTest, FrameValidationNamesTheOffender) {
   };
   expect_throw_mentioning([&] { f.add_point_scalar("wrong_size_field", Eigen::VectorXd::Zero(5)); }, "wrong_size_field");
   expect_throw_mentioning([&] { f.add_cell_vector("cell_vec", Eigen::MatrixXd::Zero(3, 6)); }, "cell_vec");
-  expect_throw_mentioning([&] { f.add_point_field(Field{"raw", 2, std::vector<double>(11)}); }, "raw");
+  expect_throw_mentioning([&] { f.add_point_field(Field{"raw", 2, std::vector<double>(11), false, {}}); }, "raw");
   f.add_point_scalar("dup", Eigen::VectorXd::Zero(6));
   expect_throw_mentioning([&] { f.add_point_scalar("dup", Eigen::VectorXd::Zero(6)); }, "dup");
-  expect_throw_mentioning([&] { f.add_point_field(Field{"half", 1, std::vector<double>(6, 0.5), true}); }, "half");
+  expect_throw_mentioning([&] { f.add_point_field(Field{"half", 1, std::vector<double>(6, 0.5), true, {}}); }, "half");
   expect_throw_mentioning([&] { f.add_string("TimeValue", "x"); }, "TimeValue");
 
   Frame bad = f;
