@@ -43,6 +43,7 @@ meshing::Lattice build_lattice(const io::Scenario& s, io::RunLog& log) {
     const meshing::TriMesh domain = meshing::load_mesh_file(s.sheet.mesh_file);
     lat = meshing::make_random_lattice_in_mesh(domain, s.sheet.thickness, s.sheet.seed, opt);
   }
+  io::release_free_memory();  // the triangulation's temporaries, before the model is built
   log.info(fmt::format("random lattice (seed {}): {} sites, {} bonds in {:.2f} s; resident memory {:.0f} MB "
                        "(peak {:.0f} MB)",
                        s.sheet.seed, lat.num_sites(), lat.num_bonds(),

@@ -1,5 +1,9 @@
 #include "io/run_log.hpp"
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -35,6 +39,12 @@ std::uint64_t proc_status_kb(const char* key) {
 
 std::uint64_t peak_resident_bytes() { return proc_status_kb("VmHWM:") * 1024; }
 std::uint64_t current_resident_bytes() { return proc_status_kb("VmRSS:") * 1024; }
+
+void release_free_memory() {
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
+}
 
 namespace {
 

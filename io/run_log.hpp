@@ -56,6 +56,10 @@ std::string format_rate(double per_second);
 /// the current (VmRSS); 0 where unavailable (not Linux).
 std::uint64_t peak_resident_bytes();
 std::uint64_t current_resident_bytes();
+/// Give the free memory the allocator holds back to the system (glibc malloc_trim; nothing
+/// elsewhere), e.g. after a construction phase whose temporaries left holes in the heap that the
+/// large arrays allocated next (mapped on their own) would not reuse.
+void release_free_memory();
 
 class RunLog {
  public:

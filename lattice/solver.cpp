@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <vector>
 #include <stdexcept>
@@ -123,100 +124,111 @@ std::string u_time(const io::Scenario& s) { return s.si_units ? "s" : "h/c"; }
 std::string u_force(const io::Scenario& s) { return s.si_units ? "N" : "E h^2"; }
 std::string u_energy(const io::Scenario& s) { return s.si_units ? "J" : "E h^3"; }
 
-// The frame of the current state. Every field is computed straight into the array the frame
-// keeps (no temporaries beside them): at the peak of a run the frame is the largest allocation
-// next to the model.
+// The frame of the current state, made on demand while it is written (io::lines_on_demand): the
+// points, the bonds' line cells and the per-bond and per-site fields are computed from the model
+// block by block, so that writing a frame costs 8 bytes per site (one per-site sum at a time)
+// instead of a copy of every array (~240 bytes per site). `m` must not change until the frame
+// is written.
 io::Frame make_frame(const io::Scenario& s, const Model& m, double time) {
   const std::size_t nb = m.bonds.size(), ns = static_cast<std::size_t>(m.n);
-  io::Frame f;
-  f.points = m.X;
-  f.cell_types.assign(nb, io::vtk_cell::line);
-  f.cell_offsets.resize(nb + 1);
-  f.connectivity.resize(2 * nb);
-  for (std::size_t b = 0; b <= nb; ++b) f.cell_offsets[b] = static_cast<std::int64_t>(2 * b);
-  for (std::size_t b = 0; b < nb; ++b) {
-    f.connectivity[2 * b] = m.bonds[b].i;
-    f.connectivity[2 * b + 1] = m.bonds[b].j;
-  }
+  io::Frame f = io::lines_on_demand(
+      ns, [&m](std::size_t first, std::size_t n, double* out) { std::copy_n(m.X.data() + 3 * first, 3 * n, out); },
+      nb,
+      [&m](std::size_t first, std::size_t n, std::int64_t* out) {
+        for (std::size_t k = 0; k < n; ++k) {
+          out[2 * k] = m.bonds[first + k].i;
+          out[2 * k + 1] = m.bonds[first + k].j;
+        }
+      });
   f.time = time;
   auto want = [&](const char* name) {
     return std::find(s.output.fields.begin(), s.output.fields.end(), name) != s.output.fields.end();
   };
-  auto field = [](const char* name, int components, std::size_t count, bool is_integer = false) {
-    io::Field x;
-    x.name = name;
-    x.components = components;
-    x.values.assign(static_cast<std::size_t>(components) * count, 0.0);
-    x.is_integer = is_integer;
-    return x;
+  if (want("displacement"))
+    f.add_point_fill("displacement", 3, [&m](std::size_t first, std::size_t n, double* out) {
+      const double *x = m.X.data() + 3 * first, *x0 = m.X_ref.data() + 3 * first;
+      for (std::size_t k = 0; k < 3 * n; ++k) out[k] = x[k] - x0[k];
+    });
+  if (want("velocity"))
+    f.add_point_fill("velocity", 3, [&m](std::size_t first, std::size_t n, double* out) {
+      std::copy_n(m.V.data() + 3 * first, 3 * n, out);
+    });
+  if (want("reference_position"))
+    f.add_point_fill("reference_position", 3, [&m](std::size_t first, std::size_t n, double* out) {
+      std::copy_n(m.X_ref.data() + 3 * first, 3 * n, out);
+    });
+
+  // Per-site densities: sums over the bonds, each made when the writer asks for its first block
+  // and freed after its last (the writer asks in order, once each), so one array of N doubles
+  // at a time. share(r, b_i, b_j) adds the bond's two halves; density(k, sum) is what is written.
+  auto site_sum = [&m, ns, nb](auto share, auto density) -> io::TupleFill {
+    auto sum = std::make_shared<std::vector<double>>();
+    return [&m, ns, nb, sum, share, density](std::size_t first, std::size_t n, double* out) {
+      if (first == 0) {
+        sum->assign(ns, 0.0);
+        for (std::size_t bi = 0; bi < nb; ++bi) {
+          const BondRecord& r = m.bonds[bi];
+          share(r, (*sum)[static_cast<std::size_t>(r.i)], (*sum)[static_cast<std::size_t>(r.j)]);
+        }
+      }
+      for (std::size_t k = 0; k < n; ++k) out[k] = density(first + k, (*sum)[first + k]);
+      if (first + n == ns) std::vector<double>().swap(*sum);
+    };
   };
-  auto vector_field = [&](const char* name, const Eigen::Matrix3Xd& v) {
-    io::Field x = field(name, 3, ns);
-    std::copy(v.data(), v.data() + 3 * ns, x.values.begin());
-    return x;
+  auto energy_share = [&m](bool stretching) {
+    return [&m, stretching](const BondRecord& r, double& si, double& sj) {
+      if (r.broken()) return;
+      const Bond b = m.bond(r);
+      const Eigen::Map<const Mat3> Ri(m.R.col(b.i).data()), Rj(m.R.col(b.j).data());
+      const BondEnergy e = bond_energy(b, m.X.col(b.i), Ri, m.X.col(b.j), Rj);
+      const double half = 0.5 * (stretching ? e.axial + e.shear : e.bending + e.torsion);
+      si += half;
+      sj += half;
+    };
   };
-  const double h = m.material.h;
-  if (want("displacement")) {
-    io::Field u = vector_field("displacement", m.X);
-    for (std::size_t k = 0; k < 3 * ns; ++k) u.values[k] -= m.X_ref.data()[k];
-    f.add_point_field(std::move(u));
-  }
-  if (want("velocity")) f.add_point_field(vector_field("velocity", m.V));
-  if (want("reference_position")) f.add_point_field(vector_field("reference_position", m.X_ref));
-  const bool se = want("stretching_energy"), be = want("bending_energy"), ps = want("plastic_strain"),
-             bs = want("bond_strain"), br = want("broken");
-  io::Field e_s = field("stretching_energy_density", 1, se ? ns : 0),
-            e_b = field("bending_energy_density", 1, be ? ns : 0), ep = field("plastic_strain", 1, ps ? ns : 0);
-  io::Field strain = field("bond_strain", 1, bs ? nb : 0), broken = field("broken", 1, br ? nb : 0, true),
-            btime = field("break_time", 1, br ? nb : 0);
-  for (std::size_t bi = 0; bi < nb; ++bi) {
-    const Bond b = m.bond(bi);
-    const auto i = static_cast<std::size_t>(b.i), j = static_cast<std::size_t>(b.j);
-    const Eigen::Map<const Mat3> Ri(m.R.col(b.i).data()), Rj(m.R.col(b.j).data());
-    if (bs) strain.values[bi] = bond_strain(b, m.X.col(b.i), Ri, m.X.col(b.j), Rj).eps_total;
-    if (br) {
-      broken.values[bi] = b.broken() ? b.mode : 0;
-      btime.values[bi] = b.break_time;
-    }
-    if (ps) {
-      ep.values[i] += 0.5 * b.plastic_work;
-      ep.values[j] += 0.5 * b.plastic_work;
-    }
-    if (b.broken() || !(se || be)) continue;
-    const BondEnergy e = bond_energy(b, m.X.col(b.i), Ri, m.X.col(b.j), Rj);
-    if (se) {
-      e_s.values[i] += 0.5 * (e.axial + e.shear);
-      e_s.values[j] += 0.5 * (e.axial + e.shear);
-    }
-    if (be) {
-      e_b.values[i] += 0.5 * (e.bending + e.torsion);
-      e_b.values[j] += 0.5 * (e.bending + e.torsion);
-    }
-  }
   const Eigen::VectorXd& area = m.area;
-  if (se) {
-    for (std::size_t k = 0; k < ns; ++k) e_s.values[k] /= area[static_cast<Eigen::Index>(k)];
-    f.add_point_field(std::move(e_s));
-  }
-  if (be) {
-    for (std::size_t k = 0; k < ns; ++k) e_b.values[k] /= area[static_cast<Eigen::Index>(k)];
-    f.add_point_field(std::move(e_b));
-  }
-  if (ps) {
+  auto per_area = [&area](std::size_t k, double x) { return x / area[static_cast<Eigen::Index>(k)]; };
+  if (want("stretching_energy")) f.add_point_fill("stretching_energy_density", 1, site_sum(energy_share(true), per_area));
+  if (want("bending_energy")) f.add_point_fill("bending_energy_density", 1, site_sum(energy_share(false), per_area));
+  if (want("plastic_strain")) {
     // equivalent plastic strain: plastic work per volume over sigma_y
-    const double sy = m.material.yield_strain * m.material.E;
-    for (std::size_t k = 0; k < ns; ++k)
-      ep.values[k] = std::isfinite(sy) ? ep.values[k] / area[static_cast<Eigen::Index>(k)] / (sy * h) : 0.0;
-    f.add_point_field(std::move(ep));
+    const double sy = m.material.yield_strain * m.material.E, h = m.material.h;
+    auto plastic_share = [](const BondRecord& r, double& si, double& sj) {
+      si += 0.5 * r.plastic_work;
+      sj += 0.5 * r.plastic_work;
+    };
+    f.add_point_fill("plastic_strain", 1, site_sum(plastic_share, [&area, sy, h](std::size_t k, double x) {
+      return std::isfinite(sy) ? x / area[static_cast<Eigen::Index>(k)] / (sy * h) : 0.0;
+    }));
   }
-  if (bs) f.add_cell_field(std::move(strain));
-  if (br) {
-    f.add_cell_field(std::move(broken));
-    f.add_cell_field(std::move(btime));
+  if (want("bond_strain"))
+    f.add_cell_fill("bond_strain", 1, [&m](std::size_t first, std::size_t n, double* out) {
+      for (std::size_t k = 0; k < n; ++k) {
+        const Bond b = m.bond(m.bonds[first + k]);
+        const Eigen::Map<const Mat3> Ri(m.R.col(b.i).data()), Rj(m.R.col(b.j).data());
+        out[k] = bond_strain(b, m.X.col(b.i), Ri, m.X.col(b.j), Rj).eps_total;
+      }
+    });
+  if (want("broken")) {
+    f.add_cell_fill(
+        "broken", 1,
+        [&m](std::size_t first, std::size_t n, double* out) {
+          for (std::size_t k = 0; k < n; ++k) {
+            const BondRecord& r = m.bonds[first + k];
+            out[k] = r.broken() ? r.mode : 0;
+          }
+        },
+        true);
+    f.add_cell_fill("break_time", 1, [&m](std::size_t first, std::size_t n, double* out) {
+      for (std::size_t k = 0; k < n; ++k) out[k] = m.bonds[first + k].break_time;
+    });
   }
-  io::Field fixed = field("clamped", 1, ns, true);
-  for (std::size_t k = 0; k < ns; ++k) fixed.values[k] = m.fixed[k];
-  f.add_point_field(std::move(fixed));
+  f.add_point_fill(
+      "clamped", 1,
+      [&m](std::size_t first, std::size_t n, double* out) {
+        for (std::size_t k = 0; k < n; ++k) out[k] = m.fixed[first + k];
+      },
+      true);
   f.add_string("units", io::units_banner(s));
   f.add_string("solver", "lattice");
   return f;
@@ -304,6 +316,7 @@ LatticeRunResult run_lattice(const io::Scenario& s, meshing::Lattice lat, const 
       fault = parse_fault_injection(env);
   Model m = model_from_scenario(s, lat);
   lat = meshing::Lattice{};  // everything the run needs is in the model now
+  io::release_free_memory();
   DynamicsParams params = dynamics_from_scenario(s, m);
   if (fault.kind == FaultInjection::Kind::dt_scale) params.dt *= fault.dt_scale;
   Dynamics dyn(m, std::move(params));
