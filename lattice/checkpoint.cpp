@@ -361,7 +361,7 @@ constexpr std::size_t kBondBytes = 2 * 4 + 7 * 8 + 15 * 8 + 2 * 8 + 1 + 1;
 static_assert(sizeof(Bond) == 208, "Bond changed: update the lattice checkpoint format");
 // BondRecord is not written as such (write_payload writes each bond's Bond, Model::bond()), but a
 // field added to it must be written and read back too.
-static_assert(sizeof(BondRecord) == 120, "BondRecord changed: update write_payload and load_checkpoint");
+static_assert(sizeof(BondRecord) == 104, "BondRecord changed: update write_payload and load_checkpoint");
 static_assert(sizeof(contact::ToolReaction) == 64, "ToolReaction changed: update the lattice checkpoint format");
 static_assert(sizeof(BreakEvent) == 24, "BreakEvent changed: update the lattice checkpoint format");
 

@@ -27,11 +27,17 @@ TEARLAB_COLD void journal_bond(std::vector<ForceWorkspace::JournalEntry>& journa
 TEARLAB_COLD void write_back(Model& m, std::vector<ForceWorkspace::NewFrame>& new_frames, std::size_t bi,
                              BondRecord& rec, Bond& b, double plastic_work) {
   b.plastic_work += plastic_work;
-  Model::store_state(rec, b);
-  if (rec.frame >= 0)
-    m.bond_frames[static_cast<std::size_t>(rec.frame)] = {b.d_i, b.d_j, b.e_i, b.e_j};
-  else if (!Model::reference_directors(b))
-    new_frames.push_back({bi, {b.d_i, b.d_j, b.e_i, b.e_j}});
+  m.store_bond(rec, b, [&](const BondFrame& f) { new_frames.push_back({bi, f}); });  // frames appended later
+}
+
+// Index of the first of `items` (sorted by their first site, .i) whose first site is >= site.
+template <class Items>
+std::size_t first_of_site(const Items& items, std::size_t site) {
+  using Item = typename Items::value_type;
+  return static_cast<std::size_t>(
+      std::partition_point(items.begin(), items.end(),
+                           [site](const Item& x) { return static_cast<std::size_t>(x.i) < site; }) -
+      items.begin());
 }
 
 // [begin, end) of chunk t of n items split into T chunks.
@@ -82,13 +88,7 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
     F.middleCols(static_cast<Eigen::Index>(s0), static_cast<Eigen::Index>(s1 - s0)).setZero();
     T.middleCols(static_cast<Eigen::Index>(s0), static_cast<Eigen::Index>(s1 - s0)).setZero();
 
-    const auto first_bond = [&](std::size_t site) {
-      return static_cast<std::size_t>(
-          std::partition_point(m.bonds.begin(), m.bonds.end(),
-                               [site](const BondRecord& b) { return static_cast<std::size_t>(b.i) < site; }) -
-          m.bonds.begin());
-    };
-    const std::size_t b0 = first_bond(s0), b1 = first_bond(s1);
+    const std::size_t b0 = first_of_site(m.bonds, s0), b1 = first_of_site(m.bonds, s1);
     for (std::size_t bi = b0; bi < b1; ++bi) {
       BondRecord& rec = m.bonds[bi];
       if (rec.broken()) continue;
@@ -121,13 +121,7 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
         remote.push_back({b.j, u.load.f_j, u.load.tau_j});
       }
     }
-    const auto first_pair = [&](std::size_t site) {
-      return static_cast<std::size_t>(
-          std::partition_point(pairs.begin(), pairs.end(),
-                               [site](const contact::IndexPair& q) { return static_cast<std::size_t>(q.i) < site; }) -
-          pairs.begin());
-    };
-    const std::size_t p0 = first_pair(s0), p1 = first_pair(s1);
+    const std::size_t p0 = first_of_site(pairs, s0), p1 = first_of_site(pairs, s1);
     for (std::size_t pi = p0; pi < p1; ++pi) {
       const int i = pairs[pi].i, j = pairs[pi].j;
       const Vec3 d = m.X.col(i) - m.X.col(j);

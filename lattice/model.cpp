@@ -90,9 +90,7 @@ Model build_model(const meshing::Lattice& lat, const SheetMaterial& mat, std::ui
     bd.L0 = bd.L0_ref = L;
     bd.n0 = d / L;
     bd.k_n = cal.C_n * alpha * mat.E * h * w;
-    bd.k_s = r * bd.k_n;
     bd.k_b = cal.C_b * beta * mat.E * h * h * h * w;
-    bd.k_t = r * bd.k_b;
     bd.M_p = std::isfinite(sigma_y) ? mp_coef * sigma_y * h * h * l : std::numeric_limits<double>::infinity();
   }
   update_rotation_cache(m);
@@ -149,8 +147,9 @@ double critical_time_step(const Model& m, double extra_stiffness) {
   Eigen::VectorXd kt = Eigen::VectorXd::Constant(m.n, extra_stiffness);
   Eigen::VectorXd kr = Eigen::VectorXd::Zero(m.n);
   for (const BondRecord& b : m.bonds) {
-    const double t = 2 * (b.k_n + b.k_s);
-    const double rr = 4 * (b.k_b + b.k_t) + b.k_s * b.L0 * b.L0;
+    const double k_s = m.r_ratio * b.k_n, k_t = m.r_ratio * b.k_b;
+    const double t = 2 * (b.k_n + k_s);
+    const double rr = 4 * (b.k_b + k_t) + k_s * b.L0 * b.L0;
     kt[b.i] += t;
     kt[b.j] += t;
     kr[b.i] += rr;

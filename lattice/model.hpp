@@ -58,7 +58,7 @@ struct SheetMaterial {
   double fracture_strain = 0;  // gamma_s
 };
 
-/// How the model stores a bond (120 bytes instead of the 208 of a Bond): the bond law's constants,
+/// How the model stores a bond (104 bytes instead of the 208 of a Bond): the bond law's constants,
 /// its reference chord n0 and rest state, without the directors while they are those of the
 /// reference state, d_i = d_j = n0 and e_i = e_j = z (the sheet normal). That holds for every bond
 /// of an elastic sheet; a bond whose directors plastic flow has moved keeps them in
@@ -66,7 +66,7 @@ struct SheetMaterial {
 struct BondRecord {
   std::int32_t i = 0, j = 0;
   double L0 = 1, L0_ref = 1;
-  double k_n = 0, k_s = 0, k_b = 0, k_t = 0, M_p = 0;
+  double k_n = 0, k_b = 0, M_p = 0;  ///< k_s = r_ratio k_n and k_t = r_ratio k_b (Model::bond)
   Vec3 n0;  ///< reference chord direction (X_ref_j - X_ref_i) / L0_ref
   double plastic_work = 0, break_time = -1;
   std::int32_t frame = -1;  ///< index into Model::bond_frames; -1: reference directors
@@ -114,9 +114,9 @@ struct Model {
     b.L0 = r.L0;
     b.L0_ref = r.L0_ref;
     b.k_n = r.k_n;
-    b.k_s = r.k_s;
+    b.k_s = r_ratio * r.k_n;
     b.k_b = r.k_b;
-    b.k_t = r.k_t;
+    b.k_t = r_ratio * r.k_b;
     b.M_p = r.M_p;
     b.n0 = r.n0;
     if (r.frame < 0) {
@@ -141,17 +141,23 @@ struct Model {
   static bool reference_directors(const Bond& b) {
     return b.d_i == b.n0 && b.d_j == b.n0 && b.e_i == Vec3::UnitZ() && b.e_j == Vec3::UnitZ();
   }
-  /// Writes the rest state of `b` back into record `r` (the constants, i and j stay); directors
-  /// that left the reference go to r's BondFrame, one is appended if r has none (not thread-safe:
-  /// compute_forces appends after its parallel loop).
-  void store_bond(BondRecord& r, const Bond& b) {
+  /// Writes the rest state of `b` back into record `r` (the constants, i and j stay). Directors
+  /// that left the reference go to r's BondFrame; when r has none yet, add_frame(frame) is called
+  /// with them: the two-argument form appends one to bond_frames and points r at it (not
+  /// thread-safe), compute_forces collects them in its parallel loop and appends them after it.
+  template <class AddFrame>
+  void store_bond(BondRecord& r, const Bond& b, AddFrame&& add_frame) {
     store_state(r, b);
-    if (r.frame < 0 && reference_directors(b)) return;
-    if (r.frame < 0) {
+    if (r.frame >= 0)
+      bond_frames[static_cast<std::size_t>(r.frame)] = {b.d_i, b.d_j, b.e_i, b.e_j};
+    else if (!reference_directors(b))
+      add_frame(BondFrame{b.d_i, b.d_j, b.e_i, b.e_j});
+  }
+  void store_bond(BondRecord& r, const Bond& b) {
+    store_bond(r, b, [&](const BondFrame& f) {
       r.frame = static_cast<std::int32_t>(bond_frames.size());
-      bond_frames.emplace_back();
-    }
-    bond_frames[static_cast<std::size_t>(r.frame)] = {b.d_i, b.d_j, b.e_i, b.e_j};
+      bond_frames.push_back(f);
+    });
   }
   /// The scalar rest state of `b` (L0, plastic work, break time, mode, rotated) into `r`.
   static void store_state(BondRecord& r, const Bond& b) {
