@@ -448,8 +448,8 @@ ArrayOut field_array(const Field& fld, std::size_t count, const char* where) {
 
 ArrayOut string_array(const std::string& key, const std::string& value) {
   ArrayOut a;
-  a.open_tag = fmt::format("      <Array type=\"String\" Name=\"{}\" NumberOfTuples=\"1\" format=\"appended\" offset=\"",
-                           xml_escape(key));
+  a.open_tag = fmt::format(
+      "      <Array type=\"String\" Name=\"{}\" NumberOfTuples=\"1\" format=\"appended\" offset=\"", xml_escape(key));
   a.close = "\"/>\n";
   a.bytes = value.size() + 1;  // each string ends with a NUL, as vtkXMLWriter writes string arrays
   a.feed = [&value](VtuFile& f) { f.add(value.c_str(), value.size() + 1); };
@@ -462,7 +462,8 @@ std::vector<ArrayOut> frame_arrays(const Frame& fr, std::string& piece_tag) {
   std::vector<ArrayOut> arrays;
 
   ArrayOut t;
-  t.open_tag = "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"appended\" offset=\"";
+  t.open_tag =
+      "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"appended\" offset=\"";
   t.close = "\"/>\n";
   t.bytes = sizeof(double);
   t.feed = [&fr](VtuFile& f) { f.add(&fr.time, sizeof(double)); };

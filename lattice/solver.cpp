@@ -188,8 +188,10 @@ io::Frame make_frame(const io::Scenario& s, const Model& m, double time) {
   };
   const Eigen::VectorXd& area = m.area;
   auto per_area = [&area](std::size_t k, double x) { return x / area[static_cast<Eigen::Index>(k)]; };
-  if (want("stretching_energy")) f.add_point_fill("stretching_energy_density", 1, site_sum(energy_share(true), per_area));
-  if (want("bending_energy")) f.add_point_fill("bending_energy_density", 1, site_sum(energy_share(false), per_area));
+  if (want("stretching_energy"))
+    f.add_point_fill("stretching_energy_density", 1, site_sum(energy_share(true), per_area));
+  if (want("bending_energy"))
+    f.add_point_fill("bending_energy_density", 1, site_sum(energy_share(false), per_area));
   if (want("plastic_strain")) {
     // equivalent plastic strain: plastic work per volume over sigma_y
     const double sy = m.material.yield_strain * m.material.E, h = m.material.h;
