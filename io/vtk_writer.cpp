@@ -85,6 +85,16 @@ Field make_field(const std::string& name, const Eigen::Ref<const Eigen::MatrixXd
   return f;
 }
 
+Field make_fill_field(const char* where, const std::string& name, int components, TupleFill fill, bool is_integer) {
+  if (!fill) invalid(fmt::format("{} field '{}' made on demand without a fill function", where, name));
+  Field f;
+  f.name = name;
+  f.components = components;
+  f.is_integer = is_integer;
+  f.fill = std::move(fill);
+  return f;
+}
+
 Field make_int_field(const std::string& name, const std::vector<int>& v) {
   Field f;
   f.name = name;
@@ -139,22 +149,10 @@ Frame& Frame::add_cell_int(const std::string& name, const std::vector<int>& v) {
 }
 
 Frame& Frame::add_point_fill(const std::string& name, int components, TupleFill fill, bool is_integer) {
-  if (!fill) invalid(fmt::format("point field '{}' made on demand without a fill function", name));
-  Field f;
-  f.name = name;
-  f.components = components;
-  f.is_integer = is_integer;
-  f.fill = std::move(fill);
-  return add_point_field(std::move(f));
+  return add_point_field(make_fill_field("point", name, components, std::move(fill), is_integer));
 }
 Frame& Frame::add_cell_fill(const std::string& name, int components, TupleFill fill, bool is_integer) {
-  if (!fill) invalid(fmt::format("cell field '{}' made on demand without a fill function", name));
-  Field f;
-  f.name = name;
-  f.components = components;
-  f.is_integer = is_integer;
-  f.fill = std::move(fill);
-  return add_cell_field(std::move(f));
+  return add_cell_field(make_fill_field("cell", name, components, std::move(fill), is_integer));
 }
 
 Frame& Frame::add_string(const std::string& key, const std::string& value) {
