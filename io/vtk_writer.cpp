@@ -31,6 +31,11 @@ constexpr const char* kTimeValue = "TimeValue";
 
 [[noreturn]] void invalid(const std::string& msg) { throw std::invalid_argument("tearlab::io::Frame: " + msg); }
 
+/// True when v is an integer in the range of a VTK Int32 array.
+bool is_int32(double v) {
+  return v == std::floor(v) && v >= static_cast<double>(INT_MIN) && v <= static_cast<double>(INT_MAX);
+}
+
 void check_field(const Field& f, std::size_t count, const char* where) {
   if (f.name.empty()) invalid(fmt::format("{} field with an empty name", where));
   if (f.components < 1)
@@ -48,7 +53,7 @@ void check_field(const Field& f, std::size_t count, const char* where) {
   if (f.is_integer) {
     for (std::size_t i = 0; i < f.values.size(); ++i) {
       const double v = f.values[i];
-      if (!(v == std::floor(v)) || v < static_cast<double>(INT_MIN) || v > static_cast<double>(INT_MAX))
+      if (!is_int32(v))
         invalid(fmt::format("integer {} field '{}' has the non-integer or out-of-range value {} at index {}",
                             where, f.name, v, i));
     }
@@ -381,23 +386,21 @@ class VtuFile {
 
 /// One array of the file: its XML element and a function that feeds its bytes.
 struct ArrayOut {
-  std::string open_tag;  // up to (excluding) the offset attribute's value
-  std::string close;     // after the offset value: e.g. "\"/>\n"
+  std::string open_tag;  // up to (excluding) the offset attribute's value; "\"/>" follows it
   std::uint64_t bytes = 0;
   std::function<void(VtuFile&)> feed;
 };
 
-std::string data_array_tag(const char* indent, const char* type, const std::string& name, int components,
-                           const char* element = "DataArray", const char* extra = "") {
-  std::string t = fmt::format("{}<{} type=\"{}\" Name=\"{}\"", indent, element, type, xml_escape(name));
+std::string data_array_tag(const char* type, const std::string& name, int components) {
+  std::string t = fmt::format("        <DataArray type=\"{}\" Name=\"{}\"", type, xml_escape(name));
   if (components > 1) t += fmt::format(" NumberOfComponents=\"{}\"", components);
-  t += extra;
   t += " format=\"appended\" offset=\"";
   return t;
 }
 
 /// Feed `count` tuples of `components` doubles, from `stored` or made by `fill`, as Float64 or as
-/// checked Int32.
+/// Int32. Values made on demand are checked here (finite where `check_finite`, integral for Int32);
+/// stored ones were checked by Frame::validate().
 void feed_values(VtuFile& f, const double* stored, const TupleFill& fill, std::size_t count, int components,
                  bool as_int, bool check_finite, const std::string& what) {
   const std::size_t c = static_cast<std::size_t>(components);
@@ -411,7 +414,7 @@ void feed_values(VtuFile& f, const double* stored, const TupleFill& fill, std::s
       fill(first, n, buf.data());
       v = buf.data();
     }
-    if (check_finite)
+    if (check_finite && !stored)
       for (std::size_t k = 0; k < n * c; ++k)
         if (!std::isfinite(v[k])) invalid(fmt::format("{} has NaN or inf at tuple {}", what, first + k / c));
     if (!as_int) {
@@ -421,7 +424,7 @@ void feed_values(VtuFile& f, const double* stored, const TupleFill& fill, std::s
     ibuf.resize(n * c);
     for (std::size_t k = 0; k < n * c; ++k) {
       const double x = v[k];
-      if (!(x == std::floor(x)) || x < static_cast<double>(INT_MIN) || x > static_cast<double>(INT_MAX))
+      if (!stored && !is_int32(x))
         invalid(fmt::format("integer {} has the non-integer or out-of-range value {} at index {}", what, x,
                             first * c + k));
       ibuf[k] = static_cast<std::int32_t>(x);
@@ -432,8 +435,7 @@ void feed_values(VtuFile& f, const double* stored, const TupleFill& fill, std::s
 
 ArrayOut field_array(const Field& fld, std::size_t count, const char* where) {
   ArrayOut a;
-  a.open_tag = data_array_tag("        ", fld.is_integer ? "Int32" : "Float64", fld.name, fld.components);
-  a.close = "\"/>\n";
+  a.open_tag = data_array_tag(fld.is_integer ? "Int32" : "Float64", fld.name, fld.components);
   a.bytes = static_cast<std::uint64_t>(count) * static_cast<std::uint64_t>(fld.components) *
             (fld.is_integer ? sizeof(std::int32_t) : sizeof(double));
   const std::string what = fmt::format("{} field '{}'", where, fld.name);
@@ -448,34 +450,29 @@ ArrayOut string_array(const std::string& key, const std::string& value) {
   ArrayOut a;
   a.open_tag = fmt::format(
       "      <Array type=\"String\" Name=\"{}\" NumberOfTuples=\"1\" format=\"appended\" offset=\"", xml_escape(key));
-  a.close = "\"/>\n";
   a.bytes = value.size() + 1;  // each string ends with a NUL, as vtkXMLWriter writes string arrays
   a.feed = [&value](VtuFile& f) { f.add(value.c_str(), value.size() + 1); };
   return a;
 }
 
 /// All arrays of a validated frame, in the order of the XML.
-std::vector<ArrayOut> frame_arrays(const Frame& fr, std::string& piece_tag) {
+std::vector<ArrayOut> frame_arrays(const Frame& fr) {
   const std::size_t n = fr.point_count(), m = fr.cell_count();
   std::vector<ArrayOut> arrays;
 
   ArrayOut t;
   t.open_tag =
       "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"appended\" offset=\"";
-  t.close = "\"/>\n";
   t.bytes = sizeof(double);
   t.feed = [&fr](VtuFile& f) { f.add(&fr.time, sizeof(double)); };
   arrays.push_back(std::move(t));
   for (const auto& kv : fr.field_data_strings) arrays.push_back(string_array(kv.first, kv.second));
-  arrays.back().close += "    </FieldData>\n";
-  piece_tag = fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", n, m);
 
   for (const auto& fld : fr.point_fields) arrays.push_back(field_array(fld, n, "point"));
   for (const auto& fld : fr.cell_fields) arrays.push_back(field_array(fld, m, "cell"));
 
   ArrayOut p;
-  p.open_tag = data_array_tag("        ", "Float64", "Points", 3);
-  p.close = "\"/>\n";
+  p.open_tag = data_array_tag("Float64", "Points", 3);
   p.bytes = static_cast<std::uint64_t>(n) * 3 * sizeof(double);
   p.feed = [&fr, n](VtuFile& f) {
     feed_values(f, fr.points_fill ? nullptr : fr.points.data(), fr.points_fill, n, 3, false, true, "points");
@@ -483,8 +480,7 @@ std::vector<ArrayOut> frame_arrays(const Frame& fr, std::string& piece_tag) {
   arrays.push_back(std::move(p));
 
   ArrayOut conn;
-  conn.open_tag = data_array_tag("        ", "Int64", "connectivity", 1);
-  conn.close = "\"/>\n";
+  conn.open_tag = data_array_tag("Int64", "connectivity", 1);
   conn.bytes = static_cast<std::uint64_t>(fr.lines_fill ? 2 * m : fr.connectivity.size()) * sizeof(std::int64_t);
   conn.feed = [&fr, n, m](VtuFile& f) {
     if (!fr.lines_fill) {
@@ -505,8 +501,7 @@ std::vector<ArrayOut> frame_arrays(const Frame& fr, std::string& piece_tag) {
   arrays.push_back(std::move(conn));
 
   ArrayOut off;
-  off.open_tag = data_array_tag("        ", "Int64", "offsets", 1);
-  off.close = "\"/>\n";
+  off.open_tag = data_array_tag("Int64", "offsets", 1);
   off.bytes = static_cast<std::uint64_t>(m) * sizeof(std::int64_t);
   off.feed = [&fr, m](VtuFile& f) {
     if (!fr.lines_fill) {  // VTK lists where each cell ends: cell_offsets without its leading 0
@@ -524,8 +519,7 @@ std::vector<ArrayOut> frame_arrays(const Frame& fr, std::string& piece_tag) {
   arrays.push_back(std::move(off));
 
   ArrayOut ty;
-  ty.open_tag = data_array_tag("        ", "UInt8", "types", 1);
-  ty.close = "\"/>\n";
+  ty.open_tag = data_array_tag("UInt8", "types", 1);
   ty.bytes = m;
   ty.feed = [&fr, m](VtuFile& f) {
     std::vector<std::uint8_t> b;
@@ -542,8 +536,7 @@ std::vector<ArrayOut> frame_arrays(const Frame& fr, std::string& piece_tag) {
 }
 
 void write_vtu_file(VtuFile& f, const Frame& fr) {
-  std::string piece;
-  std::vector<ArrayOut> arrays = frame_arrays(fr, piece);
+  std::vector<ArrayOut> arrays = frame_arrays(fr);
   const std::size_t n_point = fr.point_fields.size(), n_cell = fr.cell_fields.size();
   const std::size_t first_point = 1 + fr.field_data_strings.size();
   const std::size_t points_at = first_point + n_point + n_cell;
@@ -554,17 +547,17 @@ void write_vtu_file(VtuFile& f, const Frame& fr) {
       "header_type=\"UInt64\" compressor=\"vtkZLibDataCompressor\">\n  <UnstructuredGrid>\n    <FieldData>\n");
   std::vector<std::uint64_t> offset_at(arrays.size());
   for (std::size_t a = 0; a < arrays.size(); ++a) {
-    if (a == first_point) {
-      f.text(piece);
-      f.text("      <PointData>\n");
-    }
+    if (a == first_point)
+      f.text(fmt::format("    </FieldData>\n    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n"
+                         "      <PointData>\n",
+                         fr.point_count(), fr.cell_count()));
     if (a == first_point + n_point) f.text("      </PointData>\n      <CellData>\n");
     if (a == points_at) f.text("      </CellData>\n      <Points>\n");
     if (a == points_at + 1) f.text("      </Points>\n      <Cells>\n");
     f.text(arrays[a].open_tag);
     offset_at[a] = f.pos();
     f.text(std::string(kOffsetWidth, ' '));
-    f.text(arrays[a].close);
+    f.text("\"/>\n");
   }
   f.text("      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n  <AppendedData encoding=\"raw\">\n   _");
 
