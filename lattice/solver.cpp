@@ -161,6 +161,7 @@ io::Frame make_frame(const io::Scenario& s, const Model& m, double time) {
   // Per-site densities: sums over the bonds, each made when the writer asks for its first block
   // and freed after its last (the writer asks in order, once each), so one array of N doubles
   // at a time. share(r, b_i, b_j) adds the bond's two halves; density(k, sum) is what is written.
+  // The bond energies are therefore evaluated once per energy density written, not once per frame.
   auto site_sum = [&m, ns, nb](auto share, auto density) -> io::TupleFill {
     auto sum = std::make_shared<std::vector<double>>();
     return [&m, ns, nb, sum, share, density](std::size_t first, std::size_t n, double* out) {
