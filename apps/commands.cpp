@@ -282,6 +282,7 @@ int run_fem_in(const io::Scenario& s, const std::filesystem::path& dir, io::RunL
                    {"elastic", r.elastic},       {"plastic", r.plastic},
                    {"fracture", r.deleted_energy}, {"contact", r.contact},
                    {"friction", r.friction},     {"regularisation", r.regularisation},
+                   {"damping", r.damping},       {"numerical_dissipation", r.numerical},
                    {"kinetic", r.kinetic},       {"balance_error", r.balance_error},
                    {"balance_error_relative", r.balance_error_relative}};
     j["energy_balance_ok"] = r.balance_error_relative <= 0.01;

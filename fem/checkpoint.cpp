@@ -88,13 +88,13 @@ struct In {
 
 void put_book(Out& o, const EnergyBook& b) {
   for (double v : {b.elastic, b.plastic, b.deleted, b.contact, b.friction, b.regularisation, b.kinetic,
-                   b.external_work, b.tool_work})
+                   b.external_work, b.tool_work, b.damping, b.numerical})
     o.pod(v);
 }
 EnergyBook get_book(In& in) {
   EnergyBook b;
   for (double* v : {&b.elastic, &b.plastic, &b.deleted, &b.contact, &b.friction, &b.regularisation, &b.kinetic,
-                    &b.external_work, &b.tool_work})
+                    &b.external_work, &b.tool_work, &b.damping, &b.numerical})
     *v = in.pod<double>();
   return b;
 }

@@ -40,7 +40,7 @@
 
 namespace tearlab::fem {
 
-inline constexpr std::uint32_t kFemCheckpointVersion = 1;
+inline constexpr std::uint32_t kFemCheckpointVersion = 2;  // 2: the damping and numerical accounts
 
 /// Loop state of the FEM driver (run_fem) at a step boundary.
 struct FemLoopState {

@@ -31,7 +31,8 @@ std::vector<double> failure_strains(const ShellModel& m, double gamma_s, bool cr
 }
 
 DeletionReport delete_failed_faces(ShellSolver& solver, ShellModel& model, const std::vector<double>& gamma,
-                                   int max_passes, int per_pass, const std::function<void(int, int)>& on_delete) {
+                                   int max_passes, int per_pass, const std::function<void(int, int)>& on_delete,
+                                   bool resolve) {
   DeletionReport rep;
   for (int pass = 0; pass < max_passes; ++pass) {
     std::vector<Voigt> em, k;
@@ -55,6 +56,7 @@ DeletionReport delete_failed_faces(ShellSolver& solver, ShellModel& model, const
     solver.delete_faces(del);
     rep.deleted += static_cast<int>(del.size());
     ++rep.passes;
+    if (!resolve) break;
     const StepReport rr = solver.resolve();
     rep.newton_iterations += rr.newton_iterations;
     if (rr.relaxed_only) ++rep.relaxed_only;

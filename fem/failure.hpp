@@ -36,7 +36,9 @@ struct DeletionReport {
 
 /// Runs the deletion passes; `on_delete(face, mode)` is called for every deleted face (before it
 /// is deleted).
+/// resolve = false: one pass, no re-solve (the next load step carries the release).
 DeletionReport delete_failed_faces(ShellSolver& solver, ShellModel& model, const std::vector<double>& gamma,
-                                   int max_passes, int per_pass, const std::function<void(int, int)>& on_delete);
+                                   int max_passes, int per_pass, const std::function<void(int, int)>& on_delete,
+                                   bool resolve = true);
 
 }  // namespace tearlab::fem

@@ -36,7 +36,7 @@ std::optional<FemBlowUp> FemGuard::check(const ShellModel& m, const ShellSolver&
       return e;
     }
   const double book[] = {b.elastic, b.plastic,        b.deleted, b.contact,       b.friction,
-                         b.kinetic, b.regularisation, b.tool_work, b.external_work};
+                         b.kinetic, b.regularisation, b.damping,  b.numerical, b.tool_work, b.external_work};
   for (double v : book)
     if (!std::isfinite(v)) {
       FemBlowUp e;
@@ -63,7 +63,7 @@ std::optional<FemBlowUp> FemGuard::check(const ShellModel& m, const ShellSolver&
       f_max = f;
     }
   }
-  const double D = b.plastic + b.deleted + b.friction + b.regularisation, W = b.tool_work + b.external_work;
+  const double D = b.plastic + b.deleted + b.friction + b.regularisation + b.damping + b.numerical, W = b.tool_work + b.external_work;
   if (!std::isfinite(U)) {
     FemBlowUp e;
     e.quantity = "non-finite energy";

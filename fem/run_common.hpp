@@ -58,16 +58,18 @@ inline ShellMesh shell_mesh(const io::Scenario& s, const meshing::TriMesh& mesh)
 
 /// The deletion passes of a converged step (solver.fem.max_deletion_passes, deletions_per_pass),
 /// one crack_path.csv row per deleted face when `crack` is given (rank 0): reference centroid,
-/// `time`, `travel`, mode.
+/// `time`, `travel`, mode. resolve = false: one pass, the next load steps carry the release
+/// (solver.fem.after_deletion = continue, dynamic runs).
 inline DeletionReport deletion_passes(const io::Scenario& s, ShellSolver& solver, ShellModel& model,
                                       const std::vector<double>& gamma, io::CsvWriter* crack, double time,
-                                      double travel) {
+                                      double travel, bool resolve = true) {
   return delete_failed_faces(solver, model, gamma, static_cast<int>(s.fem.max_deletion_passes),
                              static_cast<int>(s.fem.deletions_per_pass), [&](int f, int mode) {
                                if (crack == nullptr) return;
                                const Eigen::Vector3d c = model.reference_centroid(f);
                                crack->write_row({c.x(), c.y(), c.z(), time, travel, static_cast<double>(mode)});
-                             });
+                             },
+                             resolve);
 }
 
 }  // namespace tearlab::fem::detail

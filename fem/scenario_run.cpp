@@ -28,6 +28,10 @@ using detail::u_force;
 using detail::u_len;
 using detail::u_time;
 
+/// after_deletion = continue: the increment after a step that deleted elements, relative to the last
+/// one (the release is fastest right after the deletion).
+constexpr double kIncrementAfterDeletion = 0.5;
+
 contact::Tool scenario_tool(const io::Scenario& s) {
   contact::ToolSpec ts;
   ts.shape = s.tool.shape;
@@ -133,6 +137,10 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
   so.dynamic = s.fem.dynamic;
   so.density = s.material.density;
   so.time_scale = s.tool.speed > 0 ? 1.0 / s.tool.speed : 1.0;
+  so.damping = s.fem.damping * std::sqrt(E / s.material.density) / h;
+  so.integrator = s.fem.integrator == "backward_euler" ? ShellSolverOptions::Integrator::BackwardEuler
+                                                       : ShellSolverOptions::Integrator::Newmark;
+  so.on_cutback = [&log](const std::string& why) { log.info("cut-back: " + why); };
   ShellSolver solver(model, so);
 
   // penalty per node: scaled by the mean nodal area (a lattice site stands for h^2)
@@ -207,7 +215,8 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
         std::vector<io::CsvColumn>{{"time", ut},          {"tool_displacement", ul}, {"force_x", uf},
                                    {"force_y", uf},       {"force_z", uf},           {"E_elastic", ue},
                                    {"W_plastic", ue},     {"E_deleted", ue},         {"E_contact", ue},
-                                   {"W_friction", ue},    {"W_regularisation", ue},  {"E_kinetic", ue},
+                                   {"W_friction", ue},    {"W_regularisation", ue},  {"W_damping", ue},
+                                   {"W_numerical", ue},   {"E_kinetic", ue},
                                    {"W_tool", ue},        {"W_external", ue},        {"balance_error", ue},
                                    {"deleted_elements", "-"}, {"newton_iterations", "-"}},
         comments, opt.resume, keep_until);
@@ -228,8 +237,8 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
     const EnergyBook& b = solver.energy();
     const Eigen::Vector3d F = solver.obstacle_force(0);
     hist->write_row({solver.lambda() / speed, solver.lambda(), F.x(), F.y(), F.z(), b.elastic, b.plastic, b.deleted,
-                     b.contact, b.friction, b.regularisation, b.kinetic, b.tool_work, b.external_work,
-                     b.balance_error(), static_cast<double>(res.deleted), static_cast<double>(newton)});
+                     b.contact, b.friction, b.regularisation, b.damping, b.numerical, b.kinetic, b.tool_work,
+                     b.external_work, b.balance_error(), static_cast<double>(res.deleted), static_cast<double>(newton)});
   };
   // the frame of the last state that passed the guards (written when a later one fails)
   io::Frame last_good;
@@ -290,6 +299,8 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
     write_history(0);
     write_frame();
   }
+  // dynamic runs may carry the release of a deletion through the next steps instead of re-solving
+  const bool carry = s.fem.dynamic && s.fem.after_deletion == "continue";
   while (solver.lambda() < travel - 1e-12) {
     // step boundary: every output of the previous step is written
     if (opt.stop_flag != nullptr) {
@@ -320,8 +331,12 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
     int step_newton = r.newton_iterations;
     // deletion passes between converged steps
     const DeletionReport dr =
-        detail::deletion_passes(s, solver, model, gamma, crack.get(), solver.lambda() / speed, solver.lambda());
+        detail::deletion_passes(s, solver, model, gamma, crack.get(), solver.lambda() / speed, solver.lambda(), !carry);
     res.deleted += dr.deleted;
+    // continue mode: the release runs through the next steps; take them shorter (regrown by the
+    // load stepping after easy steps)
+    if (dr.deleted > 0 && carry)
+      inc = std::max(s.fem.min_step, kIncrementAfterDeletion * inc);
     if (dr.relaxed_only > 0)
       log.warn(fmt::format("fem: at tool travel {:.4g} {}: {} re-solve(s) after deletion ended on the spring-relaxed "
                            "state, not a static equilibrium",
@@ -376,6 +391,8 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
   res.contact = b.contact;
   res.friction = b.friction;
   res.regularisation = b.regularisation;
+  res.damping = b.damping;
+  res.numerical = b.numerical;
   res.kinetic = b.kinetic;
   res.tool_work = b.tool_work;
   res.external_work = b.external_work;
@@ -392,9 +409,10 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
                        res.steps, res.newton_iterations, res.cutbacks, res.deleted, res.assembly_s, res.solve_s,
                        res.wall_s));
   log.info(fmt::format("energy: tool work {:.6g}, elastic {:.6g}, plastic {:.6g}, deleted/fracture {:.6g}, contact "
-                       "{:.6g}, friction {:.6g}, regularisation {:.6g}, kinetic {:.6g}; balance error {:.3g} ({:.2f} % "
-                       "of the input){}",
-                       b.tool_work, b.elastic, b.plastic, b.deleted, b.contact, b.friction, b.regularisation, b.kinetic,
+                       "{:.6g}, friction {:.6g}, regularisation {:.6g}, damping {:.6g}, numerical {:.6g}, kinetic {:.6g}; balance "
+                       "error {:.3g} ({:.2f} % of the input){}",
+                       b.tool_work, b.elastic, b.plastic, b.deleted, b.contact, b.friction, b.regularisation, b.damping,
+                       b.numerical, b.kinetic,
                        res.balance_error, 100 * res.balance_error_relative,
                        res.balance_error_relative > 0.01 ? "  ** above 1 % **" : ""));
   if (res.interrupted) {

@@ -2,7 +2,9 @@
 // The FEM solver as seen by the front end: a scenario and its triangle mesh in, the run's output
 // files (the same layout and formats as the lattice's, apps/run_dir.hpp) and a result out.
 //
-// The tearing experiment as quasi-static load stepping in the tool's travel s (the load factor):
+// The tearing experiment as load stepping in the tool's travel s (the load factor), dynamic by
+// default (solver.fem.dynamic: time t = s / tool.speed, backward Euler with mass-proportional
+// damping, fem/shell_solver.hpp) or quasi-static:
 //   tool at p(s) = start + direction s, penalty contact (kappa = solver.fem.contact_scale x
 //   tool.stiffness E h x mean nodal area / h^2, offset h/2) with
 //   lagged Coulomb friction (tool.friction), the substrate likewise when enabled; clamped edges
@@ -14,12 +16,15 @@
 //   γ = γ_s sqrt(h / l_e) (crack_band, the default; l_e = sqrt(4 A/sqrt 3)) or γ = γ_s (none);
 //   a face is deleted when more than half of its thickness points fail (mode: tension if the
 //   mid-surface point fails in tension, else shear). Per pass the solver.fem.deletions_per_pass
-//   most-strained failing faces go, the step is re-solved at the same tool position, up to
+//   most-strained failing faces go; dynamic runs with solver.fem.after_deletion = continue (the
+//   default) make one pass and take the next increment halved, the following steps carrying the
+//   release; otherwise the step is re-solved at the same tool position, up to
 //   solver.fem.max_deletion_passes passes. Nodes left without a face are frozen; the nodal
 //   regularisation spring keeps detached fragments non-singular.
 // crack_path.csv: one row per deleted face: its reference centroid, time, tool travel, mode.
 // history.csv: time, tool_displacement, force on the tool (x, y, z), energies (elastic, plastic,
-// deleted, contact, friction, regularisation, kinetic, tool work, external work, balance error),
+// deleted, contact, friction, regularisation, damping, numerical, kinetic, tool work, external
+// work, balance error),
 // deleted faces, Newton iterations of the step.
 //
 // Checkpoints (fem/checkpoint.hpp, FemRunOptions::checkpoint_file, normally OUT/checkpoint.bin)
@@ -50,7 +55,7 @@ namespace tearlab::fem {
 struct FemRunResult {
   int nodes = 0, faces = 0, deleted = 0, steps = 0, newton_iterations = 0, cutbacks = 0, frames = 0;
   double tool_travel = 0, time = 0, wall_s = 0, assembly_s = 0, solve_s = 0;
-  double elastic = 0, plastic = 0, deleted_energy = 0, contact = 0, friction = 0, regularisation = 0, kinetic = 0;
+  double elastic = 0, plastic = 0, deleted_energy = 0, contact = 0, friction = 0, regularisation = 0, damping = 0, numerical = 0, kinetic = 0;
   double tool_work = 0, external_work = 0, balance_error = 0, balance_error_relative = 0;
   bool completed = false;
   int relaxed_only = 0;  ///< re-solves after deletion that ended on the spring-relaxed state

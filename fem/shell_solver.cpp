@@ -135,9 +135,18 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
   if (opt_.dynamic) {
     const double dt = dl * opt_.time_scale;
     const Eigen::VectorXd m = model_.lumped_mass(opt_.density);
-    if (dt > 0) {
-      for (int v = 0; v < model_.nodes(); ++v) k_nodal_[v] = m[v] / (kBeta * dt * dt);
-      xhat_ = x_ + dt * v_ + dt * dt * (0.5 - kBeta) * a_;
+    if (dt > 0 && euler_step()) {
+      const double c = opt_.damping;
+      const double kf = 1.0 / (dt * dt) + c / dt;  // k_i / m_i
+      for (int v = 0; v < model_.nodes(); ++v) k_nodal_[v] = m[v] * kf;
+      xpred_ = x_;
+      xhat_ = x_ + (dt / (1.0 + c * dt)) * v_;
+    } else if (dt > 0) {
+      const double c = opt_.damping;
+      const double kf = 1.0 / (kBeta * dt * dt) + c / (2 * kBeta * dt);  // k_i / m_i
+      for (int v = 0; v < model_.nodes(); ++v) k_nodal_[v] = m[v] * kf;
+      xpred_ = x_ + dt * v_ + dt * dt * (0.5 - kBeta) * a_;
+      xhat_ = xpred_ - (c / kf) * (v_ + 0.5 * dt * a_);
     } else {
       k_nodal_.setConstant(opt_.regularisation);
       xhat_ = x_;
@@ -171,7 +180,15 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
 
   // --- energy bookkeeping over the step (trapezoidal), then commit
   const double P0 = rotation_power(x_, lambda_);
-  const Eigen::VectorXd R0 = reactions();
+  // the supports also accelerate (and damp) the mass of the nodes they move: m (a + c v) on their DOFs
+  auto inertial = [this]() {
+    Eigen::VectorXd r = Eigen::VectorXd::Zero(model_.dofs());
+    if (!opt_.dynamic) return r;
+    const Eigen::VectorXd m = model_.lumped_mass(opt_.density);
+    for (int d = 0; d < model_.dofs(); ++d) r[d] = m[d / 3] * (a_[d] + opt_.damping * v_[d]);
+    return r;
+  };
+  const Eigen::VectorXd R0 = reactions() + inertial();
   const Eigen::VectorXd x0 = x_;
   const double lambda0 = lambda_;
   // friction dissipation of the step: grad_friction . slip
@@ -186,10 +203,51 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
   if (k_nodal_.maxCoeff() > 0 && !opt_.dynamic)
     for (int v = 0; v < model_.nodes(); ++v)
       book_.regularisation += 0.5 * k_nodal_[v] * (x.segment<3>(3 * v) - xhat_.segment<3>(3 * v)).squaredNorm();
-  if (opt_.dynamic && dl > 0) {
+  const bool euler = opt_.dynamic && dl > 0 && euler_step();
+  if (euler) {
+    // numerical dissipation of the step (see the header): kinetic part, then the end-point gaps of
+    // the shell's incremental potential (from the committed state, before commit) and of the
+    // contact penalty
     const double dt = dl * opt_.time_scale;
-    const Eigen::VectorXd a1 = (x - xhat_) / (kBeta * dt * dt);
-    v_ = v_ + dt * ((1.0 - kGamma) * a_ + kGamma * a1);
+    const Eigen::VectorXd m = model_.lumped_mass(opt_.density);
+    const Eigen::VectorXd dx = x - x_;
+    const Eigen::VectorXd v1 = dx / dt;
+    double dkin = 0, damp = 0;
+    for (int v = 0; v < model_.nodes(); ++v) {
+      dkin += 0.5 * m[v] * (v1 - v_).segment<3>(3 * v).squaredNorm();
+      damp += opt_.damping * dt * m[v] * v1.segment<3>(3 * v).squaredNorm();
+    }
+    const ShellForm sf(model_, ctx_, Partition{});
+    Eigen::VectorXd gs = Eigen::VectorXd::Zero(model_.dofs());
+    sf.add_gradient(x, gs);
+    double gap = sf.value(x_) - sf.value(x) + gs.dot(dx);
+    for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+      const Obstacle& ob = obstacles_[k];
+      const Eigen::Vector3d dp = positions_[k](lambda) - positions_[k](lambda_);
+      Obstacle at0 = ob;
+      at0.position = positions_[k](lambda_);
+      gap += ContactForm(model_, at0, Partition{}).penalty_energy(x_) - ContactForm(model_, ob, Partition{}).penalty_energy(x);
+      for (int v = 0; v < model_.nodes(); ++v) {
+        if (model_.orphan()[v]) continue;
+        const contact::SdfEval e = ob.tool.eval_at(x.segment<3>(3 * v), ob.position);
+        if (e.phi < ob.delta)
+          gap += contact::penalty_energy(e, ob.kappa, ob.delta).gradient.dot(dx.segment<3>(3 * v) - dp);
+      }
+    }
+    book_.numerical += dkin + gap;
+    book_.damping += damp;
+    a_ = (v1 - v_) / dt;
+    v_ = v1;
+  } else if (opt_.dynamic && dl > 0) {
+    const double dt = dl * opt_.time_scale;
+    const Eigen::VectorXd a1 = (x - xpred_) / (kBeta * dt * dt);
+    const Eigen::VectorXd v1 = v_ + dt * ((1.0 - kGamma) * a_ + kGamma * a1);
+    if (opt_.damping > 0) {
+      const Eigen::VectorXd m = model_.lumped_mass(opt_.density);
+      for (int v = 0; v < model_.nodes(); ++v)
+        book_.damping += opt_.damping * m[v] * 0.5 * (v_ + v1).segment<3>(3 * v).dot((x - x_).segment<3>(3 * v));
+    }
+    v_ = v1;
     a_ = a1;
   }
   if (dl > 0) {
@@ -205,14 +263,14 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
   for (std::size_t k = 0; k < obstacles_.size(); ++k) {
     const Eigen::Vector3d F1 = ContactForm(model_, obstacles_[k], Partition{}).force_on_obstacle(x_);
     const Eigen::Vector3d dp = positions_[k](lambda) - positions_[k](lambda0);
-    book_.tool_work += -0.5 * (force_prev_[k] + F1).dot(dp);
+    book_.tool_work += euler ? -F1.dot(dp) : -0.5 * (force_prev_[k] + F1).dot(dp);
     force_prev_[k] = F1;
   }
-  const Eigen::VectorXd R1 = reactions();
+  const Eigen::VectorXd R1 = reactions() + inertial();
   const std::vector<char> mask = model_.constrained_mask();
   for (int d = 0; d < model_.dofs(); ++d)
-    if (mask[d]) book_.external_work += 0.5 * (R0[d] + R1[d]) * (x_[d] - x0[d]);
-  book_.external_work += 0.5 * (lambda0 + lambda) * model_.load_vector().dot(x_ - x0);
+    if (mask[d]) book_.external_work += (euler ? R1[d] : 0.5 * (R0[d] + R1[d])) * (x_[d] - x0[d]);
+  book_.external_work += (euler ? lambda : 0.5 * (lambda0 + lambda)) * model_.load_vector().dot(x_ - x0);
   book_.external_work += 0.5 * (P0 + rotation_power(x_, lambda)) * (lambda - lambda0);
   book_.external_work += 0.5 * (lambda0 + lambda) * moment_work;
   return true;
@@ -299,6 +357,7 @@ StepReport ShellSolver::advance(double lambda, double first_increment) {
       rep.solve_s += sub.solve_s;
       ++rep.cutbacks;
       inc *= 0.5;
+      if (opt_.on_cutback) opt_.on_cutback(sub.message + fmt::format("; increment halved to {:.4g}", inc));
       if (inc < opt_.min_increment) {
         rep.converged = false;
         rep.lambda = lambda_;
@@ -378,9 +437,51 @@ StepReport ShellSolver::resolve() {
 void ShellSolver::delete_faces(const std::vector<int>& faces) {
   // the deleted faces' energy and the bending energy their neighbours lose at the new free edges
   const double before = shell_elastic(x_);
+  Eigen::VectorXd g0, m0;
+  if (opt_.dynamic) {
+    StepContext c;
+    c.lambda = lambda_;
+    g0 = Eigen::VectorXd::Zero(model_.dofs());
+    ShellForm(model_, c, Partition{}).add_gradient(x_, g0);
+    m0 = model_.lumped_mass(opt_.density);
+  }
+  double contact0 = 0, contact1 = 0;
+  for (const auto& ob : obstacles_) contact0 += ContactForm(model_, ob, Partition{}).penalty_energy(x_);
   for (int f : faces) model_.delete_face(f, x_);
   book_.elastic = shell_elastic(x_);
   book_.deleted += before - book_.elastic;
+  // nodes left without a face leave the contact
+  for (const auto& ob : obstacles_) contact1 += ContactForm(model_, ob, Partition{}).penalty_energy(x_);
+  book_.contact = contact1;
+  book_.deleted += contact0 - contact1;
+  if (!opt_.dynamic) return;
+  // The committed state satisfied M0 (a + c v) = f0(x); the faces that are left give
+  // f1 = f0 - (g1 - g0) with the lighter M1, so a = f1 / m1 - c v. The kinetic energy of the mass
+  // that left (the deleted faces' share of their nodes, and nodes left without a face) goes with it.
+  StepContext c;
+  c.lambda = lambda_;
+  Eigen::VectorXd g1 = Eigen::VectorXd::Zero(model_.dofs());
+  ShellForm(model_, c, Partition{}).add_gradient(x_, g1);
+  const Eigen::VectorXd m1 = model_.lumped_mass(opt_.density);
+  const std::vector<char> mask = model_.constrained_mask();
+  double k0 = 0, k1 = 0;
+  for (int v = 0; v < model_.nodes(); ++v) {
+    const double vv = v_.segment<3>(3 * v).squaredNorm();
+    k0 += 0.5 * m0[v] * vv;
+    if (m1[v] <= 0 || model_.orphan()[v]) {
+      v_.segment<3>(3 * v).setZero();
+      a_.segment<3>(3 * v).setZero();
+      continue;
+    }
+    k1 += 0.5 * m1[v] * vv;
+    for (int d = 3 * v; d < 3 * v + 3; ++d) {
+      if (mask[d]) continue;
+      const double f1 = m0[v] * (a_[d] + opt_.damping * v_[d]) - (g1[d] - g0[d]);
+      a_[d] = f1 / m1[v] - opt_.damping * v_[d];
+    }
+  }
+  book_.kinetic = k1;
+  book_.deleted += k0 - k1;
 }
 
 ShellSolverState ShellSolver::state() const {

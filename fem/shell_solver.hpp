@@ -18,9 +18,30 @@
 //      message naming the load factor and the Newton reason); converged in few iterations: the
 //      next increment grows by up to `growth`;
 //   4. commit: layer states from the return map at x, energies booked.
-// Dynamics (dynamic = true): implicit Newmark (beta = 1/4, gamma = 1/2, trapezoidal) as the
-// nodal spring k_i = m_i/(beta dt^2) towards the predictor xhat = x_n + dt v_n + dt^2 (1/2 - beta) a_n,
-// with dt = the step's pseudo-time increment times `time_scale`.
+// Dynamics (dynamic = true): implicit Newmark (beta = 1/4, gamma = 1/2, trapezoidal) for
+//   M a + c M v = f(x)   (c: mass-proportional damping rate, `damping`),
+// with dt = the step's pseudo-time increment times `time_scale`, predictor
+// xp = x_n + dt v_n + dt^2 (1/2 - beta) a_n, a_{n+1} = (x - xp)/(beta dt^2),
+// v_{n+1} = v_n + dt/2 (a_n + a_{n+1}). Inserting these, M a + c M v = k_i (x - xs) with
+//   k_i = m_i (1/(beta dt^2) + c/(2 beta dt)),  xs = xp - s (v_n + dt/2 a_n),  s = c m_i / k_i,
+// a nodal spring of the incremental potential. The rule gives exactly
+//   K_{n+1} - K_n = 1/2 (f_n + f_{n+1}) . dx - c 1/2 (v_n + v_{n+1}) . M dx,
+// the trapezoidal work of the forces less the damping work, booked as "damping".
+// Backward Euler (integrator = BackwardEuler): v_{n+1} = (x - x_n)/dt,
+//   M (v_{n+1} - v_n)/dt + c M v_{n+1} = f(x),
+// the nodal spring k_i = m_i (1/dt^2 + c/dt) towards xs = x_n + dt v_n/(1 + c dt). L-stable: it damps
+// the modes a step does not resolve (the bursts of the crack's advance, which the trapezoidal rule
+// carries undamped and, with the geometric nonlinearity, amplifies). Its energy identity is exact:
+//   K_{n+1} - K_n + 1/2 |v_{n+1} - v_n|^2_M + c dt |v_{n+1}|^2_M = f(x) . dx,
+// the forces taken at the end of the step. The book takes the work of the tool, the supports and
+// the loads at the end of the step too, and books as "numerical" dissipation
+//   1/2 |v_{n+1} - v_n|^2_M + [Phi_s(x_n) - Phi_s(x) + grad Phi_s(x) . dx]
+//                           + [U_c(x_n) - U_c(x) + grad U_c(x) . (dx - dp)],
+// Phi_s the shell's incremental potential from the committed state, U_c the contact penalty
+// (obstacle displacement dp); the brackets vanish as dx^2 (the end-point rule's error, >= 0 where
+// the energy is convex). The balance error then measures the bookkeeping alone (solver tolerance).
+// After a deletion the committed acceleration is made consistent with the forces of the faces
+// that are left (delete_faces), and the kinetic energy of the mass that leaves is booked as deleted.
 // Quasi-static regularisation: k_reg per node towards x_n (0: off); its work is booked as
 // dissipation ("regularisation").
 // Energy balance (booked per step, trapezoidal in the step):
@@ -53,13 +74,21 @@ struct ShellSolverOptions {
   bool dynamic = false;
   double density = 1.0;
   double time_scale = 1.0;         ///< dt = d(lambda) * time_scale
+  double damping = 0.0;            ///< dynamic: mass-proportional damping rate c [1/time] (force -c m v)
+  enum class Integrator { Newmark, BackwardEuler };
+  /// Called with the reason of every cut-back (the log's line), when set.
+  std::function<void(const std::string&)> on_cutback;
+  Integrator integrator = Integrator::Newmark;  ///< dynamic: the time integrator (see the file comment)
 };
 
 struct EnergyBook {
   double elastic = 0, plastic = 0, deleted = 0, contact = 0, friction = 0, regularisation = 0, kinetic = 0;
+  double damping = 0;    ///< dynamic: work of the mass-proportional damping force
+  double numerical = 0;  ///< backward Euler: its numerical dissipation (see the file comment)
   double external_work = 0, tool_work = 0;
   double balance_error() const {
-    return external_work + tool_work - (elastic + plastic + deleted + contact + friction + regularisation + kinetic);
+    return external_work + tool_work -
+           (elastic + plastic + deleted + contact + friction + regularisation + damping + numerical + kinetic);
   }
 };
 
@@ -147,6 +176,7 @@ class ShellSolver {
   std::vector<Eigen::Vector3d> force_prev_;  // force on each obstacle at the last committed state
   std::unique_ptr<PetscNewton> newton_;
   Eigen::VectorXd x_, v_, a_, xhat_, k_nodal_;
+  Eigen::VectorXd xpred_;  // dynamic: the Newmark predictor of the step (xhat_ is the springs' centre)
   double lambda_ = 0.0, last_inc_ = -1.0;
   Eigen::VectorXd x_prev_;  // committed positions before the last increment (predictor)
   double dl_prev_ = 0.0;
@@ -154,6 +184,7 @@ class ShellSolver {
   HessianMode mode_ = HessianMode::Exact;  // of the solve in progress (see try_step)
   EnergyBook book_;
   int newton_total_ = 0, relaxed_only_ = 0;
+  bool euler_step() const { return opt_.integrator == ShellSolverOptions::Integrator::BackwardEuler; }
 };
 
 }  // namespace tearlab::fem

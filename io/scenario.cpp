@@ -174,19 +174,22 @@ std::vector<KeyDef> make_keys() {
       D("solver.lattice.skin", 0.3, Dim::Ratio, 0, 10, true, false, "Verlet skin of the self-contact neighbour list, as a fraction of h"),
       D("solver.lattice.contact_radius", 0.5, Dim::Ratio, 0, 5, true, false, "radius of a site for tool and substrate contact, as a fraction of h"),
       Pos("solver.fem.mesh_size", 4, Dim::Length, "target element size away from the crack band"),
-      Pos("solver.fem.band_size", 1, Dim::Length, "element size in the refined band along the expected crack path"),
+      Pos("solver.fem.band_size", 2, Dim::Length, "element size in the refined band along the expected crack path (a Kirchhoff element spans two thicknesses or more; the crack band rule keeps the fracture energy per length)"),
       NonNeg("solver.fem.band_halfwidth", 0, Dim::Length, "half-width of the refined band (0: the tool diameter)"),
       I("solver.fem.layers", 5, 5, 99, "integration layers through the thickness"),
       S("solver.fem.petsc_options", "", "extra PETSc options database entries (solver prefix fem_), e.g. \"-fem_snes_monitor -fem_snes_rtol 1e-10\""),
       E("solver.fem.quadrature", "simpson", {"simpson", "gauss", "midpoint"}, "rule through the thickness (simpson: odd layers, exact elastic bending and fully plastic moment when layers - 1 is a multiple of 4)"),
-      Pos("solver.fem.step", 1, Dim::Length, "tool travel per load step: halved on divergence, regrown by 1.5 after easy steps up to this value"),
+      Pos("solver.fem.step", 0.5, Dim::Length, "tool travel per load step: halved on divergence, regrown by 1.5 after easy steps up to this value"),
       Pos("solver.fem.min_step", 1e-4, Dim::Length, "smallest tool-travel increment before the run gives up"),
       NonNeg("solver.fem.regularisation", 1e-6, Dim::Ratio, "nodal spring to the last converged positions, in units of E h (keeps detached fragments non-singular; its work is booked as dissipation)"),
       E("solver.fem.failure_regularisation", "crack_band", {"crack_band", "none"}, "element-size regularisation of the failure strain: crack_band: gamma_s sqrt(h / l_e) (equal fracture energy per crack length at any element size l_e); none: gamma_s"),
       I("solver.fem.max_deletion_passes", 30, 1, 100000, "deletion and re-solve passes per load step at most"),
       I("solver.fem.deletions_per_pass", 8, 1, 100000, "most-strained failing elements deleted per pass"),
       Pos("solver.fem.contact_scale", 10, Dim::Ratio, "FEM penalty stiffness per node = contact_scale x tool.stiffness (or substrate.stiffness) x E h x (mean nodal area / h^2): nodes stand for larger areas than lattice sites and the implicit solve takes stiffer contact"),
-      B("solver.fem.dynamic", false, "implicit Newmark inertia (trapezoidal) instead of quasi-static steps"),
+      B("solver.fem.dynamic", true, "inertia (solver.fem.integrator, with solver.fem.damping) instead of quasi-static steps, for the bursts of tearing; tearing runs only (shell problems are quasi-static)"),
+      E("solver.fem.integrator", "backward_euler", {"newmark", "backward_euler"}, "dynamic: backward_euler: L-stable, its numerical dissipation booked from its exact energy identity (W_numerical); newmark: trapezoidal rule, no numerical dissipation, its book open by the rule's quadrature error (energy is gained in the bursts of tearing)"),
+      NonNeg("solver.fem.damping", 0.01, Dim::Ratio, "dynamic: mass-proportional damping rate c, in units of c/h (force -c m v on every node; its work is booked as damping); the lattice's default"),
+      E("solver.fem.after_deletion", "continue", {"resolve", "continue"}, "dynamic runs, after deleting elements: continue: one deletion pass per step, the next steps (increment halved) carry the release; resolve: re-solve at the same load, pass after pass (quasi-static runs always do)"),
 
       S("output.directory", "", "output directory (default: out/<scenario name>); relative to the working directory"),
       Pos("output.frame_interval", 20, Dim::Length, "tool travel between VTK frames"),
@@ -491,6 +494,9 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.fem.max_deletion_passes = r.get_int("solver.fem.max_deletion_passes");
   s.fem.deletions_per_pass = r.get_int("solver.fem.deletions_per_pass");
   s.fem.dynamic = r.get_bool("solver.fem.dynamic");
+  s.fem.damping = r.get_double("solver.fem.damping");
+  s.fem.integrator = r.get_string("solver.fem.integrator");
+  s.fem.after_deletion = r.get_string("solver.fem.after_deletion");
   s.fem.contact_scale = r.get_double("solver.fem.contact_scale");
 
   {

@@ -81,9 +81,12 @@ struct FemSolverParams {
   std::int64_t layers = 5;
   std::string petsc_options;
   std::string quadrature = "simpson", failure_regularisation = "crack_band";
-  double step = 1, min_step = 1e-4, regularisation = 1e-6, contact_scale = 10;
+  double step = 0.5, min_step = 1e-4, regularisation = 1e-6, contact_scale = 10;
   std::int64_t max_deletion_passes = 30, deletions_per_pass = 8;
-  bool dynamic = false;
+  bool dynamic = true;
+  double damping = 0.01;                       // [c/h], dynamic only
+  std::string integrator = "backward_euler";   // newmark | backward_euler
+  std::string after_deletion = "continue";     // resolve | continue
 };
 
 struct OutputParams {

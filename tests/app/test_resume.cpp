@@ -296,11 +296,10 @@ TEST(Resume, InterruptedFemRunResumesToTheUninterruptedResult) {
   ASSERT_GT(static_cast<int>(s0["deleted_elements"]), 0);
   EXPECT_LT(static_cast<double>(s0["energy_guard_margin"]), 1.0);
 
-  // stop once the log shows the checkpoint at 4h of travel
+  // stop once the log shows the first periodic checkpoint (2h of travel)
   const int code = interrupt_when(
       fem_tiny_args(cut), scratch,
-      [&] { return slurp(cut / "log.txt").find("checkpoint (periodic) at load step 4,") != std::string::npos; },
-      SIGINT);
+      [&] { return slurp(cut / "log.txt").find("checkpoint (periodic) at load step") != std::string::npos; }, SIGINT);
   ASSERT_EQ(code, 130) << slurp(scratch / "stderr.txt");
   const auto si = tearlab::io::read_json_file(cut / "summary.json");
   EXPECT_EQ(si["exit_status"], "interrupted");

@@ -68,12 +68,15 @@ TEST(FemScenario, TinyBrittleCylinderRunsToTheEndAndTears) {
   EXPECT_EQ(summary["solver"], "fem");
   EXPECT_NEAR(static_cast<double>(summary["tool_travel"]), 24.0, 1e-9);
   EXPECT_GE(static_cast<int>(summary["deleted_elements"]), 10);
-  // The energy book: quasi-static steps do not book the energy a snap-through releases (the
-  // sheet buckles out of plane ahead of the tool between two steps; measured 5.5 % of the tool
-  // work in this run, docs/fem.md); the bound documents that state so that a regression shows.
-  EXPECT_LT(static_cast<double>(summary["energy"]["balance_error_relative"]), 0.08);
+  // The energy book of the default dynamic run (backward Euler, the release of each deletion
+  // carried by the next steps) closes to the solver tolerance: the integrator's numerical
+  // dissipation is booked from its exact energy identity (fem/shell_solver.hpp), so what is left
+  // is bookkeeping (measured 6e-8 E h^3 of 12 E h^3). A wrong account (the mass that deleted faces
+  // take away, the end-point work of the tool) shows at the size of the released energy.
+  EXPECT_LT(static_cast<double>(summary["energy"]["balance_error_relative"]), 1e-6);
   EXPECT_GT(static_cast<double>(summary["energy"]["tool_work"]), 0.0);
   EXPECT_GT(static_cast<double>(summary["energy"]["fracture"]), 0.0);
+  EXPECT_GT(static_cast<double>(summary["energy"]["numerical_dissipation"]), 0.0);
   auto count_rows = [](const fs::path& p) {
     std::ifstream in(p);
     std::string line;
@@ -85,8 +88,13 @@ TEST(FemScenario, TinyBrittleCylinderRunsToTheEndAndTears) {
   EXPECT_GE(count_rows(out / "crack_path.csv"), 10);
   EXPECT_GE(count_rows(out / "history.csv"), 20);
   EXPECT_TRUE(fs::exists(out / "series.pvd"));
-  std::printf("fem tiny cylinder: %d elements deleted, %d Newton iterations, balance error %.3g %% of the tool work\n",
+  const auto& en = summary["energy"];
+  std::printf("fem tiny cylinder: %d elements deleted, %d Newton iterations; tool work %.4g = fracture %.4g + friction "
+              "%.4g + damping %.4g + numerical %.4g + elastic %.4g + kinetic %.4g; balance error %.3g %%\n",
               static_cast<int>(summary["deleted_elements"]), static_cast<int>(summary["newton_iterations"]),
-              100 * static_cast<double>(summary["energy"]["balance_error_relative"]));
+              static_cast<double>(en["tool_work"]), static_cast<double>(en["fracture"]),
+              static_cast<double>(en["friction"]), static_cast<double>(en["damping"]),
+              static_cast<double>(en["numerical_dissipation"]), static_cast<double>(en["elastic"]),
+              static_cast<double>(en["kinetic"]), 100 * static_cast<double>(en["balance_error_relative"]));
   fs::remove_all(out);
 }

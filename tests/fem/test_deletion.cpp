@@ -73,3 +73,43 @@ TEST(FemDeletion, TensileStripBreaksAtGammaSAndUnloads) {
   // energy: work in = elastic + deleted (+ tiny regularisation)
   EXPECT_LT(std::abs(solver.energy().balance_error()), 0.01 * solver.energy().external_work);
 }
+
+// Backward Euler dynamics with damping, deleting once per step without re-solves (the next steps
+// carry the release): the book closes to solver tolerance, because its numerical dissipation is
+// booked from its exact identity (fem/shell_solver.hpp) and the kinetic energy of the mass that
+// deleted faces take with them goes to the deleted account. A wrong term in any account (the
+// end-point work of the support, the acceleration after deletion, the mass that leaves) shows
+// here at the size of the released energy, orders of magnitude above the bound.
+TEST(FemDeletion, BackwardEulerTearingStripClosesItsEnergyBook) {
+  const double L = 10, b = 2, h = 0.2, gamma_s = 0.05;
+  ShellParams p;
+  p.material = J2Material{1.0, 0.3, std::numeric_limits<double>::infinity()};
+  p.thickness = h;
+  std::vector<Support> sup{{"x0", SupportKind::Pinned, {}, 0.0, {true, true, true}},
+                           {"x1", SupportKind::Displacement, Eigen::Vector3d(0.1 * L, 0, 0), 0.0, {true, false, true}}};
+  ShellModel model(tearlab::fem::testing::strip_mesh(L, b, 20, 4, -0.5 * b), p, sup, {});
+  ShellSolverOptions o;
+  o.newton.atol = 1e-12;
+  o.newton.rtol = 1e-12;
+  o.dynamic = true;
+  o.integrator = ShellSolverOptions::Integrator::BackwardEuler;
+  o.damping = 0.05;
+  o.time_scale = 200;  // dt = 200 d(lambda): 2.5 time units per step, fast against the strip's stretch wave
+  ShellSolver solver(model, o);
+  const std::vector<double> gamma = failure_strains(model, gamma_s, false);
+  int deleted = 0;
+  for (int k = 1; k <= 80; ++k) {
+    const StepReport r = solver.advance(k / 80.0 * 0.7, 0.7 / 80);
+    ASSERT_TRUE(r.converged) << r.message;
+    deleted += delete_failed_faces(solver, model, gamma, 1, 4, nullptr, false).deleted;
+  }
+  const EnergyBook& e = solver.energy();
+  std::printf("backward Euler strip: %d faces deleted; work %.6g = elastic %.4g + deleted %.4g + damping %.4g + "
+              "numerical %.4g + kinetic %.4g; balance error %.3g\n",
+              deleted, e.external_work, e.elastic, e.deleted, e.damping, e.numerical, e.kinetic, e.balance_error());
+  ASSERT_GT(deleted, 0);
+  EXPECT_GT(e.deleted, 0.0);
+  EXPECT_GT(e.numerical, 0.0);
+  EXPECT_GT(e.damping, 0.0);
+  EXPECT_LT(std::abs(e.balance_error()), 1e-7 * e.external_work);
+}
