@@ -1,12 +1,13 @@
 // `mpiexec -n 2 tearlab run` of an FEM scenario, as a user launches it: rank 0 alone makes the
 // output directory and writes the files (apps/run_dir.hpp launch_rank), both ranks solve on
 // PETSc's distributed matrix; the result equals the serial run's within solver tolerance
-// (measured on the tiny tearing run, 6 h of travel: force and energies agree to ~2e-9 relative).
+// (measured on the tiny tearing run, 3.5 h of dynamic travel: forces and energies agree to 7e-8 relative).
 // The lattice refuses a multi-rank launch (exit code 2, naming solver.kind).
 #include <gtest/gtest.h>
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -40,7 +41,7 @@ std::string slurp(const fs::path& p) {
 const std::string kTiny = std::string(TEARLAB_SOURCE_DIR) +
                           "/scenarios/brittle_cylinder_small.toml --set solver.kind=fem --set sheet.length=60 --set "
                           "sheet.width=24 --set sheet.notch_length=10 --set tool.diameter=8 --set "
-                          "tool.start=[-4.5,0,0] --set tool.travel=6 --set solver.fem.mesh_size=3 --set "
+                          "tool.start=[-4.5,0,0] --set tool.travel=3.5 --set solver.fem.mesh_size=3 --set "
                           "solver.fem.band_size=1.5 --set output.frame_interval=2 --threads 1 --quiet";
 
 }  // namespace
@@ -68,17 +69,24 @@ TEST(MpiCli, FemRunOnTwoRanksWritesOneDirectoryEqualToTheSerialRun) {
                               b = tearlab::io::read_csv(d / "two" / "history.csv");
   ASSERT_EQ(a.data.rows(), b.data.rows());
   ASSERT_EQ(a.names, b.names);
-  double worst = 0;
+  // Dynamic steps (the default) follow the same path on both layouts to solver tolerance until the
+  // sheet buckles out of plane ahead of the tool (about 4 h of travel here): the buckle's side
+  // (+z or -z, a symmetric bifurcation) is then chosen by round-off, and the two runs part
+  // (measured: force_z of opposite signs at 4 h). Hence 3.5 h of travel. Forces are compared
+  // against the largest force component (force_z is 1e-3 of the pushing force).
+  double worst = 0, force_scale = 0;
+  for (const char* c : {"force_x", "force_y", "force_z"})
+    force_scale = std::max(force_scale, a.column(c).cwiseAbs().maxCoeff());
   for (const char* c : {"force_x", "force_y", "force_z", "E_elastic", "W_friction", "W_tool"}) {
     const Eigen::VectorXd x = a.column(c), y = b.column(c);
-    const double scale = x.cwiseAbs().maxCoeff();
+    const double scale = std::string(c).rfind("force", 0) == 0 ? force_scale : x.cwiseAbs().maxCoeff();
     const double rel = (x - y).cwiseAbs().maxCoeff() / scale;
     worst = std::max(worst, rel);
     EXPECT_LT(rel, 1e-6) << c;
   }
   std::printf("mpiexec -n 2 tearlab run: history agrees with the serial run to %.3g (relative, worst column)\n",
               worst);
-  // the same elements deleted (none yet at 6 h of travel in this run: both files hold no rows)
+  // the same elements deleted (none yet at 3.5 h of travel in this run: both files hold no rows)
   EXPECT_EQ(tearlab::io::read_csv(d / "serial" / "crack_path.csv").data.rows(),
             tearlab::io::read_csv(d / "two" / "crack_path.csv").data.rows());
   fs::remove_all(d);
