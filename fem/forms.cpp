@@ -160,9 +160,9 @@ void ContactForm::add_hessian(const Eigen::VectorXd& x, HessianSink& sink) const
     Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
     bool any = false;
     if (e.phi < ob_.delta) {
-      // Gauss–Newton (PSD) part: the tool curvature term makes the Hessian indefinite across the
-      // contact normal, which spoils Newton's descent direction on a convex tool
-      H += contact::penalty_energy(e, ob_.kappa, ob_.delta, contact::HessianMode::PSD).hessian;
+      // exact, or its Gauss–Newton (PSD) part in the projected retry (see the constructor)
+      const contact::HessianMode hm = psd_ ? contact::HessianMode::PSD : contact::HessianMode::EXACT;
+      H += contact::penalty_energy(e, ob_.kappa, ob_.delta, hm).hessian;
       any = true;
     }
     if (!ob_.lag.empty() && ob_.mu > 0 && ob_.lag[v].normal_force > 0) {

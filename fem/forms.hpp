@@ -120,7 +120,14 @@ struct Obstacle {
 
 class ContactForm : public Form {
  public:
-  ContactForm(const ShellModel& model, const Obstacle& ob, Partition part) : m_(model), ob_(ob), part_(part) {}
+  /// psd = false: the exact penalty Hessian, with the tool's curvature term (indefinite across the
+  /// normal on a convex tool); psd = true: its Gauss–Newton part k n n^T, a descent direction (the
+  /// projected retry). The Gauss–Newton Hessian alone stalls Newton where nodes slide pressed hard
+  /// against the cylinder (measured: the full-size tearing run, |F| creeping at 1 % per iteration
+  /// from 4e-2 at any increment where the tool reaches the notch tip; the exact one passes).
+  ContactForm(const ShellModel& model, const Obstacle& ob, Partition part, bool psd = false)
+      : m_(model), ob_(ob), part_(part), psd_(psd) {}
+  void set_psd(bool psd) { psd_ = psd; }
   std::string name() const override { return ob_.name; }
   double value(const Eigen::VectorXd& x) const override;
   void add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const override;
@@ -135,6 +142,7 @@ class ContactForm : public Form {
   const ShellModel& m_;
   const Obstacle& ob_;
   Partition part_;
+  bool psd_ = false;
 };
 
 class NodalSpringForm : public Form {

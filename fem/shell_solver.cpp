@@ -34,10 +34,14 @@ class ShellSolver::Problem : public NonlinearProblem {
   /// ones near it (quadratic convergence to the stable equilibrium, where the exact Hessian is
   /// positive definite).
   void before_hessian(const NewtonProgress& p) override {
-    if (mode_ == HessianMode::Hybrid && shell != nullptr) shell->set_psd(!hybrid_wants_exact(p));
+    if (mode_ != HessianMode::Hybrid) return;
+    const bool psd = !hybrid_wants_exact(p);
+    if (shell != nullptr) shell->set_psd(psd);
+    for (ContactForm* c : contacts) c->set_psd(psd);
   }
   std::vector<std::unique_ptr<Form>> forms;
   ShellForm* shell = nullptr;
+  std::vector<ContactForm*> contacts;
 
  private:
   int n_;
@@ -161,7 +165,11 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
   p->shell = shell.get();
   p->forms.push_back(std::move(shell));
   p->forms.push_back(std::make_unique<LoadForm>(model_, ctx_, part));
-  for (const auto& ob : obstacles_) p->forms.push_back(std::make_unique<ContactForm>(model_, ob, part));
+  for (const auto& ob : obstacles_) {
+    auto c = std::make_unique<ContactForm>(model_, ob, part, mode_ != HessianMode::Exact);
+    p->contacts.push_back(c.get());
+    p->forms.push_back(std::move(c));
+  }
   if (k_nodal_.maxCoeff() > 0) p->forms.push_back(std::make_unique<NodalSpringForm>("springs", k_nodal_, xhat_, part));
   const NewtonReport nr = newton_->solve(*p, x);
   rep.newton_iterations += nr.iterations;
@@ -226,7 +234,8 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
       const Eigen::Vector3d dp = positions_[k](lambda) - positions_[k](lambda_);
       Obstacle at0 = ob;
       at0.position = positions_[k](lambda_);
-      gap += ContactForm(model_, at0, Partition{}).penalty_energy(x_) - ContactForm(model_, ob, Partition{}).penalty_energy(x);
+      gap += ContactForm(model_, at0, Partition{}).penalty_energy(x_) -
+             ContactForm(model_, ob, Partition{}).penalty_energy(x);
       for (int v = 0; v < model_.nodes(); ++v) {
         if (model_.orphan()[v]) continue;
         const contact::SdfEval e = ob.tool.eval_at(x.segment<3>(3 * v), ob.position);
