@@ -24,14 +24,22 @@ TEST(FemDeletion, FailureRuleNeedsMostOfTheThicknessAndNamesTheMode) {
   EXPECT_EQ(face_failure(q, Voigt(-0.3, -0.05, 0), Voigt::Zero(), 0.1, &score), 2);
 }
 
-TEST(FemDeletion, TensileStripBreaksAtGammaSAndUnloads) {
-  const double L = 10, b = 2, h = 0.2, gamma_s = 0.05;
+namespace {
+// The strip of the tearing tests: L x b, thickness h, brittle (gamma_s), 20 x 4 cells, pinned at
+// x0, its end x1 moved along x by 0.1 L lambda (y free).
+constexpr double L = 10, b = 2, h = 0.2, gamma_s = 0.05;
+ShellModel tensile_strip() {
   ShellParams p;
   p.material = J2Material{1.0, 0.3, std::numeric_limits<double>::infinity()};
   p.thickness = h;
   std::vector<Support> sup{{"x0", SupportKind::Pinned, {}, 0.0, {true, true, true}},
                            {"x1", SupportKind::Displacement, Eigen::Vector3d(0.1 * L, 0, 0), 0.0, {true, false, true}}};
-  ShellModel model(tearlab::fem::testing::strip_mesh(L, b, 20, 4, -0.5 * b), p, sup, {});
+  return ShellModel(tearlab::fem::testing::strip_mesh(L, b, 20, 4, -0.5 * b), p, sup, {});
+}
+}  // namespace
+
+TEST(FemDeletion, TensileStripBreaksAtGammaSAndUnloads) {
+  ShellModel model = tensile_strip();
   ShellSolverOptions o;
   o.newton.atol = 1e-12;
   o.regularisation = 1e-8;
@@ -81,13 +89,7 @@ TEST(FemDeletion, TensileStripBreaksAtGammaSAndUnloads) {
 // end-point work of the support, the acceleration after deletion, the mass that leaves) shows
 // here at the size of the released energy, orders of magnitude above the bound.
 TEST(FemDeletion, BackwardEulerTearingStripClosesItsEnergyBook) {
-  const double L = 10, b = 2, h = 0.2, gamma_s = 0.05;
-  ShellParams p;
-  p.material = J2Material{1.0, 0.3, std::numeric_limits<double>::infinity()};
-  p.thickness = h;
-  std::vector<Support> sup{{"x0", SupportKind::Pinned, {}, 0.0, {true, true, true}},
-                           {"x1", SupportKind::Displacement, Eigen::Vector3d(0.1 * L, 0, 0), 0.0, {true, false, true}}};
-  ShellModel model(tearlab::fem::testing::strip_mesh(L, b, 20, 4, -0.5 * b), p, sup, {});
+  ShellModel model = tensile_strip();
   ShellSolverOptions o;
   o.newton.atol = 1e-12;
   o.newton.rtol = 1e-12;
