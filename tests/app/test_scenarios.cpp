@@ -71,7 +71,7 @@ TEST(FemScenario, TinyBrittleCylinderRunsToTheEndAndTears) {
   // The energy book of the default dynamic run (backward Euler, the release of each deletion
   // carried by the next steps) closes to the solver tolerance: the integrator's numerical
   // dissipation is booked from its exact energy identity (fem/shell_solver.hpp), so what is left
-  // is bookkeeping (measured 6e-8 E h^3 of 12 E h^3). A wrong account (the mass that deleted faces
+  // is bookkeeping (measured 1.2e-8 E h^3 of 10 E h^3). A wrong account (the mass that deleted faces
   // take away, the end-point work of the tool) shows at the size of the released energy.
   EXPECT_LT(static_cast<double>(summary["energy"]["balance_error_relative"]), 1e-6);
   EXPECT_GT(static_cast<double>(summary["energy"]["tool_work"]), 0.0);
