@@ -78,6 +78,12 @@ double ShellSolver::shell_elastic(const Eigen::VectorXd& x) const {
   return s;
 }
 
+double ShellSolver::contact_energy(const Eigen::VectorXd& x) const {
+  double e = 0;
+  for (const auto& ob : obstacles_) e += ContactForm(model_, ob, Partition{}).penalty_energy(x);
+  return e;
+}
+
 double ShellSolver::face_elastic(int f) const {
   const ElementResult r = shell_element(model_.reference(f), model_.params().material, model_.quadrature(),
                                         model_.gather(f, x_), model_.edge_bc(f, lambda_), model_.state(f),
@@ -135,10 +141,10 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
       }
     }
   }
-  // nodal springs
+  // nodal springs; the lumped mass is that of the faces alive in this step (deletion comes between steps)
+  const Eigen::VectorXd m = opt_.dynamic ? model_.lumped_mass(opt_.density) : Eigen::VectorXd();
   if (opt_.dynamic) {
     const double dt = dl * opt_.time_scale;
-    const Eigen::VectorXd m = model_.lumped_mass(opt_.density);
     if (dt > 0 && euler_step()) {
       const double c = opt_.damping;
       const double kf = 1.0 / (dt * dt) + c / dt;  // k_i / m_i
@@ -189,10 +195,9 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
   // --- energy bookkeeping over the step (trapezoidal), then commit
   const double P0 = rotation_power(x_, lambda_);
   // the supports also accelerate (and damp) the mass of the nodes they move: m (a + c v) on their DOFs
-  auto inertial = [this]() {
+  auto inertial = [this, &m]() {
     Eigen::VectorXd r = Eigen::VectorXd::Zero(model_.dofs());
     if (!opt_.dynamic) return r;
-    const Eigen::VectorXd m = model_.lumped_mass(opt_.density);
     for (int d = 0; d < model_.dofs(); ++d) r[d] = m[d / 3] * (a_[d] + opt_.damping * v_[d]);
     return r;
   };
@@ -217,7 +222,6 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
     // the shell's incremental potential (from the committed state, before commit) and of the
     // contact penalty
     const double dt = dl * opt_.time_scale;
-    const Eigen::VectorXd m = model_.lumped_mass(opt_.density);
     const Eigen::VectorXd dx = x - x_;
     const Eigen::VectorXd v1 = dx / dt;
     double dkin = 0, damp = 0;
@@ -252,7 +256,6 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
     const Eigen::VectorXd a1 = (x - xpred_) / (kBeta * dt * dt);
     const Eigen::VectorXd v1 = v_ + dt * ((1.0 - kGamma) * a_ + kGamma * a1);
     if (opt_.damping > 0) {
-      const Eigen::VectorXd m = model_.lumped_mass(opt_.density);
       for (int v = 0; v < model_.nodes(); ++v)
         book_.damping += opt_.damping * m[v] * 0.5 * (v_ + v1).segment<3>(3 * v).dot((x - x_).segment<3>(3 * v));
     }
@@ -326,9 +329,7 @@ void ShellSolver::commit(double lambda) {
   }
   book_.elastic = elastic;
   model_.commit_moment_edges(x_);
-  double contact = 0;
-  for (const auto& ob : obstacles_) contact += ContactForm(model_, ob, Partition{}).penalty_energy(x_);
-  book_.contact = contact;
+  book_.contact = contact_energy(x_);
   if (opt_.dynamic) {
     const Eigen::VectorXd m = model_.lumped_mass(opt_.density);
     double k = 0;
@@ -454,13 +455,12 @@ void ShellSolver::delete_faces(const std::vector<int>& faces) {
     ShellForm(model_, c, Partition{}).add_gradient(x_, g0);
     m0 = model_.lumped_mass(opt_.density);
   }
-  double contact0 = 0, contact1 = 0;
-  for (const auto& ob : obstacles_) contact0 += ContactForm(model_, ob, Partition{}).penalty_energy(x_);
+  const double contact0 = contact_energy(x_);
   for (int f : faces) model_.delete_face(f, x_);
   book_.elastic = shell_elastic(x_);
   book_.deleted += before - book_.elastic;
   // nodes left without a face leave the contact
-  for (const auto& ob : obstacles_) contact1 += ContactForm(model_, ob, Partition{}).penalty_energy(x_);
+  const double contact1 = contact_energy(x_);
   book_.contact = contact1;
   book_.deleted += contact0 - contact1;
   if (!opt_.dynamic) return;

@@ -164,6 +164,8 @@ class ShellSolver {
   bool try_step(double lambda, StepReport& rep);
   void commit(double lambda);
   double shell_elastic(const Eigen::VectorXd& x) const;
+  /// Penalty energy of all obstacles at their current positions (friction excluded).
+  double contact_energy(const Eigen::VectorXd& x) const;
   /// Power of the prescribed edge rotations per unit load factor at (x, lambda): dU/dlambda at
   /// fixed x over the faces with a Rotation edge (0 without such supports).
   double rotation_power(const Eigen::VectorXd& x, double lambda) const;
