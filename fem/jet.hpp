@@ -23,179 +23,229 @@
 //              f_pp = -2pq/r2^2 = -f_qq, f_pq = (p^2 - q^2)/r2^2;
 //              f' = f_p p' + f_q q', f'' = f_p p'' + f_q q'' + f_pp p'p'^T + f_qq q'q'^T + f_pq (p'q'^T + q'p'^T)
 // Each rule is checked against finite differences in tests/fem/test_kernels.cpp (FemJet.*).
+//
+// Order: 2 (default) carries the Hessians; 1 carries value and gradient only (H is an empty
+// 0 x 0 matrix and every Hessian rule is skipped at compile time), for the residual evaluations of
+// Newton's method, which need no second derivatives (about a fifth of the work of order 2).
 
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 namespace tearlab::fem {
 
-template <int N>
+/// Tag of the constructors that leave a jet's storage uninitialised.
+struct JetNoInit {};
+
+template <int N, int Order>
+using JetHess = std::conditional_t<Order == 2, Eigen::Matrix<double, N, N>, Eigen::Matrix<double, 0, 0>>;
+
+template <int N, int Order = 2>
 struct ScalarJet {
+  static_assert(Order == 1 || Order == 2, "jets of order 1 or 2");
   using Grad = Eigen::Matrix<double, N, 1>;
-  using Hess = Eigen::Matrix<double, N, N>;
+  using Hess = JetHess<N, Order>;
   double v = 0.0;
   Grad g = Grad::Zero();
   Hess H = Hess::Zero();
+  ScalarJet() = default;
+  /// Storage left uninitialised, for the rules below that assign every entry.
+  explicit ScalarJet(JetNoInit) : g(), H() {}
 };
 
-template <int N>
+template <int N, int Order = 2>
 struct VecJet {
+  static_assert(Order == 1 || Order == 2, "jets of order 1 or 2");
   using Jac = Eigen::Matrix<double, 3, N>;
-  using Hess = Eigen::Matrix<double, N, N>;
+  using Hess = JetHess<N, Order>;
   Eigen::Vector3d v = Eigen::Vector3d::Zero();
   Jac J = Jac::Zero();
   std::array<Hess, 3> H{Hess::Zero(), Hess::Zero(), Hess::Zero()};
-  bool linear = true;  // H == 0 (skips work in products)
+  bool linear = true;  // H == 0 (skips work in products); H is read only when false
+  VecJet() = default;
+  /// v, J and H left uninitialised (linear = false), for the rules below that assign them.
+  explicit VecJet(JetNoInit) : v(), J(), H(), linear(false) {}
 };
 
 /// The position of node `slot` of the stencil: v = x, J = [0 .. I_3 .. 0] at columns 3 slot..
-template <int N>
-VecJet<N> node_jet(const Eigen::Vector3d& x, int slot) {
-  VecJet<N> r;
+template <int N, int O = 2>
+VecJet<N, O> node_jet(const Eigen::Vector3d& x, int slot) {
+  VecJet<N, O> r{JetNoInit{}};  // H is not read while linear
   r.v = x;
+  r.J.setZero();
   r.J.template block<3, 3>(0, 3 * slot).setIdentity();
+  r.linear = true;
   return r;
 }
 
 /// A constant vector (no dependence on the DOFs).
-template <int N>
-VecJet<N> constant_jet(const Eigen::Vector3d& x) {
-  VecJet<N> r;
+template <int N, int O = 2>
+VecJet<N, O> constant_jet(const Eigen::Vector3d& x) {
+  VecJet<N, O> r{JetNoInit{}};  // H is not read while linear
   r.v = x;
+  r.J.setZero();
+  r.linear = true;
   return r;
 }
 
-template <int N>
-VecJet<N> operator-(const VecJet<N>& a, const VecJet<N>& b) {
-  VecJet<N> r;
+template <int N, int O>
+VecJet<N, O> operator-(const VecJet<N, O>& a, const VecJet<N, O>& b) {
+  VecJet<N, O> r{JetNoInit{}};
   r.v = a.v - b.v;
   r.J = a.J - b.J;
   r.linear = a.linear && b.linear;
-  if (!r.linear)
-    for (int i = 0; i < 3; ++i) r.H[i] = a.H[i] - b.H[i];
-  return r;
-}
-
-template <int N>
-VecJet<N> operator+(const VecJet<N>& a, const VecJet<N>& b) {
-  VecJet<N> r;
-  r.v = a.v + b.v;
-  r.J = a.J + b.J;
-  r.linear = a.linear && b.linear;
-  if (!r.linear)
-    for (int i = 0; i < 3; ++i) r.H[i] = a.H[i] + b.H[i];
-  return r;
-}
-
-template <int N>
-ScalarJet<N> dot(const VecJet<N>& a, const VecJet<N>& b) {
-  ScalarJet<N> r;
-  r.v = a.v.dot(b.v);
-  r.g = a.J.transpose() * b.v + b.J.transpose() * a.v;
-  const Eigen::Matrix<double, N, N> m = a.J.transpose() * b.J;
-  r.H = m + m.transpose();
-  for (int i = 0; i < 3; ++i) {
-    if (!a.linear) r.H += b.v[i] * a.H[i];
-    if (!b.linear) r.H += a.v[i] * b.H[i];
+  if constexpr (O == 2) {
+    for (int i = 0; i < 3; ++i) {
+      if (r.linear)
+        r.H[i].setZero();
+      else if (a.linear)
+        r.H[i] = -b.H[i];
+      else if (b.linear)
+        r.H[i] = a.H[i];
+      else
+        r.H[i] = a.H[i] - b.H[i];
+    }
   }
   return r;
 }
 
-template <int N>
-VecJet<N> cross(const VecJet<N>& a, const VecJet<N>& b) {
-  VecJet<N> r;
+template <int N, int O>
+VecJet<N, O> operator+(const VecJet<N, O>& a, const VecJet<N, O>& b) {
+  VecJet<N, O> r{JetNoInit{}};
+  r.v = a.v + b.v;
+  r.J = a.J + b.J;
+  r.linear = a.linear && b.linear;
+  if constexpr (O == 2) {
+    for (int i = 0; i < 3; ++i) {
+      if (r.linear)
+        r.H[i].setZero();
+      else if (a.linear)
+        r.H[i] = b.H[i];
+      else if (b.linear)
+        r.H[i] = a.H[i];
+      else
+        r.H[i] = a.H[i] + b.H[i];
+    }
+  }
+  return r;
+}
+
+template <int N, int O>
+ScalarJet<N, O> dot(const VecJet<N, O>& a, const VecJet<N, O>& b) {
+  ScalarJet<N, O> r{JetNoInit{}};
+  r.v = a.v.dot(b.v);
+  r.g = a.J.transpose() * b.v + b.J.transpose() * a.v;
+  if constexpr (O == 2) {
+    const Eigen::Matrix<double, N, N> m = a.J.transpose() * b.J;
+    r.H = m + m.transpose();
+    for (int i = 0; i < 3; ++i) {
+      if (!a.linear) r.H += b.v[i] * a.H[i];
+      if (!b.linear) r.H += a.v[i] * b.H[i];
+    }
+  }
+  return r;
+}
+
+template <int N, int O>
+VecJet<N, O> cross(const VecJet<N, O>& a, const VecJet<N, O>& b) {
+  VecJet<N, O> r{JetNoInit{}};
   r.v = a.v.cross(b.v);
   Eigen::Matrix3d ax, bx;
   ax << 0, -a.v.z(), a.v.y(), a.v.z(), 0, -a.v.x(), -a.v.y(), a.v.x(), 0;
   bx << 0, -b.v.z(), b.v.y(), b.v.z(), 0, -b.v.x(), -b.v.y(), b.v.x(), 0;
   r.J = ax * b.J - bx * a.J;
-  r.linear = false;
-  // c_i = eps_ijk a_j b_k: (i, j, k) cyclic with sign +, anticyclic with sign -
-  for (int i = 0; i < 3; ++i) {
-    const int j = (i + 1) % 3, k = (i + 2) % 3;
-    const Eigen::Matrix<double, N, N> m =
-        a.J.row(j).transpose() * b.J.row(k) - a.J.row(k).transpose() * b.J.row(j);
-    r.H[i] = m + m.transpose();
-    if (!b.linear) r.H[i] += a.v[j] * b.H[k] - a.v[k] * b.H[j];
-    if (!a.linear) r.H[i] += b.v[k] * a.H[j] - b.v[j] * a.H[k];
+  if constexpr (O == 2) {
+    // c_i = eps_ijk a_j b_k: (i, j, k) cyclic with sign +, anticyclic with sign -
+    for (int i = 0; i < 3; ++i) {
+      const int j = (i + 1) % 3, k = (i + 2) % 3;
+      const Eigen::Matrix<double, N, N> m =
+          a.J.row(j).transpose() * b.J.row(k) - a.J.row(k).transpose() * b.J.row(j);
+      r.H[i] = m + m.transpose();
+      if (!b.linear) r.H[i] += a.v[j] * b.H[k] - a.v[k] * b.H[j];
+      if (!a.linear) r.H[i] += b.v[k] * a.H[j] - b.v[j] * a.H[k];
+    }
   }
   return r;
 }
 
 /// n = s / |s| (|s| > 0 required; the caller guards degenerate geometry).
-template <int N>
-VecJet<N> normalise(const VecJet<N>& s) {
-  VecJet<N> r;
+template <int N, int O>
+VecJet<N, O> normalise(const VecJet<N, O>& s) {
+  VecJet<N, O> r{JetNoInit{}};
   const double len = s.v.norm();
   const Eigen::Vector3d n = s.v / len;
   const Eigen::Matrix3d P = (Eigen::Matrix3d::Identity() - n * n.transpose()) / len;
   r.v = n;
   r.J = P * s.J;
-  r.linear = false;
-  const double il2 = 1.0 / (len * len);
-  for (int i = 0; i < 3; ++i) {
-    Eigen::Matrix3d T;
-    for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 3; ++k)
-        T(j, k) = -((i == j) * n[k] + (i == k) * n[j] + (j == k) * n[i] - 3.0 * n[i] * n[j] * n[k]) * il2;
-    r.H[i] = s.J.transpose() * T * s.J;
-    if (!s.linear)
-      for (int j = 0; j < 3; ++j) r.H[i] += P(i, j) * s.H[j];
+  if constexpr (O == 2) {
+    const double il2 = 1.0 / (len * len);
+    for (int i = 0; i < 3; ++i) {
+      Eigen::Matrix3d T;
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k)
+          T(j, k) = -((i == j) * n[k] + (i == k) * n[j] + (j == k) * n[i] - 3.0 * n[i] * n[j] * n[k]) * il2;
+      r.H[i] = s.J.transpose() * T * s.J;
+      if (!s.linear)
+        for (int j = 0; j < 3; ++j) r.H[i] += P(i, j) * s.H[j];
+    }
   }
   return r;
 }
 
-template <int N>
-VecJet<N> scaled(const VecJet<N>& a, double c) {
-  VecJet<N> r;
+template <int N, int O>
+VecJet<N, O> scaled(const VecJet<N, O>& a, double c) {
+  VecJet<N, O> r;
   r.v = c * a.v;
   r.J = c * a.J;
   r.linear = a.linear;
-  if (!r.linear)
-    for (int i = 0; i < 3; ++i) r.H[i] = c * a.H[i];
+  if constexpr (O == 2)
+    if (!r.linear)
+      for (int i = 0; i < 3; ++i) r.H[i] = c * a.H[i];
   return r;
 }
 
-template <int N>
-ScalarJet<N> operator-(const ScalarJet<N>& a, const ScalarJet<N>& b) {
-  ScalarJet<N> r;
+template <int N, int O>
+ScalarJet<N, O> operator-(const ScalarJet<N, O>& a, const ScalarJet<N, O>& b) {
+  ScalarJet<N, O> r{JetNoInit{}};
   r.v = a.v - b.v;
   r.g = a.g - b.g;
-  r.H = a.H - b.H;
+  if constexpr (O == 2) r.H = a.H - b.H;
   return r;
 }
 
-template <int N>
-ScalarJet<N> operator+(const ScalarJet<N>& a, const ScalarJet<N>& b) {
-  ScalarJet<N> r;
+template <int N, int O>
+ScalarJet<N, O> operator+(const ScalarJet<N, O>& a, const ScalarJet<N, O>& b) {
+  ScalarJet<N, O> r{JetNoInit{}};
   r.v = a.v + b.v;
   r.g = a.g + b.g;
-  r.H = a.H + b.H;
+  if constexpr (O == 2) r.H = a.H + b.H;
   return r;
 }
 
-template <int N>
-ScalarJet<N> operator*(double c, const ScalarJet<N>& a) {
-  ScalarJet<N> r;
+template <int N, int O>
+ScalarJet<N, O> operator*(double c, const ScalarJet<N, O>& a) {
+  ScalarJet<N, O> r{JetNoInit{}};
   r.v = c * a.v;
   r.g = c * a.g;
-  r.H = c * a.H;
+  if constexpr (O == 2) r.H = c * a.H;
   return r;
 }
 
 /// atan2(p, q) (p^2 + q^2 > 0 required), in (-pi, pi].
-template <int N>
-ScalarJet<N> atan2(const ScalarJet<N>& p, const ScalarJet<N>& q) {
-  ScalarJet<N> r;
+template <int N, int O>
+ScalarJet<N, O> atan2(const ScalarJet<N, O>& p, const ScalarJet<N, O>& q) {
+  ScalarJet<N, O> r{JetNoInit{}};
   const double r2 = p.v * p.v + q.v * q.v, ir4 = 1.0 / (r2 * r2);
   const double fp = q.v / r2, fq = -p.v / r2, fpp = -2.0 * p.v * q.v * ir4, fpq = (p.v * p.v - q.v * q.v) * ir4;
   r.v = std::atan2(p.v, q.v);
   r.g = fp * p.g + fq * q.g;
-  const Eigen::Matrix<double, N, N> m = p.g * q.g.transpose();
-  r.H = fp * p.H + fq * q.H + fpp * (p.g * p.g.transpose() - q.g * q.g.transpose()) + fpq * (m + m.transpose());
+  if constexpr (O == 2) {
+    const Eigen::Matrix<double, N, N> m = p.g * q.g.transpose();
+    r.H = fp * p.H + fq * q.H + fpp * (p.g * p.g.transpose() - q.g * q.g.transpose()) + fpq * (m + m.transpose());
+  }
   return r;
 }
 

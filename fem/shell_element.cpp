@@ -43,26 +43,24 @@ std::pair<Voigt, Voigt> face_strains(const FaceReference& ref, const StencilPosi
   return {ref.T * (0.5 * (f.a - ref.abar)), ref.T * (f.b - ref.bbar)};
 }
 
-ElementResult shell_element(const FaceReference& ref, const J2Material& m, const ThicknessQuadrature& q,
-                            const StencilPositions& x, const std::array<EdgeBC, 3>& bc,
-                            const std::vector<PointState>& states, EvalLevel level, bool need_states) {
-  ElementResult r;
-  if (level == EvalLevel::Value) {
-    const auto [em, k] = face_strains(ref, x, bc);
-    const SectionResponse s = section_response(m, q, em, k, states, false, need_states);
-    r.U = ref.area * s.W;
-    r.elastic = ref.area * s.elastic;
-    r.dissipation = ref.area * s.dissipation;
-    r.eps_m = em;
-    r.kappa = k;
-    if (need_states) r.updated = s.updated;
-    return r;
-  }
-  const FundamentalFormsJet f = fundamental_forms_jet(x, bc);
+namespace {
+
+// Gradient (Order 1) or gradient and Hessian (Order 2) of the face's energy, by the chain rule of
+// the header through the jets of a and b.
+template <int Order>
+void element_derivatives(const FaceReference& ref, const J2Material& m, const ThicknessQuadrature& q,
+                         const StencilPositions& x, const std::array<EdgeBC, 3>& bc,
+                         const std::vector<PointState>& states, bool need_states, ElementResult& r) {
+  const FundamentalFormsJetOf<Order> f = [&] {
+    if constexpr (Order == 2)
+      return fundamental_forms_jet(x, bc);
+    else
+      return fundamental_forms_gradient(x, bc);
+  }();
   const Eigen::Vector3d a(f.a[0].v, f.a[1].v, f.a[2].v), b(f.b[0].v, f.b[1].v, f.b[2].v);
   r.eps_m = ref.T * (0.5 * (a - ref.abar));
   r.kappa = ref.T * (b - ref.bbar);
-  const SectionResponse s = section_response(m, q, r.eps_m, r.kappa, states, level == EvalLevel::Hessian, need_states);
+  const SectionResponse s = section_response(m, q, r.eps_m, r.kappa, states, Order == 2, need_states);
   r.U = ref.area * s.W;
   r.elastic = ref.area * s.elastic;
   r.dissipation = ref.area * s.dissipation;
@@ -78,7 +76,7 @@ ElementResult shell_element(const FaceReference& ref, const J2Material& m, const
     Jq.row(3 + k) = f.b[k].g.transpose();
   }
   r.grad = Jq.transpose() * dUdq;
-  if (level == EvalLevel::Hessian) {
+  if constexpr (Order == 2) {
     const Eigen::Matrix<double, 6, 6> Hq = ref.area * (D.transpose() * s.tangent * D);
     r.hess = Jq.transpose() * Hq * Jq;
     for (int k = 0; k < 3; ++k) {
@@ -87,6 +85,29 @@ ElementResult shell_element(const FaceReference& ref, const J2Material& m, const
     }
     r.hess = 0.5 * (r.hess + r.hess.transpose()).eval();
   }
+}
+
+}  // namespace
+
+ElementResult shell_element(const FaceReference& ref, const J2Material& m, const ThicknessQuadrature& q,
+                            const StencilPositions& x, const std::array<EdgeBC, 3>& bc,
+                            const std::vector<PointState>& states, EvalLevel level, bool need_states) {
+  ElementResult r;
+  if (level == EvalLevel::Value) {
+    const auto [em, k] = face_strains(ref, x, bc);
+    const SectionResponse s = section_response(m, q, em, k, states, false, need_states);
+    r.U = ref.area * s.W;
+    r.elastic = ref.area * s.elastic;
+    r.dissipation = ref.area * s.dissipation;
+    r.eps_m = em;
+    r.kappa = k;
+    if (need_states) r.updated = s.updated;
+    return r;
+  }
+  if (level == EvalLevel::Gradient)
+    element_derivatives<1>(ref, m, q, x, bc, states, need_states, r);
+  else
+    element_derivatives<2>(ref, m, q, x, bc, states, need_states, r);
   return r;
 }
 

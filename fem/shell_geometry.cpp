@@ -31,29 +31,32 @@ Eigen::Vector3d midedge_normal(const StencilPositions& x, const Eigen::Vector3d&
   return nf;
 }
 
-VecJet<N> midedge_normal_jet(const std::array<VecJet<N>, 6>& X, const VecJet<N>& nf, int i, const EdgeBC& bc) {
+template <int O>
+VecJet<N, O> midedge_normal_jet(const std::array<VecJet<N, O>, 6>& X, const VecJet<N, O>& nf, int i,
+                                const EdgeBC& bc) {
   switch (bc.rule) {
     case EdgeRule::Interior: {
-      const VecJet<N>& xa = X[edge_a(i)];
-      const VecJet<N>& xb = X[edge_b(i)];
-      const VecJet<N> ng = normalise(cross(xa - xb, X[3 + i] - xb));
+      const VecJet<N, O>& xa = X[edge_a(i)];
+      const VecJet<N, O>& xb = X[edge_b(i)];
+      const VecJet<N, O> ng = normalise(cross(xa - xb, X[3 + i] - xb));
       return normalise(nf + ng);
     }
     case EdgeRule::Free:
       return nf;
     case EdgeRule::Clamped:
-      return constant_jet<N>(bc.vec);
+      return constant_jet<N, O>(bc.vec);
     case EdgeRule::Symmetry: {
       // n_f - (n_f.p) p: linear in n_f, so J = (I - p p^T) J_nf, H likewise
       const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - bc.vec * bc.vec.transpose();
-      VecJet<N> s;
+      VecJet<N, O> s;
       s.v = P * nf.v;
       s.J = P * nf.J;
       s.linear = false;
-      for (int r = 0; r < 3; ++r) {
-        s.H[r].setZero();
-        for (int c = 0; c < 3; ++c) s.H[r] += P(r, c) * nf.H[c];
-      }
+      if constexpr (O == 2)
+        for (int r = 0; r < 3; ++r) {
+          s.H[r].setZero();
+          for (int c = 0; c < 3; ++c) s.H[r] += P(r, c) * nf.H[c];
+        }
       return normalise(s);
     }
   }
@@ -92,23 +95,30 @@ FundamentalForms fundamental_forms(const StencilPositions& x, const std::array<E
   return f;
 }
 
+namespace {
+
+template <int O>
+FundamentalFormsJetOf<O> forms_jet(const StencilPositions& x, const std::array<EdgeBC, 3>& bc) {
+  const std::array<VecJet<N, O>, 6> X = {node_jet<N, O>(x[0], 0), node_jet<N, O>(x[1], 1), node_jet<N, O>(x[2], 2),
+                                         node_jet<N, O>(x[3], 3), node_jet<N, O>(x[4], 4), node_jet<N, O>(x[5], 5)};
+  const VecJet<N, O> e1 = X[1] - X[0], e2 = X[2] - X[0];
+  const VecJet<N, O> nf = normalise(cross(e1, e2));
+  const VecJet<N, O> n0 = midedge_normal_jet(X, nf, 0, bc[0]);
+  const VecJet<N, O> n1 = midedge_normal_jet(X, nf, 1, bc[1]);
+  const VecJet<N, O> n2 = midedge_normal_jet(X, nf, 2, bc[2]);
+  const VecJet<N, O> d1 = n0 - n1, d2 = n0 - n2;
+  return FundamentalFormsJetOf<O>{{dot(e1, e1), dot(e1, e2), dot(e2, e2)},
+                                  {2.0 * dot(d1, e1), dot(d1, e2) + dot(d2, e1), 2.0 * dot(d2, e2)}};
+}
+
+}  // namespace
+
 FundamentalFormsJet fundamental_forms_jet(const StencilPositions& x, const std::array<EdgeBC, 3>& bc) {
-  std::array<VecJet<N>, 6> X;
-  for (int k = 0; k < 6; ++k) X[k] = node_jet<N>(x[k], k);
-  const VecJet<N> e1 = X[1] - X[0], e2 = X[2] - X[0];
-  FundamentalFormsJet f;
-  f.a[0] = dot(e1, e1);
-  f.a[1] = dot(e1, e2);
-  f.a[2] = dot(e2, e2);
-  const VecJet<N> nf = normalise(cross(e1, e2));
-  const VecJet<N> n0 = midedge_normal_jet(X, nf, 0, bc[0]);
-  const VecJet<N> n1 = midedge_normal_jet(X, nf, 1, bc[1]);
-  const VecJet<N> n2 = midedge_normal_jet(X, nf, 2, bc[2]);
-  const VecJet<N> d1 = n0 - n1, d2 = n0 - n2;
-  f.b[0] = 2.0 * dot(d1, e1);
-  f.b[1] = dot(d1, e2) + dot(d2, e1);
-  f.b[2] = 2.0 * dot(d2, e2);
-  return f;
+  return forms_jet<2>(x, bc);
+}
+
+FundamentalFormsGradient fundamental_forms_gradient(const StencilPositions& x, const std::array<EdgeBC, 3>& bc) {
+  return forms_jet<1>(x, bc);
 }
 
 bool stencil_degenerate(const StencilPositions& x, const std::array<EdgeBC, 3>& bc, double rel_tol) {

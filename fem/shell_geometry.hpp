@@ -56,10 +56,13 @@ struct EdgeBC {
 /// Interior.
 using StencilPositions = std::array<Eigen::Vector3d, 6>;
 
-/// a and b (Voigt 11, 12, 22) with exact gradients and Hessians over the 18 DOFs.
-struct FundamentalFormsJet {
-  std::array<ScalarJet<kStencilDofs>, 3> a, b;
+/// a and b (Voigt 11, 12, 22) with exact gradients (Order 1) and Hessians (Order 2) over the 18 DOFs.
+template <int Order>
+struct FundamentalFormsJetOf {
+  std::array<ScalarJet<kStencilDofs, Order>, 3> a, b;
 };
+using FundamentalFormsJet = FundamentalFormsJetOf<2>;
+using FundamentalFormsGradient = FundamentalFormsJetOf<1>;
 
 /// a and b only (no derivatives).
 struct FundamentalForms {
@@ -67,6 +70,8 @@ struct FundamentalForms {
 };
 
 FundamentalFormsJet fundamental_forms_jet(const StencilPositions& x, const std::array<EdgeBC, 3>& bc);
+/// The same values and gradients without the Hessians (the residual's evaluation).
+FundamentalFormsGradient fundamental_forms_gradient(const StencilPositions& x, const std::array<EdgeBC, 3>& bc);
 FundamentalForms fundamental_forms(const StencilPositions& x, const std::array<EdgeBC, 3>& bc);
 
 /// Unit normal of the face (v0, v1, v2).

@@ -65,12 +65,17 @@ TEST(FemJet, FundamentalFormsMatchFiniteDifferences) {
                                            : Eigen::Vector3d(0.1, -0.2, 1).normalized();
     const StencilPositions x = perturbed(flat_stencil(), 0.15, 7);
     const FundamentalFormsJet J = fundamental_forms_jet(x, bc);
+    const FundamentalFormsGradient G = fundamental_forms_gradient(x, bc);
     const FundamentalForms F = fundamental_forms(x, bc);
     const StencilVector x0 = flatten(x);
     const double h = 1e-6;
     for (int q = 0; q < 6; ++q) {
       const ScalarJet<18>& j = q < 3 ? J.a[q] : J.b[q - 3];
       EXPECT_NEAR(j.v, q < 3 ? F.a[q] : F.b[q - 3], 1e-14);
+      // the first-order jets (residual evaluation) give the same value and gradient
+      const ScalarJet<18, 1>& g1 = q < 3 ? G.a[q] : G.b[q - 3];
+      EXPECT_NEAR(g1.v, j.v, 1e-15 * (1 + std::abs(j.v)));
+      EXPECT_LT((g1.g - j.g).norm(), 1e-14 * (1 + j.g.norm())) << "rule " << int(rule) << " q " << q;
       for (int d = 0; d < 18; ++d) {
         StencilVector xp = x0, xm = x0;
         xp[d] += h;
