@@ -64,7 +64,9 @@ struct VecJet {
   Eigen::Vector3d v = Eigen::Vector3d::Zero();
   Jac J = Jac::Zero();
   std::array<Hess, 3> H{Hess::Zero(), Hess::Zero(), Hess::Zero()};
-  bool linear = true;  // H == 0 (skips work in products); H is read only when false
+  // Affine in the DOFs (H == 0). H is read only when false: the rules below leave a linear result's
+  // H unassigned, and skip the terms of linear operands.
+  bool linear = true;
   VecJet() = default;
   /// v, J and H left uninitialised (linear = false), for the rules below that assign them.
   explicit VecJet(JetNoInit) : v(), J(), H(), linear(false) {}
@@ -98,10 +100,8 @@ VecJet<N, O> operator-(const VecJet<N, O>& a, const VecJet<N, O>& b) {
   r.J = a.J - b.J;
   r.linear = a.linear && b.linear;
   if constexpr (O == 2) {
-    for (int i = 0; i < 3; ++i) {
-      if (r.linear)
-        r.H[i].setZero();
-      else if (a.linear)
+    for (int i = 0; i < 3 && !r.linear; ++i) {  // H of a linear jet is never read
+      if (a.linear)
         r.H[i] = -b.H[i];
       else if (b.linear)
         r.H[i] = a.H[i];
@@ -119,10 +119,8 @@ VecJet<N, O> operator+(const VecJet<N, O>& a, const VecJet<N, O>& b) {
   r.J = a.J + b.J;
   r.linear = a.linear && b.linear;
   if constexpr (O == 2) {
-    for (int i = 0; i < 3; ++i) {
-      if (r.linear)
-        r.H[i].setZero();
-      else if (a.linear)
+    for (int i = 0; i < 3 && !r.linear; ++i) {  // H of a linear jet is never read
+      if (a.linear)
         r.H[i] = b.H[i];
       else if (b.linear)
         r.H[i] = a.H[i];

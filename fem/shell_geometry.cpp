@@ -55,7 +55,8 @@ VecJet<N, O> midedge_normal_jet(const std::array<VecJet<N, O>, 6>& X, const VecJ
       if constexpr (O == 2)
         for (int r = 0; r < 3; ++r) {
           s.H[r].setZero();
-          for (int c = 0; c < 3; ++c) s.H[r] += P(r, c) * nf.H[c];
+          if (!nf.linear)
+            for (int c = 0; c < 3; ++c) s.H[r] += P(r, c) * nf.H[c];
         }
       return normalise(s);
     }
