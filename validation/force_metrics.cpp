@@ -25,7 +25,9 @@ History read_history(const std::filesystem::path& path) {
     return c;
   };
   const long cu = need("tool_displacement"), cx = need("force_x"), cy = need("force_y"), cz = need("force_z");
-  const long ct = col("time"), cf = col("E_fracture"), cp = col("W_plastic"), cw = col("W_tool");
+  // the fracture account: E_fracture (lattice), E_deleted (FEM: the energy of the deleted elements)
+  const long ct = col("time"), cf = col("E_fracture") >= 0 ? col("E_fracture") : col("E_deleted");
+  const long cp = col("W_plastic"), cw = col("W_tool");
   History h;
   const Eigen::Index R = t.data.rows();
   h.time.resize(static_cast<std::size_t>(R));

@@ -53,7 +53,7 @@ struct History {
 };
 
 /// Read history.csv: tool_displacement, force_x, force_y, force_z are required (std::runtime_error
-/// naming the file and column otherwise), time, E_fracture, W_plastic, W_tool optional.
+/// naming the file and column otherwise), time, E_fracture (or the FEM's E_deleted), W_plastic, W_tool optional.
 History read_history(const std::filesystem::path& path);
 
 /// Result of dominant_period.

@@ -284,6 +284,17 @@ TEST_F(ForceTest, MissingColumnsAreReported) {
   EXPECT_TRUE(std::isnan(h.E_fracture_end));
   const Toughness t = toughness(h, 100.0, 1.0);
   EXPECT_TRUE(std::isnan(t.Gamma));
+  {  // the FEM's history names its fracture account E_deleted
+    io::CsvWriter w(dir_ / "history.csv", {{"tool_displacement", "h"},
+                                          {"force_x", "E h^2"},
+                                          {"force_y", "E h^2"},
+                                          {"force_z", "E h^2"},
+                                          {"E_deleted", "E h^3"}});
+    w.write_row({0.0, -1.0, 0.0, 0.0, 0.0});
+    w.write_row({1.0, -1.0, 0.0, 0.0, 7.5});
+  }
+  EXPECT_DOUBLE_EQ(read_history(dir_ / "history.csv").E_fracture_end, 7.5);
+  EXPECT_NEAR(toughness(read_history(dir_ / "history.csv"), 100.0, 1.0).Gamma, 0.075, 1e-12);
 }
 
 TEST_F(ForceTest, ToughnessFromEnergyBudgetAndCrackLength) {
