@@ -26,7 +26,7 @@
 //
 // Order: 2 (default) carries the Hessians; 1 carries value and gradient only (H is an empty
 // 0 x 0 matrix and every Hessian rule is skipped at compile time), for the residual evaluations of
-// Newton's method, which need no second derivatives (about a fifth of the work of order 2).
+// Newton's method, which need no second derivatives.
 
 #include <array>
 #include <cmath>
