@@ -173,6 +173,7 @@ std::vector<KeyDef> make_keys() {
       Pos("solver.lattice.repulsion_stiffness", 1, Dim::Ratio, "self-avoidance stiffness between non-bonded sites, in units of E h"),
       D("solver.lattice.skin", 0.3, Dim::Ratio, 0, 10, true, false, "Verlet skin of the self-contact neighbour list, as a fraction of h"),
       D("solver.lattice.contact_radius", 0.5, Dim::Ratio, 0, 5, true, false, "radius of a site for tool and substrate contact, as a fraction of h"),
+      B("solver.lattice.plastic_transverse_shear", false, "let the bonds' transverse shear (the chord tilting out of the sheet's plane against the ends' rotations) yield as the other modes do; false keeps it elastic: it stands for the thin sheet's Kirchhoff constraint, and yielding it lets a fold kink at a site and break its bonds in shear (docs/lattice.md)"),
       Pos("solver.fem.mesh_size", 4, Dim::Length, "target element size away from the crack band"),
       Pos("solver.fem.band_size", 2, Dim::Length, "element size in the refined band along the expected crack path (a Kirchhoff element spans two thicknesses or more; the crack band rule keeps the fracture energy per length)"),
       NonNeg("solver.fem.band_halfwidth", 0, Dim::Length, "half-width of the refined band (0: the tool diameter)"),
@@ -481,6 +482,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.lattice.repulsion_stiffness = r.get_double("solver.lattice.repulsion_stiffness");
   s.lattice.skin = r.get_double("solver.lattice.skin");
   s.lattice.contact_radius = r.get_double("solver.lattice.contact_radius");
+  s.lattice.plastic_transverse_shear = r.get_bool("solver.lattice.plastic_transverse_shear");
   s.fem.mesh_size = r.get_double("solver.fem.mesh_size");
   s.fem.band_size = r.get_double("solver.fem.band_size");
   s.fem.band_halfwidth = r.get_double("solver.fem.band_halfwidth");

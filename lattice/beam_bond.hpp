@@ -38,11 +38,21 @@
 // later return can move an earlier mode slightly off its limit):
 //   axial   |eps| > eps_y            -> L0 = L / (1 +- eps_y)
 //   shear   |s| > eps_y              -> d_i, d_j rotated together about s/|s| towards n
+//           (elastic_transverse_shear, the default of the runs: only the in-plane sway
+//           s . c' yields, c' the mean end normal (c_i + c_j) made perpendicular to n and
+//           normalised; |s . c'| > eps_y -> d_i, d_j rotated together about +-c' so that
+//           |s . c'| = eps_y, the transverse part of s, along n x c', unchanged)
 //   bending k_b |b| > M_p            -> d_i, d_j rotated towards each other about b/|b|
 //   torsion k_t |t| > T_p            -> e_i, e_j rotated towards each other about n
 // with M_p = C_p sigma_y h^2 l / (4 (1 + 2/pi)) (l the bond's Voronoi facet length; lattice/model.hpp),
 // so that a strip saturates at sigma_y h^2 / 4 per unit width, and T_p = M_p likewise. The energy
 // released by the update is the plastic dissipation.
+// Why transverse shear stays elastic by default: a thin sheet has no transverse shear (Kirchhoff);
+// the lattice's transverse shear stiffness is what holds the sites' rotations to the chords. If it
+// yields, a fold can kink at a site, whose two sides then sit at half the fold angle each from
+// the site's frame, a total shear of a quarter of the fold angle: a fold sharper than ~95 degrees
+// breaks its bonds in "shear" (sin(phi/4) > gamma_s = 0.4). Ductile tongues were then chopped at
+// every fold; with it elastic, they fold into concertinas between two cracks (docs/results.md).
 //
 // Fracture: the bond breaks when its total tensile strain (L - L0_ref)/L0_ref or its total
 // shear angle |m_ref x n| (m_ref from the reference chord n0 carried by the two end frames)
@@ -100,6 +110,7 @@ struct BondLoad {
 struct BondLimits {
   double yield_strain = 0;     ///< eps_y = sigma_y / E; +inf: elastic
   double fracture_strain = 0;  ///< gamma_s
+  bool elastic_transverse_shear = false;  ///< only the in-plane part of s yields (see above)
 };
 
 /// Strains of bond `b` for ends at (x_i, R_i), (x_j, R_j).

@@ -127,7 +127,20 @@ TEARLAB_HOT_INLINE BondUpdate bond_update(Bond& b, const BondLimits& lim, double
   // Return mapping of the rest state (ideal elastic-plastic in each mode).
   const double ey = lim.yield_strain;
   const double eps_el = (k.L - b.L0) / b.L0;
-  const bool yields = std::abs(eps_el) > ey || k.s.squaredNorm() > ey * ey ||
+  // The part of s that yields: all of it, or only its in-plane part s . c' (sway in the sheet's
+  // tangent plane), c' the mean end normal made perpendicular to the chord. |s . c'| <= |s|, so
+  // the projection is needed only when |s| itself exceeds the limit.
+  Vec3 cp = Vec3::Zero();
+  double s_yield = 0;
+  bool shear_yields = k.s.squaredNorm() > ey * ey;
+  if (shear_yields && lim.elastic_transverse_shear) {
+    cp = k.ci + k.cj;
+    cp -= k.n * k.n.dot(cp);
+    cp.normalize();
+    s_yield = k.s.dot(cp);
+    shear_yields = std::abs(s_yield) > ey;
+  }
+  const bool yields = std::abs(eps_el) > ey || shear_yields ||
                       b.k_b * b.k_b * k.b.squaredNorm() > b.M_p * b.M_p || b.k_t * std::abs(k.t) > b.M_p;
   if (yields) {
     before_change();
@@ -137,7 +150,20 @@ TEARLAB_HOT_INLINE BondUpdate bond_update(Bond& b, const BondLimits& lim, double
     if (eps > ey) { b.L0 = k.L / (1 + ey); flowed = true; }
     else if (eps < -ey) { b.L0 = k.L / (1 - ey); flowed = true; }
 
-    const double sn = k.s.norm();
+    if (lim.elastic_transverse_shear && shear_yields) {
+      // rotate both chord directors about +-c' (the in-plane part of m turns towards n; the
+      // transverse part of s, along n x c', is unchanged)
+      const Vec3 ax = s_yield > 0 ? cp : Vec3(-cp);
+      const double mt = std::abs(s_yield), mnn = k.m.dot(k.n);
+      const double phi = std::atan2(mt, mnn);
+      const double delta = phi - std::asin(std::min(1.0, ey / std::hypot(mt, mnn)));
+      const Vec3 ai = detail::rotate(k.ai, ax, delta), aj = detail::rotate(k.aj, ax, delta);
+      b.d_i = (Ri.transpose() * ai).normalized();
+      b.d_j = (Rj.transpose() * aj).normalized();
+      b.rotated = true;
+      flowed = true;
+    }
+    const double sn = lim.elastic_transverse_shear ? 0.0 : k.s.norm();
     if (sn > ey) {
       const Vec3 ax = k.s / sn;
       const double mn = k.m.norm();

@@ -31,6 +31,7 @@ Model model_from_scenario(const io::Scenario& s, const meshing::Lattice& lat) {
   mat.h = s.sheet.thickness;
   mat.yield_strain = s.material.yield_strain;
   mat.fracture_strain = s.material.fracture_strain;
+  mat.plastic_transverse_shear = s.lattice.plastic_transverse_shear;
   std::uint8_t mask = 0;
   for (const auto& e : s.sheet.clamped) mask |= meshing::edge_bit_from_name(e);
   Model m = build_model(lat, mat, mask);

@@ -183,3 +183,56 @@ TEST(BeamBond, BendingSaturatesAtThePlasticMoment) {
   // each step's elastic overshoot 1/2 k_b dpsi^2 is lost too (0.4% here)
   EXPECT_NEAR(work, b.M_p * (0.8 - b.M_p / b.k_b), 0.02 * b.M_p * 0.8);
 }
+
+// With elastic transverse shear (the Kirchhoff constraint of the thin sheet, kept elastic), only
+// the in-plane sway s . c' yields: a chord tilted out of the sheet's plane stays elastic however
+// far it tilts (until fracture), an in-plane sway returns to |s . c'| = eps_y with positive
+// plastic work, and the transverse part of s is left as it was. A rigid rotation of the whole
+// state changes none of this.
+TEST(BeamBond, ElasticTransverseShearYieldsOnlyInPlane) {
+  Bond b0;
+  b0.n0 = b0.d_i = b0.d_j = Vec3::UnitX();
+  b0.e_i = b0.e_j = Vec3::UnitZ();
+  b0.k_n = 1; b0.k_s = 0.1; b0.k_b = 0.05; b0.k_t = 0.01; b0.M_p = 1e9;
+  BondLimits lim{0.01, 0.4};
+  lim.elastic_transverse_shear = true;
+  for (const Vec3& rigid : {Vec3(0, 0, 0), Vec3(0.7, -1.2, 2.0)}) {
+    const Mat3 Q = rot(rigid);
+    // out of plane: chord tilted by 0.2 rad towards z, both ends untouched
+    Bond b = b0;
+    const Vec3 xt = Q * Vec3(std::cos(0.2), 0, std::sin(0.2));
+    BondUpdate u = bond_update(b, lim, 0, Vec3::Zero(), Q, xt, Q);
+    EXPECT_FALSE(u.broke);
+    EXPECT_FALSE(b.rotated);
+    EXPECT_EQ(u.plastic_work, 0.0);
+    EXPECT_NEAR(u.energy.shear, 0.5 * b.k_s * std::sin(0.2) * std::sin(0.2), 1e-12);
+    // in plane: the same tilt towards y yields back to the limit
+    b = b0;
+    const Vec3 xs = Q * Vec3(std::cos(0.2), std::sin(0.2), 0);
+    u = bond_update(b, lim, 0, Vec3::Zero(), Q, xs, Q);
+    EXPECT_TRUE(b.rotated);
+    EXPECT_GT(u.plastic_work, 0.0);
+    const BondStrain st = bond_strain(b, Vec3::Zero(), Q, xs, Q);
+    EXPECT_NEAR(st.s.norm(), 0.01, 1e-9);
+    EXPECT_NEAR(u.plastic_work, 0.5 * b.k_s * (std::sin(0.2) * std::sin(0.2) - 1e-4), 1e-9);
+    // both at once: the in-plane part returns, the transverse part stays
+    b = b0;
+    const Vec3 dir = Vec3(1, 0.1, 0.15).normalized();
+    const Vec3 xb = Q * dir;
+    const BondStrain s0 = bond_strain(b, Vec3::Zero(), Q, xb, Q);
+    u = bond_update(b, lim, 0, Vec3::Zero(), Q, xb, Q);
+    const BondStrain s1 = bond_strain(b, Vec3::Zero(), Q, xb, Q);
+    const Vec3 cp = Q * Vec3::UnitZ();  // the ends' normal
+    const Vec3 n = xb.normalized();
+    const Vec3 c_perp = (cp - n * n.dot(cp)).normalized();
+    EXPECT_NEAR(std::abs(s1.s.dot(c_perp)), 0.01, 1e-9);
+    EXPECT_NEAR((s1.s - c_perp * s1.s.dot(c_perp)).norm(), (s0.s - c_perp * s0.s.dot(c_perp)).norm(), 1e-12);
+    EXPECT_GT(u.plastic_work, 0.0);
+  }
+  // the default (every mode yields) returns the transverse tilt too
+  Bond b = b0;
+  const BondUpdate u = bond_update(b, BondLimits{0.01, 0.4}, 0, Vec3::Zero(), Mat3::Identity(),
+                                   Vec3(std::cos(0.2), 0, std::sin(0.2)), Mat3::Identity());
+  EXPECT_TRUE(b.rotated);
+  EXPECT_GT(u.plastic_work, 0.0);
+}
