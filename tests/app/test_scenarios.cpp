@@ -6,6 +6,9 @@
 // brittle_cylinder_small (Fig. 2a at 1/4 scale): one crack, which changes side of the centre
 // line at least twice, and an energy budget that closes within 1 % of the tool work. Run on one
 // thread, so that the trajectory is the reproducible one of the figures in docs/results.md.
+//
+// ductile_cylinder_small (Fig. 2c at 1/4 scale), first 150 h of travel: two crack fronts with the
+// tongue between them.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -47,6 +50,39 @@ TEST(PaperScenario, BrittleCylinderSmallTearsOneOscillatingCrack) {
               static_cast<double>(m["oscillation"]["wavelength_over_D"]),
               static_cast<double>(m["oscillation"]["amplitude_over_D"]),
               static_cast<double>(m["toughness"]["Gamma"]));
+  fs::remove_all(out);
+}
+
+// ductile_cylinder_small (Fig. 2c at 1/4 scale, sigma_y/E = gamma_s/40) over its first 150 h of
+// travel: two crack fronts, parallel, with the tongue between them (folded ahead of the tool, in
+// a concertina when the force is periodic); dissipation mostly plastic. One thread, as above.
+TEST(PaperScenario, DuctileCylinderSmallTearsTwoCracksAndATongue) {
+  const fs::path out = fs::temp_directory_path() / ("tearlab_scenario_ductile_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/ductile_cylinder_small.toml";
+  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " run " + sc + " --set tool.travel=150 --threads 1 --quiet --out " +
+               out.string()),
+            0);
+  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " analyse " + out.string() + " --quiet"), 0);
+  const auto summary = tearlab::io::read_json_file(out / "summary.json");
+  const auto m = tearlab::io::read_json_file(out / "metrics.json");
+  EXPECT_EQ(summary["exit_status"], "ok");
+  // measured 1.1 % on this run (the brittle run: 0.4 %)
+  EXPECT_LT(static_cast<double>(summary["energy"]["balance_error_relative"]), 0.02);
+  EXPECT_EQ(static_cast<int>(m["cracks"]["count"]), 2) << m["cracks"]["count"];
+  EXPECT_GE(static_cast<double>(m["tongue"]["two_front_fraction"]), 0.6) << m["morphology"].dump();
+  const std::string label = m["morphology"]["label"];
+  EXPECT_TRUE(label == "concertina" || label == "two_crack_tongue") << m["morphology"].dump();
+  // the tongue is of the tool's size (the cracks run along its flanks), not a strip of the crushed sheet
+  const double w = m["tongue"]["mean_width"], D = 25.0;
+  EXPECT_GT(w, 0.5 * D);
+  EXPECT_LT(w, 1.5 * D);
+  EXPECT_GT(static_cast<double>(m["toughness"]["plastic_fraction"]), 0.9);
+  std::printf("ductile_cylinder_small (150 h): %s; tongue width %.1f h, fold wavelength %.1f h, c_lambda = %.2f, "
+              "Gamma/(E h) = %.3f\n",
+              m["morphology"]["reason"].get<std::string>().c_str(), w,
+              static_cast<double>(m["concertina"]["fold_wavelength"]),
+              static_cast<double>(m["concertina"]["c_lambda"]), static_cast<double>(m["toughness"]["Gamma"]));
   fs::remove_all(out);
 }
 
