@@ -236,3 +236,47 @@ TEST(BeamBond, ElasticTransverseShearYieldsOnlyInPlane) {
   EXPECT_TRUE(b.rotated);
   EXPECT_GT(u.plastic_work, 0.0);
 }
+
+// After plastic flow (rest length, chord and normal directors moved by the return mapping, with
+// transverse shear plastic or elastic): the loads are still the exact negative gradient of the
+// energy, at the state where the bond flowed and at states around it, the energy is invariant
+// under a large rigid rotation, and the flow dissipated energy.
+TEST(BeamBond, LoadsAreMinusTheGradientAfterPlasticFlow) {
+  std::mt19937_64 g(23);
+  std::uniform_real_distribution<double> U01(-1, 1);
+  for (const bool elastic_transverse : {false, true}) {
+    BondLimits lim{0.01, 10.0};  // fracture out of reach
+    lim.elastic_transverse_shear = elastic_transverse;
+    int flowed = 0;
+    for (int trial = 0; trial < 40; ++trial) {
+      BondCase c = random_case(g, 0.6, 3.0);
+      c.b.M_p = 0.002;
+      const Bond before = c.b;
+      const BondUpdate u = bond_update(c.b, lim, 0, c.xi, c.Ri, c.xj, c.Rj);
+      EXPECT_GE(u.plastic_work, 0.0);
+      if (c.b.rotated || c.b.L0 != before.L0 || c.b.e_i != before.e_i) ++flowed;
+      for (int k = 0; k < 2; ++k) {
+        BondCase p = c;
+        if (k == 1) {  // a state around it
+          p.xj += 0.05 * Vec3(U01(g), U01(g), U01(g));
+          p.Ri = rot(0.1 * Vec3(U01(g), U01(g), U01(g))) * p.Ri;
+          p.Rj = rot(0.1 * Vec3(U01(g), U01(g), U01(g))) * p.Rj;
+        }
+        const BondLoad a = bond_load(p.b, p.xi, p.Ri, p.xj, p.Rj);
+        const BondLoad f = fd_load(p, 1e-6);
+        expect_close(a.f_i, f.f_i, 1e-6, "f_i");
+        expect_close(a.f_j, f.f_j, 1e-6, "f_j");
+        expect_close(a.tau_i, f.tau_i, 1e-6, "tau_i");
+        expect_close(a.tau_j, f.tau_j, 1e-6, "tau_j");
+        const Mat3 Q = rot(Vec3(-1.9, 0.4, 2.2));
+        BondCase m = p;
+        m.xi = Q * p.xi;
+        m.xj = Q * p.xj;
+        m.Ri = Q * p.Ri;
+        m.Rj = Q * p.Rj;
+        EXPECT_NEAR(U(m), U(p), 1e-12 * (1 + U(p)));
+      }
+    }
+    EXPECT_GE(flowed, 35) << "the random states should mostly be beyond yield";
+  }
+}
