@@ -41,20 +41,32 @@ void expect_close(const Vec3& a, const Vec3& b, double tol, const char* what) {
   EXPECT_LE((a - b).norm(), tol * (1 + b.norm())) << what << ": " << a.transpose() << " vs " << b.transpose();
 }
 
+// The analytic loads of case c against central differences of its energy.
+void expect_loads_match_fd(const BondCase& c) {
+  const BondLoad a = bond_load(c.b, c.xi, c.Ri, c.xj, c.Rj);
+  const BondLoad f = fd_load(c, 1e-6);
+  expect_close(a.f_i, f.f_i, 1e-6, "f_i");
+  expect_close(a.f_j, f.f_j, 1e-6, "f_j");
+  expect_close(a.tau_i, f.tau_i, 1e-6, "tau_i");
+  expect_close(a.tau_j, f.tau_j, 1e-6, "tau_j");
+}
+
+// Case c moved by the rigid rotation Q about the origin (positions and end frames).
+BondCase rotated(const BondCase& c, const Mat3& Q) {
+  BondCase m = c;
+  m.xi = Q * c.xi;
+  m.xj = Q * c.xj;
+  m.Ri = Q * c.Ri;
+  m.Rj = Q * c.Rj;
+  return m;
+}
+
 }  // namespace
 
 TEST(BeamBond, LoadsAreMinusTheGradientOfTheEnergy) {
   std::mt19937_64 g(11);
   for (double ang : {0.05, 0.5, 1.5}) {
-    for (int trial = 0; trial < 40; ++trial) {
-      const BondCase c = random_case(g, ang, 3.0);
-      const BondLoad a = bond_load(c.b, c.xi, c.Ri, c.xj, c.Rj);
-      const BondLoad f = fd_load(c, 1e-6);
-      expect_close(a.f_i, f.f_i, 1e-6, "f_i");
-      expect_close(a.f_j, f.f_j, 1e-6, "f_j");
-      expect_close(a.tau_i, f.tau_i, 1e-6, "tau_i");
-      expect_close(a.tau_j, f.tau_j, 1e-6, "tau_j");
-    }
+    for (int trial = 0; trial < 40; ++trial) expect_loads_match_fd(random_case(g, ang, 3.0));
   }
 }
 
@@ -80,13 +92,7 @@ TEST(BeamBond, DeformedEnergyIsFrameIndifferentAndBalanced) {
   std::mt19937_64 g(8);
   for (int trial = 0; trial < 30; ++trial) {
     const BondCase c = random_case(g, 0.8, 0.0);
-    const Mat3 Q = rot(Vec3(0.3, 2.9, -1.2));
-    BondCase m = c;
-    m.xi = Q * c.xi;
-    m.xj = Q * c.xj;
-    m.Ri = Q * c.Ri;
-    m.Rj = Q * c.Rj;
-    EXPECT_NEAR(U(m), U(c), 1e-12 * (1 + U(c)));
+    EXPECT_NEAR(U(rotated(c, rot(Vec3(0.3, 2.9, -1.2)))), U(c), 1e-12 * (1 + U(c)));
     // Linear and angular momentum balance of the bond's loads.
     const BondLoad l = bond_load(c.b, c.xi, c.Ri, c.xj, c.Rj);
     EXPECT_LT((l.f_i + l.f_j).norm(), 1e-12);
@@ -262,19 +268,8 @@ TEST(BeamBond, LoadsAreMinusTheGradientAfterPlasticFlow) {
           p.Ri = rot(0.1 * Vec3(U01(g), U01(g), U01(g))) * p.Ri;
           p.Rj = rot(0.1 * Vec3(U01(g), U01(g), U01(g))) * p.Rj;
         }
-        const BondLoad a = bond_load(p.b, p.xi, p.Ri, p.xj, p.Rj);
-        const BondLoad f = fd_load(p, 1e-6);
-        expect_close(a.f_i, f.f_i, 1e-6, "f_i");
-        expect_close(a.f_j, f.f_j, 1e-6, "f_j");
-        expect_close(a.tau_i, f.tau_i, 1e-6, "tau_i");
-        expect_close(a.tau_j, f.tau_j, 1e-6, "tau_j");
-        const Mat3 Q = rot(Vec3(-1.9, 0.4, 2.2));
-        BondCase m = p;
-        m.xi = Q * p.xi;
-        m.xj = Q * p.xj;
-        m.Ri = Q * p.Ri;
-        m.Rj = Q * p.Rj;
-        EXPECT_NEAR(U(m), U(p), 1e-12 * (1 + U(p)));
+        expect_loads_match_fd(p);
+        EXPECT_NEAR(U(rotated(p, rot(Vec3(-1.9, 0.4, 2.2)))), U(p), 1e-12 * (1 + U(p)));
       }
     }
     EXPECT_GE(flowed, 35) << "the random states should mostly be beyond yield";
