@@ -38,7 +38,7 @@
 // later return can move an earlier mode slightly off its limit):
 //   axial   |eps| > eps_y            -> L0 = L / (1 +- eps_y)
 //   shear   |s| > eps_y              -> d_i, d_j rotated together about s/|s| towards n
-//           (unless plastic_transverse_shear, the default: only the in-plane sway
+//           (elastic_transverse_shear, the default of the runs: only the in-plane sway
 //           s . c' yields, c' the mean end normal (c_i + c_j) made perpendicular to n and
 //           normalised; |s . c'| > eps_y -> d_i, d_j rotated together about +-c' so that
 //           |s . c'| = eps_y, the transverse part of s, along n x c', unchanged)
@@ -110,7 +110,7 @@ struct BondLoad {
 struct BondLimits {
   double yield_strain = 0;     ///< eps_y = sigma_y / E; +inf: elastic
   double fracture_strain = 0;  ///< gamma_s
-  bool plastic_transverse_shear = false;  ///< all of s yields; false: only its in-plane part (above)
+  bool elastic_transverse_shear = false;  ///< only the in-plane part of s yields (see above)
 };
 
 /// Strains of bond `b` for ends at (x_i, R_i), (x_j, R_j).

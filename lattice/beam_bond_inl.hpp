@@ -127,27 +127,18 @@ TEARLAB_HOT_INLINE BondUpdate bond_update(Bond& b, const BondLimits& lim, double
   // Return mapping of the rest state (ideal elastic-plastic in each mode).
   const double ey = lim.yield_strain;
   const double eps_el = (k.L - b.L0) / b.L0;
-  // The part of s that yields, as its size s_size and the unit axis s_axis about which both chord
-  // directors turn m towards n: all of s (s_axis = s/|s|), or, unless plastic_transverse_shear,
-  // only its in-plane part s . c' (s_axis = +-c', c' the mean end normal made perpendicular to the
-  // chord; the transverse part of s, along n x c', is left as it is). |s . c'| <= |s|, so the
-  // projection is needed only when |s| itself exceeds the limit.
+  // The part of s that yields: all of it, or only its in-plane part s . c' (sway in the sheet's
+  // tangent plane), c' the mean end normal made perpendicular to the chord. |s . c'| <= |s|, so
+  // the projection is needed only when |s| itself exceeds the limit.
+  Vec3 cp = Vec3::Zero();
+  double s_yield = 0;
   bool shear_yields = k.s.squaredNorm() > ey * ey;
-  double s_size = 0;
-  Vec3 s_axis = Vec3::Zero();
-  if (shear_yields) {
-    if (lim.plastic_transverse_shear) {
-      s_size = k.s.norm();
-      s_axis = k.s / s_size;
-    } else {
-      Vec3 cp = k.ci + k.cj;
-      cp -= k.n * k.n.dot(cp);
-      cp.normalize();
-      const double sc = k.s.dot(cp);
-      s_size = std::abs(sc);
-      s_axis = sc > 0 ? cp : Vec3(-cp);
-      shear_yields = s_size > ey;
-    }
+  if (shear_yields && lim.elastic_transverse_shear) {
+    cp = k.ci + k.cj;
+    cp -= k.n * k.n.dot(cp);
+    cp.normalize();
+    s_yield = k.s.dot(cp);
+    shear_yields = std::abs(s_yield) > ey;
   }
   const bool yields = std::abs(eps_el) > ey || shear_yields ||
                       b.k_b * b.k_b * k.b.squaredNorm() > b.M_p * b.M_p || b.k_t * std::abs(k.t) > b.M_p;
@@ -159,12 +150,26 @@ TEARLAB_HOT_INLINE BondUpdate bond_update(Bond& b, const BondLimits& lim, double
     if (eps > ey) { b.L0 = k.L / (1 + ey); flowed = true; }
     else if (eps < -ey) { b.L0 = k.L / (1 - ey); flowed = true; }
 
-    if (shear_yields) {
-      // m x n has size s_size about s_axis; turn m by delta so that it is eps_y
-      // (|m|^2 = s_size^2 + (m . n)^2 for the part that turns)
-      const double mn = k.m.dot(k.n);
-      const double delta = std::atan2(s_size, mn) - std::asin(std::min(1.0, ey / std::hypot(s_size, mn)));
-      const Vec3 ai = detail::rotate(k.ai, s_axis, delta), aj = detail::rotate(k.aj, s_axis, delta);
+    if (lim.elastic_transverse_shear && shear_yields) {
+      // rotate both chord directors about +-c' (the in-plane part of m turns towards n; the
+      // transverse part of s, along n x c', is unchanged)
+      const Vec3 ax = s_yield > 0 ? cp : Vec3(-cp);
+      const double mt = std::abs(s_yield), mnn = k.m.dot(k.n);
+      const double phi = std::atan2(mt, mnn);
+      const double delta = phi - std::asin(std::min(1.0, ey / std::hypot(mt, mnn)));
+      const Vec3 ai = detail::rotate(k.ai, ax, delta), aj = detail::rotate(k.aj, ax, delta);
+      b.d_i = (Ri.transpose() * ai).normalized();
+      b.d_j = (Rj.transpose() * aj).normalized();
+      b.rotated = true;
+      flowed = true;
+    }
+    const double sn = lim.elastic_transverse_shear ? 0.0 : k.s.norm();
+    if (sn > ey) {
+      const Vec3 ax = k.s / sn;
+      const double mn = k.m.norm();
+      const double phi = std::atan2(sn, k.m.dot(k.n));
+      const double delta = phi - std::asin(std::min(1.0, ey / mn));
+      const Vec3 ai = detail::rotate(k.ai, ax, delta), aj = detail::rotate(k.aj, ax, delta);
       b.d_i = (Ri.transpose() * ai).normalized();
       b.d_j = (Rj.transpose() * aj).normalized();
       b.rotated = true;

@@ -49,7 +49,7 @@ Model build_model(const meshing::Lattice& lat, const SheetMaterial& mat, std::ui
   m.material = mat;
   m.limits.yield_strain = mat.yield_strain;
   m.limits.fracture_strain = mat.fracture_strain;
-  m.limits.plastic_transverse_shear = mat.plastic_transverse_shear;
+  m.limits.elastic_transverse_shear = !mat.plastic_transverse_shear;
   m.X = lat.X;
   m.X_ref = lat.X;
   m.V = Eigen::Matrix3Xd::Zero(3, m.n);

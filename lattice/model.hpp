@@ -56,7 +56,7 @@ struct SheetMaterial {
   double E = 1, nu = 0.3, rho = 1, h = 1;
   double yield_strain = 0;     // sigma_y / E (+inf: elastic)
   double fracture_strain = 0;  // gamma_s
-  bool plastic_transverse_shear = false;  // BondLimits::plastic_transverse_shear
+  bool plastic_transverse_shear = false;  // BondLimits::elastic_transverse_shear = !this
 };
 
 /// How the model stores a bond (104 bytes instead of the 208 of a Bond): the bond law's constants,

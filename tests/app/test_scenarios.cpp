@@ -28,21 +28,14 @@ int sh(const std::string& cmd) {
   const int st = std::system(cmd.c_str());
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
-
-// Runs scenarios/NAME.toml on one thread with the extra arguments `sets` into a fresh temporary
-// directory, then `tearlab analyse` on it; `out` receives the directory.
-void run_and_analyse(const std::string& name, const std::string& sets, fs::path& out) {
-  out = fs::temp_directory_path() / ("tearlab_scenario_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(out);
-  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/" + name + ".toml";
-  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " run " + sc + sets + " --threads 1 --quiet --out " + out.string()), 0);
-  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " analyse " + out.string() + " --quiet"), 0);
-}
 }  // namespace
 
 TEST(PaperScenario, BrittleCylinderSmallTearsOneOscillatingCrack) {
-  fs::path out;
-  ASSERT_NO_FATAL_FAILURE(run_and_analyse("brittle_cylinder_small", "", out));
+  const fs::path out = fs::temp_directory_path() / ("tearlab_scenario_brittle_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/brittle_cylinder_small.toml";
+  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " run " + sc + " --threads 1 --quiet --out " + out.string()), 0);
+  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " analyse " + out.string() + " --quiet"), 0);
   const auto summary = tearlab::io::read_json_file(out / "summary.json");
   const auto m = tearlab::io::read_json_file(out / "metrics.json");
   EXPECT_EQ(summary["exit_status"], "ok");
@@ -64,12 +57,17 @@ TEST(PaperScenario, BrittleCylinderSmallTearsOneOscillatingCrack) {
 // travel: two crack fronts, parallel, with the tongue between them (folded ahead of the tool, in
 // a concertina when the force is periodic); dissipation mostly plastic. One thread, as above.
 TEST(PaperScenario, DuctileCylinderSmallTearsTwoCracksAndATongue) {
-  fs::path out;
-  ASSERT_NO_FATAL_FAILURE(run_and_analyse("ductile_cylinder_small", " --set tool.travel=150", out));
+  const fs::path out = fs::temp_directory_path() / ("tearlab_scenario_ductile_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/ductile_cylinder_small.toml";
+  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " run " + sc + " --set tool.travel=150 --threads 1 --quiet --out " +
+               out.string()),
+            0);
+  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " analyse " + out.string() + " --quiet"), 0);
   const auto summary = tearlab::io::read_json_file(out / "summary.json");
   const auto m = tearlab::io::read_json_file(out / "metrics.json");
   EXPECT_EQ(summary["exit_status"], "ok");
-  // measured 1.13 % at 150 h of travel (docs/results.md; the brittle run: 0.40 %)
+  // measured 1.1 % on this run (the brittle run: 0.4 %)
   EXPECT_LT(static_cast<double>(summary["energy"]["balance_error_relative"]), 0.02);
   EXPECT_EQ(static_cast<int>(m["cracks"]["count"]), 2) << m["cracks"]["count"];
   EXPECT_GE(static_cast<double>(m["tongue"]["two_front_fraction"]), 0.6) << m["morphology"].dump();
