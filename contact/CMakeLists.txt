@@ -13,9 +13,11 @@ add_library(tearlab_contact
   pair_repulsion.cpp
   # self-contact broad phase
   broad_phase.cpp
+  # the tool of a scenario file (io::ToolParams -> ToolSpec)
+  scenario_tool.cpp
 )
 add_library(tearlab::contact ALIAS tearlab_contact)
 target_include_directories(tearlab_contact PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(tearlab_contact
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen tearlab_scenario
   PRIVATE OpenMP::OpenMP_CXX tearlab_warnings tearlab_flags)

@@ -9,6 +9,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "contact/scenario_tool.hpp"
 #include "contact/tool.hpp"
 #include "fem/checkpoint.hpp"
 #include "fem/failure.hpp"
@@ -31,22 +32,6 @@ using detail::u_time;
 /// after_deletion = continue: the increment after a step that deleted elements, relative to the last
 /// one (the release is fastest right after the deletion).
 constexpr double kIncrementAfterDeletion = 0.5;
-
-contact::Tool scenario_tool(const io::Scenario& s) {
-  contact::ToolSpec ts;
-  ts.shape = s.tool.shape;
-  ts.diameter = s.tool.diameter;
-  ts.blade_width = s.tool.blade_width;
-  ts.blade_thickness = s.tool.blade_thickness;
-  ts.tilt_rad = s.tool.tilt_deg * M_PI / 180.0;
-  ts.half_angle_rad = s.tool.half_angle_deg * M_PI / 180.0;
-  ts.height = s.tool.height;
-  ts.start = Eigen::Vector3d(s.tool.start[0], s.tool.start[1], s.tool.start[2]);
-  ts.direction = Eigen::Vector3d(s.tool.direction[0], s.tool.direction[1], s.tool.direction[2]);
-  ts.speed = s.tool.speed;
-  ts.travel = s.tool.travel;
-  return contact::make_tool(ts);
-}
 
 }  // namespace
 
@@ -147,7 +132,7 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
   double area = 0;
   for (int f = 0; f < model.faces(); ++f) area += model.reference(f).area;
   const double k_scale = s.fem.contact_scale * area / model.nodes() / (h * h);
-  const contact::Tool tool = scenario_tool(s);
+  const contact::Tool tool = contact::scenario_tool(s);
   Obstacle tob{"tool", tool, tool.start(), k_scale * s.tool.stiffness * Eh, 0.5 * h, s.tool.friction, 1e-3 * h, {}};
   solver.add_obstacle(tob, [tool](double sv) { return Eigen::Vector3d(tool.start() + tool.direction() * sv); });
   if (s.substrate.enabled) {

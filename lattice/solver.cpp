@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "contact/scenario_tool.hpp"
 #include "io/csv_writer.hpp"
 #include "io/json_summary.hpp"
 #include "io/vtk_writer.hpp"
@@ -49,19 +50,7 @@ DynamicsParams dynamics_from_scenario(const io::Scenario& s, const Model& m) {
   p.contact_radius = s.lattice.contact_radius * h;
   p.damping = s.lattice.damping * c / h;
 
-  contact::ToolSpec ts;
-  ts.shape = s.tool.shape;
-  ts.diameter = s.tool.diameter;
-  ts.blade_width = s.tool.blade_width;
-  ts.blade_thickness = s.tool.blade_thickness;
-  ts.tilt_rad = s.tool.tilt_deg * M_PI / 180.0;
-  ts.half_angle_rad = s.tool.half_angle_deg * M_PI / 180.0;
-  ts.height = s.tool.height;
-  ts.start = Eigen::Vector3d(s.tool.start[0], s.tool.start[1], s.tool.start[2]);
-  ts.direction = Eigen::Vector3d(s.tool.direction[0], s.tool.direction[1], s.tool.direction[2]);
-  ts.speed = s.tool.speed;
-  ts.travel = s.tool.travel;
-  p.tool = contact::make_tool(ts);
+  p.tool = contact::scenario_tool(s);
   const double m_mean = s.material.density * h * h * h;
   // Contact law: normal spring k_n = tool.stiffness E h, tangential spring k_t = k_n / 2, and a
   // normal dashpot at 20 % of critical damping of a site of mean mass.
