@@ -51,6 +51,11 @@ find_package(fmt REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 # VTK: list components; keep HDF5-based IO modules out (PETSc links another HDF5).
+# `tearlab render` (apps/render.cpp) alone links VTK's renderer (OpenGL through X: under Xvfb
+# on a machine without a display); every other target links the I/O components only.
+find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOImage FiltersCore
+  RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation InteractionStyle)
+set(TEARLAB_VTK_RENDER_LIBRARIES ${VTK_LIBRARIES})
 find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
 find_package(ZLIB REQUIRED)  # the .vtu writer's compression (io/vtk_writer.cpp)
 

@@ -12,6 +12,7 @@ PKGS=(
   libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev
   python3-numpy python3-matplotlib python3-vtk9
+  xvfb xauth ffmpeg  # tearlab render: an X server for VTK's OpenGL renderer, MP4 of a frame sequence
 )
 PKGS+=("$@")
 

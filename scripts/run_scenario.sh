@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs one scenario with the built tearlab and plots its crack path (crack_path.png).
+# Runs one scenario with the built tearlab, plots its crack path (crack_path.png) and renders its
+# last frame (render_last.png, `tearlab render`).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scenario="$1"; shift
@@ -16,4 +17,8 @@ build/apps/tearlab run "$scenario" --overwrite "$@"
 if [ -f "$out/crack_path.csv" ]; then
   /usr/bin/python3 scripts/plot_crack_path.py "$out"
 fi
-echo "open $out/series.pvd in ParaView"
+if [ -f "$out/series.pvd" ]; then
+  # the last frame as a picture (under Xvfb when there is no display)
+  build/apps/tearlab render "$out" --frame last -o "$out/render_last.png"
+fi
+echo "open $out/series.pvd in ParaView (or: build/apps/tearlab render $out --frame all)"

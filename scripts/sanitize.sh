@@ -22,7 +22,8 @@
 # checks; UBSan halts on the first report. Any report makes its test fail, and the script
 # fails. Tests that involve PETSc/MPI (label `fem`: every test of tests/fem/ initialises PETSc;
 # label `petsc`: the shell problems through the command line; and the FEM runs of test_app named in
-# `petsc_cli`, all of them long) run in later passes with detect_leaks=0: PETSc and Open MPI keep
+# `petsc_cli`, all of them long; label `render`: `tearlab render`, whose OpenGL driver (Mesa) keeps
+# allocations until exit) run in later passes with detect_leaks=0: PETSc and Open MPI keep
 # allocations until exit by design. Everywhere else leaks are errors.
 # Build parallelism: $TEARLAB_BUILD_JOBS (default: all cores).
 set -euo pipefail
@@ -70,7 +71,7 @@ long_re='^$'  # matches no test name
 if [ "${TEARLAB_SANITIZE_FULL:-0}" != "1" ]; then
   long_re="^($(IFS='|'; echo "${long_tests[*]}" | sed 's/\./\\./g'))\$"
 fi
-nolk='fem|petsc'
+nolk='fem|petsc|render'
 # tests in other executables that run the FEM through the command line: without leak checks too
 petsc_cli='^(Resume\.InterruptedFemRun.*|BlowUp\.FemRun.*|CompareCli\.ScenarioWithBothSolvers)$'
 status=0

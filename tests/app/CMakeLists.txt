@@ -35,3 +35,13 @@ target_compile_definitions(test_app_mpi PRIVATE TEARLAB_BIN="$<TARGET_FILE:tearl
 add_dependencies(test_app_mpi tearlab)
 # GCC 12's false -Wmaybe-uninitialized inside avx512fintrin.h for Eigen reductions (as in fem/).
 target_compile_options(test_app_mpi PRIVATE -Wno-maybe-uninitialized)
+
+# `tearlab render` on lattice and FEM run directories, without a display (label render: the
+# OpenGL driver keeps allocations until exit, so the sanitizer run checks these without leak
+# detection; label petsc: the FEM run).
+tearlab_add_test(test_render
+  SOURCES test_render.cpp
+  LIBS tearlab::io ${TEARLAB_VTK_RENDER_LIBRARIES}
+  LABELS app render petsc)
+target_compile_definitions(test_render PRIVATE TEARLAB_BIN="$<TARGET_FILE:tearlab>")
+add_dependencies(test_render tearlab)
