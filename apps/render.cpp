@@ -611,12 +611,15 @@ std::string draw(const RenderOptions& o, const RunContext& rc, std::size_t k, Sc
   }
   const double c[3] = {0.5 * (all[0] + all[1]), 0.5 * (all[2] + all[3]), 0.5 * (all[4] + all[5])};
   double d[3] = {0.5, -1.0, 0.8}, up[3] = {0, 0, 1};
-  if (o.view == "top") {
+  // auto: from under the sheet for a cone (driven down through it: the petals hang below), else iso
+  const std::string view =
+      o.view != "auto" ? o.view : (rc.scenario && rc.scenario->tool.shape == "cone" ? "below" : "iso");
+  if (view == "top") {
     d[0] = 0, d[1] = 0, d[2] = 1;
     up[0] = 0, up[1] = 1, up[2] = 0;
-  } else if (o.view == "side") {
+  } else if (view == "side") {
     d[0] = 0, d[1] = -1, d[2] = 0;
-  } else if (o.view == "below") {
+  } else if (view == "below") {
     d[2] = -0.8;
   }
   const double dn = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
@@ -745,8 +748,9 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
   c->add_option("outdir", o.outdir, "output directory of the run (holds series.pvd)")->required();
   c->add_option("--frame,-f", o.frame, "last (default), all, or N: the N-th frame of series.pvd, from 0");
   c->add_option("--field", o.field, "array to colour by (default stretching_energy_density)");
-  c->add_option("--view", o.view, "iso (default), top, side or below (iso from under the sheet)")
-      ->check(CLI::IsMember({"iso", "top", "side", "below"}));
+  c->add_option("--view", o.view,
+                 "auto (default: below for a cone, else iso), iso, top, side or below (iso from under the sheet)")
+      ->check(CLI::IsMember({"auto", "iso", "top", "side", "below"}));
   c->add_option("--output,-o", o.output, "PNG file (one frame) or directory (--frame all); default OUTDIR/render/");
   c->add_option("--size", o.size, "image size WIDTHxHEIGHT in pixels (default 1280x720)");
   c->add_option("--scale", o.scale, "colour scale: auto (log for energies), log or linear")

@@ -1,7 +1,7 @@
 #pragma once
 // `tearlab render OUTDIR`: pictures of a run (lattice or FEM) as PNG files, without a display.
 //
-//   tearlab render OUTDIR [--frame last|all|N] [--field NAME] [--view iso|top|side|below]
+//   tearlab render OUTDIR [--frame last|all|N] [--field NAME] [--view auto|iso|top|side|below]
 //                         [-o FILE|DIR] [--size WxH] [--scale auto|log|linear] [--range LO:HI]
 //
 // What is drawn, from OUTDIR/series.pvd (the frames listed there are complete: io/vtk_writer.hpp)
@@ -27,7 +27,9 @@
 //   * the run's name, solver, time, tool travel, frame number and crack count as text.
 // Camera: focal point at the centre of the scene; direction from the focal point to the camera
 // iso (0.5, -1, 0.8), top (0, 0, 1), side (0, -1, 0), below (0.5, -1, -0.8: the petals of a
-// perforation hang there); view-up +z (+y for top); fitted to the sheet and the tool. scripts/paraview_view.py sets up the same view in ParaView.
+// perforation hang there); the default, auto, is below for a cone and iso otherwise; view-up +z
+// (+y for top); fitted to the sheet and the tool. scripts/paraview_view.py sets up the same view
+// in ParaView.
 //
 // Output: one PNG per frame, written atomically (a file is complete or absent). Default
 // OUTDIR/render/<frame stem>.png (e.g. render/series_000051.png); `-o FILE.png` for one frame,
@@ -50,7 +52,7 @@ struct RenderOptions {
   std::string outdir;
   std::string frame = "last";  ///< last | all | N (0-based position in series.pvd)
   std::string field;           ///< empty: stretching_energy_density where written
-  std::string view = "iso";    ///< iso | top | side | below
+  std::string view = "auto";   ///< auto (below for a cone, else iso) | iso | top | side | below
   std::string output;          ///< FILE.png (one frame) or DIR (all); empty: OUTDIR/render/
   std::string size = "1280x720";
   std::string scale = "auto";  ///< auto (log for energy fields) | log | linear

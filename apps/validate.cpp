@@ -237,6 +237,30 @@ int cmd_validate(const ValidateOptions& o, const char* argv0) {
     }
     for (const auto& f : kFigures)
       if (fs::exists(out / f.second, ec)) figures.push_back(f);
+    // the last frame of every run, drawn by `tearlab render` (one child each, --jobs at a time)
+    std::vector<ChildJob> renders;
+    std::vector<std::pair<std::string, std::string>> render_figures;
+    for (const auto& r : runs) {
+      const std::string file = fmt::format("figures/render_{}_{}.png", r.name.substr(0, r.name.rfind('.')), r.solver);
+      fs::remove(out / file, ec);
+      if (!fs::exists(r.dir / "series.pvd", ec)) continue;
+      ChildJob j;
+      j.argv = {exe.string(), "render", r.dir.string(), "--frame", "last", "--size", "800x450", "--quiet", "-o",
+                (out / file).string()};
+      j.log = out / "logs" / (r.name + ".render.log");
+      j.timeout_s = 300.0;
+      renders.push_back(std::move(j));
+      render_figures.push_back({v::render_role(r.name.substr(0, r.name.rfind('.')), r.solver), file});
+    }
+    run_children(renders, o.jobs);
+    for (std::size_t i = 0; i < renders.size(); ++i) {
+      if (renders[i].exit_code == 0 && fs::exists(out / render_figures[i].second, ec))
+        figures.push_back(render_figures[i]);
+      else
+        std::fprintf(stderr, "tearlab: warning: validate: render of %s failed (%s); see %s\n",
+                     render_figures[i].second.c_str(), last_error_line(renders[i].log).c_str(),
+                     renders[i].log.c_str());
+    }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   double run_total = 0.0;

@@ -477,6 +477,10 @@ std::string md_escape(std::string s) {
 
 }  // namespace
 
+std::string render_role(const std::string& case_id, const std::string& solver) {
+  return "render/" + case_id + "/" + solver;
+}
+
 std::string report_markdown(const ValidationReport& r, const std::vector<std::pair<std::string, std::string>>& figures,
                             const std::vector<std::string>& header) {
   auto figure = [&](const std::string& role, const std::string& caption) -> std::string {
@@ -539,6 +543,32 @@ std::string report_markdown(const ValidationReport& r, const std::vector<std::pa
   s += "## Morphologies (Fig. 2a–c, 3, 4)\n\n";
   s += figure("morphologies", "crack paths of the morphology cases");
   s += figure("forces", "pushing force against tool displacement");
+  {
+    // the last frame of each case, drawn by `tearlab render` (stretching energy density, log)
+    std::string rows;
+    for (const auto& c : r.cases) {
+      std::string row = fmt::format("| {} |", c.spec.id);
+      bool any = false;
+      for (const auto& sv : r.solvers) {
+        std::string cell = " — |";
+        for (const auto& [k, f] : figures)
+          if (k == render_role(c.spec.id, sv)) {
+            cell = fmt::format(" ![{} {}]({}) |", c.spec.id, sv, f);
+            any = true;
+          }
+        row += cell;
+      }
+      if (any) rows += row + "\n";
+    }
+    if (!rows.empty()) {
+      s += "Last frame of each run (`tearlab render`: the deformed sheet coloured by its stretching energy density, "
+           "log scale; dark marks: broken bonds, deleted elements; grey: the tool):\n\n| case |";
+      for (const auto& sv : r.solvers) s += " " + solver_title(sv) + " |";
+      s += "\n|---|";
+      for (std::size_t i = 0; i < r.solvers.size(); ++i) s += "---|";
+      s += "\n" + rows + "\n";
+    }
+  }
   s += "| case | paper |";
   for (const auto& sv : r.solvers) s += " " + solver_title(sv) + " |";
   s += "\n|---|---|";

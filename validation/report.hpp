@@ -107,9 +107,14 @@ ValidationReport build_report(const Plan& plan, const std::vector<std::string>& 
 /// report.json: plan, cases (status, reason, directory, metrics summary), table, derived.
 nlohmann::json report_json(const ValidationReport& r);
 
+/// The role of a case's rendered last frame in report_markdown's `figures`: "render/CASE/SOLVER".
+std::string render_role(const std::string& case_id, const std::string& solver);
+
 /// report.md. `figures`: file names (relative to the report) that exist, keyed by role
 /// ("morphologies", "forces", "phase_diagram", "concertina_lambda_w", "concertina_w_x",
-/// "perforation"); `header`: lines placed under the title (command, date, wall time).
+/// "perforation", and render_role(case, solver) for the pictures of `tearlab render`, shown in a
+/// table of the cases beside the crack-path figure); `header`: lines placed under the title
+/// (command, date, wall time).
 std::string report_markdown(const ValidationReport& r, const std::vector<std::pair<std::string, std::string>>& figures,
                             const std::vector<std::string>& header);
 

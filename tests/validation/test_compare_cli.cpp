@@ -164,6 +164,14 @@ TEST_F(CompareCli, ValidateStopsAtTheTimeLimitAndResumes) {
   const Result third = run_cli(v, dir_ / "cli");
   EXPECT_EQ(third.code, 0);
   EXPECT_NE(third.out.find("cone_rinf.lattice: reusing the finished run"), std::string::npos) << third.out;
+  // with the figures: report.md shows the run's last frame drawn by `tearlab render`
+  const std::string with_plots = "validate --quick --cases cone_rinf --solvers lattice --out " + (dir_ / "v").string();
+  const Result fourth = run_cli(with_plots, dir_ / "cli");
+  EXPECT_EQ(fourth.code, 0) << fourth.out << fourth.err;
+  const fs::path picture = dir_ / "v" / "figures" / "render_cone_rinf_lattice.png";
+  ASSERT_TRUE(fs::exists(picture)) << fourth.err;
+  EXPECT_GT(fs::file_size(picture), 5000u);
+  EXPECT_NE(slurp(dir_ / "v" / "report.md").find("](figures/render_cone_rinf_lattice.png)"), std::string::npos);
 }
 
 }  // namespace
