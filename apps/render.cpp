@@ -244,8 +244,7 @@ struct Scene {
   vtkSmartPointer<vtkPolyData> surface, marks, tool, substrate;
   bool point_scalars = true;  // the surface's scalars are point data (else cell data)
   bool has_scalars = false;
-  double lo = 0, hi = 0;      // data range of the drawn values (finite, positive part for log)
-  double pos_min = 0;         // smallest positive value
+  double lo = 0, hi = 0;      // data range of the drawn values (finite)
   std::string solver;
   std::size_t cracks = 0;     // broken bonds / deleted elements
   const char* crack_word = "";
@@ -272,7 +271,6 @@ void append_value(vtkDoubleArray* out, double v, Scene& sc) {
   }
   sc.lo = std::min(sc.lo, v);
   sc.hi = std::max(sc.hi, v);
-  if (v > 0 && (sc.pos_min == 0 || v < sc.pos_min)) sc.pos_min = v;
 }
 
 Scene build_scene(RunContext& rc, std::size_t k) {
@@ -486,10 +484,9 @@ ColourScale colour_scale(const RenderOptions& o, const std::string& field, const
     return cs;
   }
   if (cs.log) {
-    if (sc.has_scalars && sc.hi > 0) {
+    if (sc.has_scalars && sc.hi > 0) {  // four decades below the maximum
       cs.hi = sc.hi;
-      cs.lo = std::max(sc.pos_min, sc.hi * 1e-4);
-      if (!(cs.lo < cs.hi)) cs.lo = cs.hi * 1e-4;
+      cs.lo = sc.hi * 1e-4;
       return cs;
     }
     cs.log = false;  // nothing positive to put on a log scale
@@ -727,9 +724,13 @@ void ensure_display(const Size& size, char** argv) {
                         "no X display and no xvfb-run to make one: install the package xvfb (scripts/install_deps.sh) "
                         "or set DISPLAY");
   const std::string exe = self_executable(argv[0]).string();
+  // -noreset: the server stays up between the renderer's connections; -n: the search for a free
+  // display starts at a number of this process (two xvfb-run -a started together can pick the
+  // same one)
   const std::string screen =
-      fmt::format("-screen 0 {}x{}x24 -nolisten tcp", std::max(size.w, 1920), std::max(size.h, 1080));
-  std::vector<std::string> args = {"xvfb-run", "-a", "-s", screen, exe};
+      fmt::format("-screen 0 {}x{}x24 -nolisten tcp -noreset", std::max(size.w, 1920), std::max(size.h, 1080));
+  const std::string first = std::to_string(100 + ::getpid() % 800);
+  std::vector<std::string> args = {"xvfb-run", "-a", "-n", first, "-s", screen, exe};
   for (int i = 1; argv[i]; ++i) args.emplace_back(argv[i]);
   std::vector<char*> cargs;
   for (auto& a : args) cargs.push_back(a.data());

@@ -45,3 +45,10 @@ tearlab_add_test(test_render
   LABELS app render petsc)
 target_compile_definitions(test_render PRIVATE TEARLAB_BIN="$<TARGET_FILE:tearlab>")
 add_dependencies(test_render tearlab)
+
+# scripts/paraview.sh (the ParaView view of a run) on a short lattice run that the driver makes;
+# skipped (exit 77) where ParaView is not installed (scripts/install_paraview.sh).
+add_test(NAME paraview_view
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paraview_check.sh
+                 ${CMAKE_CURRENT_BINARY_DIR}/paraview_run $<TARGET_FILE:tearlab>)
+set_tests_properties(paraview_view PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "app;render")
