@@ -3,9 +3,11 @@
 //   build/bench/bench_lattice                          all benchmarks
 //   build/bench/bench_lattice --benchmark_out=lattice.json --benchmark_out_format=json
 //
-// BM_BondForces/threads:T     bond kernel (every intact bond: strains, fracture check, return
-//                             mapping, loads, energies) plus the force reduction; counter
-//                             bond_updates_per_second.
+// BM_BondForces/threads:T/vector:V   bond kernel (every intact bond: strains, fracture check,
+//                             return mapping, loads, energies) plus the force reduction; counter
+//                             bond_updates_per_second. vector:0 the scalar kernel (bond_update()
+//                             for every bond, the reference), vector:1 the vector kernel of
+//                             lattice/bond_block.hpp (the default of the runs), in the same run.
 // BM_Step/threads:T           one full time step (kicks, drift, rotations, bonds, self-contact,
 //                             tool contact); counters bond_updates_per_second, steps_per_second,
 //                             seconds_per_h_of_tool_travel (tool at 0.01 c).
@@ -57,6 +59,7 @@ void BM_BondForces(benchmark::State& st) {
   omp_set_num_threads(static_cast<int>(st.range(0)));
   Model m = deformed_model();
   ForceWorkspace ws;
+  ws.scalar_kernel = st.range(1) == 0;
   Eigen::Matrix3Xd F(3, m.n), T(3, m.n);
   for (auto _ : st) {
     ForceSummary s = compute_forces(m, 0, {}, 1.0, ws, F, T);
@@ -66,7 +69,11 @@ void BM_BondForces(benchmark::State& st) {
   st.counters["bond_updates_per_second"] =
       benchmark::Counter(static_cast<double>(m.bonds.size()), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_BondForces)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BondForces)
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->ArgNames({"threads", "vector"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_Step(benchmark::State& st) {
   omp_set_num_threads(static_cast<int>(st.range(0)));

@@ -3,6 +3,7 @@
 add_library(tearlab_lattice
   model.cpp
   forces.cpp
+  bond_block.cpp
   dynamics.cpp
   solver.cpp
   checkpoint.cpp
@@ -14,3 +15,5 @@ target_link_libraries(tearlab_lattice
   PUBLIC tearlab::contact tearlab::meshing tearlab::io Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE fmt::fmt tearlab_warnings tearlab_flags)
 target_compile_options(tearlab_lattice PRIVATE -O3)
+# the vector bond kernel: sqrt without errno, so that its lane loop vectorises (bond_block.hpp)
+set_source_files_properties(bond_block.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -1,5 +1,7 @@
 #include "lattice/forces.hpp"
 
+#include "lattice/bond_block.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -61,6 +63,10 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
   if (static_cast<int>(ws.remote.size()) < nt) ws.remote.resize(static_cast<std::size_t>(nt));
   if (static_cast<int>(ws.journal.size()) < nt) ws.journal.resize(static_cast<std::size_t>(nt));
   if (static_cast<int>(ws.new_frames.size()) < nt) ws.new_frames.resize(static_cast<std::size_t>(nt));
+  if (static_cast<int>(ws.block_in.size()) < nt) {
+    ws.block_in.resize(static_cast<std::size_t>(nt));
+    ws.block_out.resize(static_cast<std::size_t>(nt));
+  }
   const std::uint32_t mark = ws.journal_on ? ws.journal_mark : 0;  // 0: no journal
   F.resize(3, m.n);  // no-ops at the right size
   T.resize(3, m.n);
@@ -89,9 +95,21 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
     T.middleCols(static_cast<Eigen::Index>(s0), static_cast<Eigen::Index>(s1 - s0)).setZero();
 
     const std::size_t b0 = first_of_site(m.bonds, s0), b1 = first_of_site(m.bonds, s1);
-    for (std::size_t bi = b0; bi < b1; ++bi) {
+    // the loads of one bond on its ends, added in bond order (the same order for both kernels)
+    auto add_loads = [&](int i, int j, const Vec3& f_i, const Vec3& tau_i, const Vec3& f_j, const Vec3& tau_j) {
+      F.col(i) += f_i;
+      T.col(i) += tau_i;
+      if (j < own_end) {
+        F.col(j) += f_j;
+        T.col(j) += tau_j;
+      } else {
+        remote.push_back({j, f_j, tau_j});
+      }
+    };
+    // the scalar bond law: fracture, return mapping, loads (every bond of the scalar kernel; the
+    // bonds the vector kernel flags)
+    auto scalar_bond = [&](std::size_t bi) {
       BondRecord& rec = m.bonds[bi];
-      if (rec.broken()) continue;
       Bond b = m.bond(rec);
       bool changed = false;
       const BondUpdate u = bond_update(b, m.limits, time, m.X.col(b.i), rot_of(m, b.i), m.X.col(b.j), rot_of(m, b.j),
@@ -105,20 +123,76 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
       if (u.broke) {
         s.fracture_energy += u.fracture_energy;
         s.broken.push_back(static_cast<int>(bi));
-        continue;
+        return;
       }
       s.plastic_work += u.plastic_work;
       s.bond_energy.axial += u.energy.axial;
       s.bond_energy.shear += u.energy.shear;
       s.bond_energy.bending += u.energy.bending;
       s.bond_energy.torsion += u.energy.torsion;
-      F.col(b.i) += u.load.f_i;
-      T.col(b.i) += u.load.tau_i;
-      if (b.j < own_end) {
-        F.col(b.j) += u.load.f_j;
-        T.col(b.j) += u.load.tau_j;
-      } else {
-        remote.push_back({b.j, u.load.f_j, u.load.tau_j});
+      add_loads(b.i, b.j, u.load.f_i, u.load.tau_i, u.load.f_j, u.load.tau_j);
+    };
+    if (ws.scalar_kernel) {
+      for (std::size_t bi = b0; bi < b1; ++bi)
+        if (!m.bonds[bi].broken()) scalar_bond(bi);
+    } else {
+      // vector kernel (lattice/bond_block.hpp): blocks of kBondLanes intact bonds in bond order;
+      // a lane flagged slow, or a bond with its own directors, goes through scalar_bond()
+      BondBlockIn& in = ws.block_in[static_cast<std::size_t>(t)];
+      BondBlockOut& out = ws.block_out[static_cast<std::size_t>(t)];
+      std::size_t idx[kBondLanes];
+      std::size_t bi = b0;
+      while (bi < b1) {
+        int n = 0;
+        for (; bi < b1 && n < kBondLanes; ++bi) {
+          // the records two blocks ahead (a 104-byte record each: the loop streams them), and the
+          // position and rotation of the far end of the bond one block ahead (a neighbour of the
+          // current sites, often out of cache)
+          __builtin_prefetch(&m.bonds[std::min(bi + 2 * kBondLanes, b1 - 1)]);
+          const int ahead = m.bonds[std::min(bi + kBondLanes, b1 - 1)].j;
+          __builtin_prefetch(m.X.col(ahead).data());
+          __builtin_prefetch(m.R.col(ahead).data());
+          __builtin_prefetch(m.R.col(ahead).data() + 8);
+          if (!m.bonds[bi].broken()) idx[n++] = bi;
+        }
+        if (n == 0) break;
+        for (int l = 0; l < kBondLanes; ++l) {
+          const BondRecord& r = m.bonds[idx[l < n ? l : 0]];  // unused lanes repeat the first bond
+          const double* xi = m.X.col(r.i).data();
+          const double* xj = m.X.col(r.j).data();
+          const double* Ri = m.R.col(r.i).data();
+          const double* Rj = m.R.col(r.j).data();
+          for (int c = 0; c < 3; ++c) {
+            in.xi[c][l] = xi[c];
+            in.xj[c][l] = xj[c];
+            in.n0[c][l] = r.n0[c];
+          }
+          for (int c = 0; c < 9; ++c) {
+            in.Ri[c][l] = Ri[c];
+            in.Rj[c][l] = Rj[c];
+          }
+          in.L0[l] = r.L0;
+          in.L0_ref[l] = r.L0_ref;
+          in.k_n[l] = r.k_n;
+          in.k_b[l] = r.k_b;
+          in.M_p[l] = r.M_p;
+        }
+        bond_block(in, m.limits, m.r_ratio, out);
+        for (int l = 0; l < n; ++l) {
+          const BondRecord& r = m.bonds[idx[l]];
+          if (out.slow[l] || r.frame >= 0 || r.rotated) {
+            scalar_bond(idx[l]);
+            continue;
+          }
+          ++s.vector_bonds;
+          s.bond_energy.axial += out.axial[l];
+          s.bond_energy.shear += out.shear[l];
+          s.bond_energy.bending += out.bending[l];
+          s.bond_energy.torsion += out.torsion[l];
+          const Vec3 f(out.fi[0][l], out.fi[1][l], out.fi[2][l]);
+          add_loads(r.i, r.j, f, Vec3(out.ti[0][l], out.ti[1][l], out.ti[2][l]), -f,
+                    Vec3(out.tj[0][l], out.tj[1][l], out.tj[2][l]));
+        }
       }
     }
     const std::size_t p0 = first_of_site(pairs, s0), p1 = first_of_site(pairs, s1);
@@ -169,6 +243,7 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
     out.repulsion_energy += s.repulsion_energy;
     out.plastic_work += s.plastic_work;
     out.fracture_energy += s.fracture_energy;
+    out.vector_bonds += s.vector_bonds;
     out.broken.insert(out.broken.end(), s.broken.begin(), s.broken.end());
   }
   return out;

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "contact/broad_phase.hpp"
+#include "lattice/bond_block.hpp"
 #include "lattice/model.hpp"
 
 namespace tearlab::lattice {
@@ -36,6 +37,7 @@ struct ForceSummary {
   double plastic_work = 0;    ///< released by return mappings in this evaluation
   double fracture_energy = 0; ///< elastic energy of the bonds that broke in this evaluation
   std::vector<int> broken;    ///< bonds that broke in this evaluation, ascending
+  std::size_t vector_bonds = 0;  ///< bonds the vector kernel evaluated (the rest: bond_update())
 };
 
 /// Scratch buffers of the force evaluation (one per solver).
@@ -65,6 +67,13 @@ struct ForceWorkspace {
     BondFrame frame;
   };
   std::vector<std::vector<NewFrame>> new_frames;
+  /// The bond kernel: false (default) the vector kernel of lattice/bond_block.hpp for the
+  /// elastic bonds with reference directors and the scalar bond_update() for the rest; true the
+  /// scalar bond_update() for every bond (the reference the vector kernel is tested against).
+  bool scalar_kernel = false;
+  /// Per-thread blocks of the vector kernel (64-byte aligned).
+  std::vector<BondBlockIn> block_in;
+  std::vector<BondBlockOut> block_out;
 };
 
 /// True when `bonds` is sorted by its first site (as build_model() makes it) with i < j for every
