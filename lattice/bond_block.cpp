@@ -8,6 +8,7 @@ void bond_block(const BondBlockIn& in, const BondLimits& lim, double r_ratio, Bo
   constexpr double kMargin = 1.0 - 1e-9;  // a bond this close to a limit goes to the exact test
   const double gs = lim.fracture_strain * kMargin, ey = lim.yield_strain * kMargin;
   const double gs2 = gs * gs, ey2 = ey * ey;
+  const bool transverse_elastic = lim.elastic_transverse_shear;
 #pragma omp simd
   for (int l = 0; l < kBondLanes; ++l) {
     const double rx = in.xj[0][l] - in.xi[0][l], ry = in.xj[1][l] - in.xi[1][l], rz = in.xj[2][l] - in.xi[2][l];
@@ -39,15 +40,13 @@ void bond_block(const BondBlockIn& in, const BondLimits& lim, double r_ratio, Bo
     const double Mpm = Mp * kMargin;
     // the part of s that yields: with elastic transverse shear (the runs' default) only s . c', c'
     // the mean end normal made perpendicular to the chord and normalised (0 where it vanishes)
-    double sy2 = s2;
-    if (lim.elastic_transverse_shear) {
-      const double qx = cix + cjx, qy = ciy + cjy, qz = ciz + cjz;
-      const double qn = qx * nx + qy * ny + qz * nz;
-      const double px2 = qx - nx * qn, py2 = qy - ny * qn, pz2 = qz - nz * qn;
-      const double p2 = px2 * px2 + py2 * py2 + pz2 * pz2;
-      const double sp = sx * px2 + sy * py2 + sz * pz2;
-      sy2 = p2 > 0 ? sp * sp / p2 : 0.0;
-    }
+    const double qx = cix + cjx, qy = ciy + cjy, qz = ciz + cjz;
+    const double qn = qx * nx + qy * ny + qz * nz;
+    const double px2 = qx - nx * qn, py2 = qy - ny * qn, pz2 = qz - nz * qn;
+    const double p2 = px2 * px2 + py2 * py2 + pz2 * pz2;
+    const double sp = sx * px2 + sy * py2 + sz * pz2;
+    // (p2 > 0 ? sp^2 / p2 : 0, without a branch: p2 + (p2 == 0) is never 0)
+    const double sy2 = transverse_elastic ? sp * sp / (p2 + (p2 == 0 ? 1.0 : 0.0)) : s2;
     // (bitwise | : no branch in the lane loop)
     const int slow = !(L > 0) | !(L < HUGE_VAL) | (eps_total > gs) | (s2 > gs2) | (std::abs(eps) > ey) | (sy2 > ey2) |
                      (kb * kb * b2 > Mpm * Mpm) | (kt * std::abs(t) > Mpm);
