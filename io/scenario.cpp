@@ -174,6 +174,7 @@ std::vector<KeyDef> make_keys() {
       D("solver.lattice.skin", 0.3, Dim::Ratio, 0, 10, true, false, "Verlet skin of the self-contact neighbour list, as a fraction of h"),
       D("solver.lattice.contact_radius", 0.5, Dim::Ratio, 0, 5, true, false, "radius of a site for tool and substrate contact, as a fraction of h"),
       B("solver.lattice.plastic_transverse_shear", false, "let the bonds' transverse shear (the chord tilting out of the sheet's plane against the ends' rotations) yield as the other modes do; false keeps it elastic: it stands for the thin sheet's Kirchhoff constraint, and yielding it lets a fold kink at a site and break its bonds in shear (docs/lattice.md)"),
+      E("solver.lattice.bond_kernel", "vector", {"vector", "scalar"}, "bond kernel: vector (the elastic bonds 8 at a time in SIMD lanes, the rest through the scalar bond law) or scalar (the bond law one bond at a time: the reference, slower); the two agree to rounding (lattice/bond_block.hpp)"),
       Pos("solver.fem.mesh_size", 4, Dim::Length, "target element size away from the crack band"),
       Pos("solver.fem.band_size", 2, Dim::Length, "element size in the refined band along the expected crack path (a Kirchhoff element spans two thicknesses or more; the crack band rule keeps the fracture energy per length)"),
       NonNeg("solver.fem.band_halfwidth", 0, Dim::Length, "half-width of the refined band (0: the tool diameter)"),
@@ -483,6 +484,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.lattice.skin = r.get_double("solver.lattice.skin");
   s.lattice.contact_radius = r.get_double("solver.lattice.contact_radius");
   s.lattice.plastic_transverse_shear = r.get_bool("solver.lattice.plastic_transverse_shear");
+  s.lattice.bond_kernel = r.get_string("solver.lattice.bond_kernel");
   s.fem.mesh_size = r.get_double("solver.fem.mesh_size");
   s.fem.band_size = r.get_double("solver.fem.band_size");
   s.fem.band_halfwidth = r.get_double("solver.fem.band_halfwidth");

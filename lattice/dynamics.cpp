@@ -44,6 +44,7 @@ Dynamics::Dynamics(Model& m, DynamicsParams p)
       excl_(contact::ExclusionList::from_pairs(m.n, intact_bond_pairs(m))),
       verlet_(m.material.h, p_.skin) {
   if (!(p_.dt > 0)) throw std::invalid_argument("time step must be positive");
+  ws_.scalar_kernel = p_.scalar_kernel;
   if (!bonds_in_owner_order(m_.bonds))
     throw std::invalid_argument("the bonds must be sorted by their first site, with i < j (as build_model makes them)");
   update_rotation_cache(m_);
@@ -121,11 +122,11 @@ void Dynamics::step() {
       Eigen::Vector4d q(dw * qw - dx * qx - dy * qy - dz * qz, dw * qx + dx * qw + dy * qz - dz * qy,
                         dw * qy - dx * qz + dy * qw + dz * qx, dw * qz + dx * qy - dy * qx + dz * qw);
       m_.Q.col(k) = q / q.norm();
+      update_rotation_cache(m_, k);  // in the same pass (R is Q's rotation between steps)
     }
   }
   t_ += dt;
   ++steps_;
-  update_rotation_cache(m_);
   evaluate_forces();
   const double decay = std::exp(-p_.damping * dt);
   // per-thread partial sums over fixed chunks, added in thread order: the damping loss is

@@ -45,6 +45,7 @@ struct DynamicsParams {
   contact::DemContactParams tool_contact;
   std::optional<contact::Tool> substrate;
   contact::DemContactParams substrate_contact;
+  bool scalar_kernel = false;    ///< the scalar bond kernel (ForceWorkspace::scalar_kernel)
 };
 
 struct EnergyBudget {

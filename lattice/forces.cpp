@@ -153,6 +153,8 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
           __builtin_prefetch(m.X.col(ahead).data());
           __builtin_prefetch(m.R.col(ahead).data());
           __builtin_prefetch(m.R.col(ahead).data() + 8);
+          __builtin_prefetch(F.col(ahead).data(), 1);  // its force and torque get the load
+          __builtin_prefetch(T.col(ahead).data(), 1);
           if (!m.bonds[bi].broken()) idx[n++] = bi;
         }
         if (n == 0) break;

@@ -129,19 +129,7 @@ void apply_imperfection(Model& m, double amplitude, std::uint64_t seed) {
 
 void update_rotation_cache(Model& m) {
 #pragma omp parallel for schedule(static)
-  for (int k = 0; k < m.n; ++k) {
-    const double w = m.Q(0, k), x = m.Q(1, k), y = m.Q(2, k), z = m.Q(3, k);
-    double* R = m.R.col(k).data();  // column-major 3x3
-    R[0] = 1 - 2 * (y * y + z * z);
-    R[1] = 2 * (x * y + w * z);
-    R[2] = 2 * (x * z - w * y);
-    R[3] = 2 * (x * y - w * z);
-    R[4] = 1 - 2 * (x * x + z * z);
-    R[5] = 2 * (y * z + w * x);
-    R[6] = 2 * (x * z + w * y);
-    R[7] = 2 * (y * z - w * x);
-    R[8] = 1 - 2 * (x * x + y * y);
-  }
+  for (int k = 0; k < m.n; ++k) update_rotation_cache(m, k);
 }
 
 double critical_time_step(const Model& m, double extra_stiffness) {

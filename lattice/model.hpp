@@ -5,7 +5,8 @@
 // State (structure of arrays; column k of each 3 x N / 4 x N matrix is site k):
 //   X  positions [h], V velocities [c], Q unit quaternions (w, x, y, z) body -> world,
 //   W  angular velocities in the world frame [c/h], R rotation matrices of Q (cache, 9 x N
-//   column-major 3 x 3 per site).
+//   column-major 3 x 3 per site; whoever changes Q calls update_rotation_cache, and
+//   Dynamics::step updates a site's R in the pass that turns its Q).
 // Mass m_i = rho h^3 for every site (the mean area per site is h^2; a uniform mass keeps the
 // stable time step set by the stiffest bonds, not by the smallest boundary cells); rotational
 // inertia isotropic I_i = m_i h^2 / 6 (a cube of side h: isotropic, so dW/dt = tau / I has no
@@ -182,7 +183,22 @@ Model build_model(const meshing::Lattice& lat, const SheetMaterial& mat, std::ui
 /// imperfect sheet is stress-free.
 void apply_imperfection(Model& m, double amplitude, std::uint64_t seed);
 
-/// R column of site k from Q column k.
+/// R column of site k from Q column k (column-major 3 x 3 of the unit quaternion (w, x, y, z)).
+inline void update_rotation_cache(Model& m, int k) {
+  const double w = m.Q(0, k), x = m.Q(1, k), y = m.Q(2, k), z = m.Q(3, k);
+  double* R = m.R.col(k).data();
+  R[0] = 1 - 2 * (y * y + z * z);
+  R[1] = 2 * (x * y + w * z);
+  R[2] = 2 * (x * z - w * y);
+  R[3] = 2 * (x * y - w * z);
+  R[4] = 1 - 2 * (x * x + z * z);
+  R[5] = 2 * (y * z + w * x);
+  R[6] = 2 * (x * z + w * y);
+  R[7] = 2 * (y * z - w * x);
+  R[8] = 1 - 2 * (x * x + y * y);
+}
+
+/// Every R column from its Q column.
 void update_rotation_cache(Model& m);
 
 /// Stable time step estimate (Gershgorin bound of the stiffest site, translations and

@@ -49,6 +49,7 @@ DynamicsParams dynamics_from_scenario(const io::Scenario& s, const Model& m) {
   p.skin = s.lattice.skin * h;
   p.contact_radius = s.lattice.contact_radius * h;
   p.damping = s.lattice.damping * c / h;
+  p.scalar_kernel = s.lattice.bond_kernel == "scalar";
 
   p.tool = contact::scenario_tool(s);
   const double m_mean = s.material.density * h * h * h;

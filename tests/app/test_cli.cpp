@@ -142,3 +142,46 @@ TEST(Cli, MeshWritesTheLayoutAndParaViewFiles) {
   r = run_cli("check " + (out / "scenario.resolved.toml").string(), scratch);
   EXPECT_EQ(r.code, 0) << r.err;
 }
+
+// The two bond kernels (solver.lattice.bond_kernel: vector, the default, and the scalar
+// reference) tear the tiny sheet alike: the same broken bonds in the same order, and histories
+// equal to rounding (they differ by the compiler's contraction of multiply-adds, ~1e-13 after
+// 10 h of travel; the bound leaves room for its growth).
+TEST(Cli, BondKernelsGiveTheSameRun) {
+  const fs::path scratch = scratch_dir("kernels");
+  const std::string base = "run " + std::string(TEARLAB_SOURCE_DIR) +
+                           "/scenarios/brittle_cylinder_small.toml --set sheet.length=60 --set sheet.width=24"
+                           " --set sheet.notch_length=10 --set tool.diameter=8 --set tool.start=[-4.5,0,0]"
+                           " --set tool.travel=10 --threads 1 --quiet --out ";
+  Result r = run_cli(base + (scratch / "vector").string(), scratch);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run_cli(base + (scratch / "scalar").string() + " --set solver.lattice.bond_kernel=\"scalar\"", scratch);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream resolved(scratch / "scalar" / "scenario.resolved.toml");
+  std::stringstream text;
+  text << resolved.rdbuf();
+  EXPECT_NE(text.str().find("bond_kernel = 'scalar'"), std::string::npos);
+  const auto a = tearlab::io::read_csv(scratch / "vector" / "history.csv");
+  const auto b = tearlab::io::read_csv(scratch / "scalar" / "history.csv");
+  ASSERT_EQ(a.data.rows(), b.data.rows());
+  ASSERT_GT(a.data.rows(), 10);
+  for (const char* col : {"force_x [E h^2]", "E_axial [E h^3]", "E_bending [E h^3]", "W_tool [E h^3]", "E_fracture [E h^3]"}) {
+    const std::string name = std::string(col).substr(0, std::string(col).find(' '));
+    const Eigen::VectorXd x = a.column(name), y = b.column(name);
+    // (plain loops: Eigen's vectorised maxCoeff trips a GCC 12 -Wmaybe-uninitialized false positive)
+    double scale = 1e-300, diff = 0;
+    for (Eigen::Index k = 0; k < x.size(); ++k) {
+      scale = std::max(scale, std::abs(x[k]));
+      diff = std::max(diff, std::abs(x[k] - y[k]));
+    }
+    EXPECT_LT(diff, 1e-9 * scale) << name;
+  }
+  const Eigen::VectorXd broken = a.column("broken_bonds");
+  EXPECT_GT(broken[broken.size() - 1], 0) << "the sheet tore";
+  std::ifstream ca(scratch / "vector" / "crack_path.csv"), cb(scratch / "scalar" / "crack_path.csv");
+  std::stringstream sa, sb;
+  sa << ca.rdbuf();
+  sb << cb.rdbuf();
+  // the same bonds broke at the same steps (the columns are reference positions and times)
+  EXPECT_EQ(sa.str(), sb.str());
+}
