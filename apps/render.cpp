@@ -444,7 +444,7 @@ vtkSmartPointer<vtkPolyData> tool_surface(const contact::Tool& tool, double t, c
   vtkNew<vtkFlyingEdges3D> fe;
   fe->SetInputData(img);
   fe->SetValue(0, 0.0);
-  fe->ComputeNormalsOn();
+  fe->ComputeNormalsOff();  // flat normals from the triangles (the gradient normals shaded a thin blade black)
   fe->ComputeScalarsOff();
   fe->Update();
   vtkSmartPointer<vtkPolyData> out = fe->GetOutput();
@@ -579,6 +579,8 @@ std::string draw(const RenderOptions& o, const RunContext& rc, std::size_t k, Sc
       tm->ScalarVisibilityOff();
       ta->SetMapper(tm);
       ta->GetProperty()->SetColor(0.62, 0.64, 0.68);
+      ta->GetProperty()->SetAmbient(0.35);  // a face seen at a grazing angle of the headlight stays grey
+      ta->GetProperty()->SetDiffuse(0.7);
       ta->GetProperty()->SetSpecular(0.4);
       ta->GetProperty()->SetSpecularPower(30);
       ren->AddActor(ta);
@@ -679,6 +681,8 @@ std::string draw(const RenderOptions& o, const RunContext& rc, std::size_t k, Sc
   text->SetInput((head + "\n" + line).c_str());
   text->GetTextProperty()->SetColor(0.05, 0.05, 0.05);
   text->GetTextProperty()->SetFontSize(std::max(11, size.h / 36));
+  text->GetTextProperty()->SetBackgroundColor(1, 1, 1);  // readable over the sheet
+  text->GetTextProperty()->SetBackgroundOpacity(0.6);
   text->GetTextProperty()->SetJustificationToLeft();
   text->GetTextProperty()->SetVerticalJustificationToTop();
   text->SetDisplayPosition(size.h / 50 + 4, size.h - size.h / 50 - 4);
