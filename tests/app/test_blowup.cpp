@@ -18,6 +18,7 @@
 #include "io/csv_writer.hpp"
 #include "io/json_summary.hpp"
 #include "io/vtk_writer.hpp"
+#include "tests/app/cli_harness.hpp"
 
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
@@ -31,37 +32,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using tearlab::test::slurp;
+using Result = tearlab::test::CliResult;
 
 // Runs `ENV tearlab ARGS` with stdout and stderr captured to files.
 Result run_cli(const std::string& env, const std::string& args, const fs::path& scratch) {
-  fs::create_directories(scratch);
-  const fs::path o = scratch / "stdout.txt", e = scratch / "stderr.txt";
-  const std::string cmd = env + " " + std::string(TEARLAB_BIN) + " " + args + " > " + o.string() + " 2> " + e.string();
-  const int st = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  r.out = slurp(o);
-  r.err = slurp(e);
-  return r;
+  return tearlab::test::run_cli(args, scratch, env);
 }
 
-fs::path scratch_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("tearlab_test_blowup_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratch_dir(const std::string& name) { return tearlab::test::scratch_dir("blowup", name); }
 
 // A small sheet torn by a cylinder (tests/lattice/test_guards.cpp).
 const char* kScenario = R"(

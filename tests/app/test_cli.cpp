@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "io/csv_writer.hpp"
+#include "tests/app/cli_harness.hpp"
 #include "io/json_summary.hpp"
 #include "io/vtk_writer.hpp"
 
@@ -25,36 +26,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using tearlab::test::run_cli;
+using Result = tearlab::test::CliResult;
 
-// Runs `tearlab ARGS` with stdout and stderr captured to files.
-Result run_cli(const std::string& args, const fs::path& scratch) {
-  fs::create_directories(scratch);
-  const fs::path o = scratch / "stdout.txt", e = scratch / "stderr.txt";
-  const std::string cmd = std::string(TEARLAB_BIN) + " " + args + " > " + o.string() + " 2> " + e.string();
-  const int st = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  auto slurp = [](const fs::path& p) {
-    std::ifstream in(p);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  };
-  r.out = slurp(o);
-  r.err = slurp(e);
-  return r;
-}
-
-fs::path scratch_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("tearlab_test_app_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratch_dir(const std::string& name) { return tearlab::test::scratch_dir("app", name); }
 
 }  // namespace
 

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "io/json_summary.hpp"
+#include "tests/app/cli_harness.hpp"
 #include "io/vtk_writer.hpp"
 
 #include <vtkImageData.h>
@@ -28,36 +29,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using tearlab::test::slurp;
+using Result = tearlab::test::CliResult;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Runs `ENV tearlab ARGS` (ENV: e.g. "env -u DISPLAY") with stdout and stderr captured.
+// Runs `ENV tearlab ARGS` (ENV: by default without a display, as on a headless machine).
 Result run_cli(const std::string& args, const fs::path& scratch, const std::string& env = "env -u DISPLAY") {
-  const fs::path o = scratch / "stdout.txt", e = scratch / "stderr.txt";
-  const std::string cmd = env + " " + std::string(TEARLAB_BIN) + " " + args + " > " + o.string() + " 2> " + e.string();
-  const int st = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  r.out = slurp(o);
-  r.err = slurp(e);
-  return r;
+  return tearlab::test::run_cli(args, scratch, env);
 }
 
-fs::path scratch_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("tearlab_test_render_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratch_dir(const std::string& name) { return tearlab::test::scratch_dir("render", name); }
 
 // The tiny tearing geometry of the resume tests: a 60h x 24h sheet, D = 8h, 10 h of travel.
 std::string tiny_run(const std::string& solver, const fs::path& out) {

@@ -14,34 +14,15 @@
 #include <string>
 
 #include "io/json_summary.hpp"
+#include "tests/app/cli_harness.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-Result run_cli(const std::string& args, const fs::path& scratch) {
-  fs::create_directories(scratch);
-  const fs::path o = scratch / "stdout.txt", e = scratch / "stderr.txt";
-  const std::string cmd = std::string(TEARLAB_BIN) + " " + args + " > " + o.string() + " 2> " + e.string();
-  const int st = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  r.out = slurp(o);
-  r.err = slurp(e);
-  return r;
-}
+using tearlab::test::run_cli;
+using tearlab::test::slurp;
+using Result = tearlab::test::CliResult;
 
 class CompareCli : public ::testing::Test {
  protected:
