@@ -3,8 +3,8 @@
 # The README's gallery: runs the four paper scenarios at their small size with the lattice
 # (brittle cylinder, ductile cylinder, blade concertina, cone petals) into out/gallery/<name>/ and
 # renders the last frame of each with `tearlab render` into docs/figures/gallery_<name>.png.
-# A finished run (summary.json exit_status "ok") is reused unless --fresh; an interrupted one is
-# resumed. Needs a build (./scripts/build.sh). Measured on the 2-core machine: about 40 minutes
+# A finished run (summary.json exit_status "ok") is reused unless --fresh or its scenario file
+# changed since; an interrupted one is resumed. Needs a build (./scripts/build.sh). Measured on the 2-core machine: about 40 minutes
 # of runs on 2 threads (docs/results.md lists each run's wall time), a few seconds of rendering.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,8 +24,10 @@ for name in brittle_cylinder_small ductile_cylinder_small concertina_blade_small
   out="out/gallery/$name"
   status=$(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1])).get("exit_status",""))' \
     "$out/summary.json" 2>/dev/null || true)
-  if [ "$fresh" = 1 ] || [ "$status" != ok ]; then
-    if [ "$fresh" = 0 ] && [ "$status" = interrupted ] && [ -f "$out/checkpoint.bin" ]; then
+  # a run older than its scenario file is run again
+  if [ "$fresh" = 1 ] || [ "$status" != ok ] || [ "scenarios/$name.toml" -nt "$out/summary.json" ]; then
+    if [ "$fresh" = 0 ] && [ "$status" = interrupted ] && [ -f "$out/checkpoint.bin" ] \
+      && [ ! "scenarios/$name.toml" -nt "$out/checkpoint.bin" ]; then
       echo "gallery: resuming $name"
       "$bin" resume "$out" --quiet
     else

@@ -42,10 +42,13 @@ CaseSpec blade_case(double w, bool quick, double gamma_s) {
   c.D = w;
   c.yield_ratio = 1.0 / 20.0;
   c.id = fmt::format("blade_w{}", num(w));
-  c.sets = {"tool.blade_width=" + num(w), "sheet.notch_width=" + num(w),
+  // the notch 2 h wider than the blade: its edge sites 1 h from the blade's faces, outside the
+  // contact radius (0.5 h); a notch as wide as the blade started every run with the blade
+  // overlapping them (docs/results.md, concertina_blade_small)
+  c.sets = {"tool.blade_width=" + num(w), "sheet.notch_width=" + num(w + 2),
             "material.yield_strain=" + num(c.yield_ratio * gamma_s)};
   if (!quick)
-    for (const char* s : {"sheet.length=240", "sheet.width=100", "sheet.notch_length=20", "tool.start=[18.0,0.0,-1.0]",
+    for (const char* s : {"sheet.length=240", "sheet.width=100", "sheet.notch_length=20", "tool.start=[16.0,0.0,-1.0]",
                           "tool.travel=180", "tool.speed=0.02"})
       c.sets.emplace_back(s);
   c.paper_morphology = "concertina";
