@@ -62,6 +62,7 @@ pid_t spawn(const ChildJob& job) {
   argv.push_back(nullptr);
   const std::string log = job.log.string();
   const pid_t pid = ::fork();
+  if (pid > 0) ::setpgid(pid, pid);  // also here: a signal to the group may come before the child's own call
   if (pid != 0) return pid;
   // child: own process group, stdout + stderr to the log, no stdin
   ::setpgid(0, 0);
@@ -207,7 +208,7 @@ int run_children(std::vector<ChildJob>& jobs, int parallel,
     }
     if (g_harness_stop && !forwarded) {
       for (auto& [pid, r] : running) {
-        ::kill(pid, SIGTERM);
+        ::kill(-pid, SIGTERM);  // its process group: a child's own children (xvfb-run's) too
         r.term_sent = true;
         r.term_at = Clock::now();
       }
@@ -237,11 +238,11 @@ int run_children(std::vector<ChildJob>& jobs, int parallel,
       const double t = std::chrono::duration<double>(now - r.start).count();
       if (!r.term_sent && j.timeout_s > 0.0 && t > j.timeout_s) {
         j.timed_out = true;
-        ::kill(cpid, SIGTERM);
+        ::kill(-cpid, SIGTERM);
         r.term_sent = true;
         r.term_at = now;
       } else if (r.term_sent && std::chrono::duration<double>(now - r.term_at).count() > 30.0) {
-        ::kill(cpid, SIGKILL);
+        ::kill(-cpid, SIGKILL);
       }
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));

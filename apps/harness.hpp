@@ -20,7 +20,8 @@
 // child (children run in their own process group, so a terminal's Ctrl-C reaches only the
 // harness; the lattice then writes a checkpoint and stops with exit 143) and make the command
 // return 128 + signal after they have stopped. A child over its time limit gets SIGTERM, and
-// SIGKILL 30 s later.
+// SIGKILL 30 s later. Signals go to the child's process group, so that what the child started
+// (the Xvfb of `tearlab render` under xvfb-run) stops with it.
 
 #include <csignal>
 #include <filesystem>

@@ -154,7 +154,9 @@ struct LatticeFaces {
 /// Faces from the bond graph in the reference configuration `ref` (3 x N, row-major by point):
 /// for every bond (i, j) and each side of it, the common neighbour k of least |(x_j - x_i) x
 /// (x_k - x_i)| (in the plane of the reference sheet, z = 0) closes a face; each face is kept
-/// once, from its bond of smallest id.
+/// once, from its bond of smallest id. For the lattice's triangulation (every edge a bond) a
+/// larger 3-cycle on the same side encloses the face, so the least area is the face; the count
+/// is checked against Euler's formula in tests/app/test_render.cpp.
 LatticeFaces lattice_faces(vtkUnstructuredGrid* g, const std::vector<double>& ref) {
   const vtkIdType n = g->GetNumberOfPoints(), m = g->GetNumberOfCells();
   std::vector<std::array<vtkIdType, 2>> ends(static_cast<std::size_t>(m), {-1, -1});
@@ -477,7 +479,7 @@ ColourScale colour_scale(const RenderOptions& o, const std::string& field, const
                          const std::optional<std::array<double, 2>>& range) {
   ColourScale cs;
   cs.log = o.scale == "log" || (o.scale == "auto" && field.find("energy") != std::string::npos);
-  if (range) {
+  if (range) {  // (a log scale with HI <= 0 is refused by cmd_render)
     cs.lo = (*range)[0];
     cs.hi = (*range)[1];
     if (cs.log && cs.lo <= 0) cs.lo = cs.hi * 1e-4;
@@ -723,10 +725,10 @@ std::string scenario_name(const fs::path& resolved) {
 void ensure_display(const Size& size, char** argv) {
   const char* disp = std::getenv("DISPLAY");
   if ((disp && *disp) || std::getenv(kUnderXvfb)) return;
-  if (on_path("xvfb-run").empty())
+  if (on_path("xvfb-run").empty() || on_path("xauth").empty())
     throw io::SpecError("DISPLAY", 0, "",
-                        "no X display and no xvfb-run to make one: install the package xvfb (scripts/install_deps.sh) "
-                        "or set DISPLAY");
+                        "no X display and no xvfb-run (with xauth) to make one: install the packages xvfb and xauth "
+                        "(scripts/install_deps.sh) or set DISPLAY");
   const std::string exe = self_executable(argv[0]).string();
   // -noreset: the server stays up between the renderer's connections; -n: the search for a free
   // display starts at a number of this process (two xvfb-run -a started together can pick the
@@ -768,6 +770,8 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
 int cmd_render(const RenderOptions& o, int /*argc*/, char** argv) {
   const Size size = parse_size(o.size);
   const auto range = parse_range(o.range);
+  if (range && (*range)[1] <= 0 && o.scale == "log")
+    throw io::SpecError("--range", 0, "", fmt::format("'{}': a log scale needs HI > 0", o.range));
   RunContext rc;
   rc.outdir = fs::path(o.outdir);
   rc.quiet = o.quiet;
@@ -834,24 +838,26 @@ int cmd_render(const RenderOptions& o, int /*argc*/, char** argv) {
   rc.field = o.field.empty() ? kDefaultField : o.field;
   rc.field_explicit = !o.field.empty();
 
-  // everything checked that can be without a display: now render
+  // the options, the series and the scenario are checked; the frames (and --field) are read
+  // below, under the display
   ensure_display(size, argv);
 
   const auto t0 = std::chrono::steady_clock::now();
-  std::optional<ColourScale> fixed;
-  if (sequence && !range) {
-    Scene last = build_scene(rc, frames.back());
-    fixed = colour_scale(o, rc.field, last, range);
+  // the last frame first: a run that did not write the default field is coloured by the
+  // displacement where written (decided before any colour range is taken), and a sequence takes
+  // its colour range from it
+  std::optional<Scene> last = build_scene(rc, frames.back());
+  if (!last->has_scalars && !rc.field_explicit && rc.field == kDefaultField) {
+    rc.field = "displacement";
+    last = build_scene(rc, frames.back());
   }
+  std::optional<ColourScale> fixed;
+  if (sequence && !range) fixed = colour_scale(o, rc.field, *last, range);
   std::vector<fs::path> written;
   for (std::size_t k : frames) {
     const auto f0 = std::chrono::steady_clock::now();
-    Scene sc = build_scene(rc, k);
-    if (!sc.has_scalars && !rc.field_explicit && rc.field == kDefaultField) {
-      // the run did not write the default field: colour by the displacement where written
-      rc.field = "displacement";
-      sc = build_scene(rc, k);
-    }
+    Scene sc = k == frames.back() && last ? std::move(*last) : build_scene(rc, k);
+    if (k == frames.back()) last.reset();
     const ColourScale cs = fixed ? *fixed : colour_scale(o, rc.field, sc, range);
     const std::string png = draw(o, rc, k, sc, cs, size);
     const fs::path file = sequence ? out_dir / (fs::path(rc.entries[k].file).stem().string() + ".png") : single;
@@ -866,8 +872,14 @@ int cmd_render(const RenderOptions& o, int /*argc*/, char** argv) {
       // frames listed in order: a concat list keeps the series' own numbering
       const fs::path list = out_dir / "frames.txt";
       std::string text;
-      for (const auto& f : written) text += fmt::format("file '{}'\nduration 0.1\n", fs::absolute(f).string());
-      text += fmt::format("file '{}'\n", fs::absolute(written.back()).string());
+      // (ffmpeg's concat list quotes with '...'; a ' in a path is written '\'' )
+      auto quoted = [](const fs::path& f) {
+        std::string s;
+        for (char c : fs::absolute(f).string()) s += c == '\'' ? std::string("'\\''") : std::string(1, c);
+        return "'" + s + "'";
+      };
+      for (const auto& f : written) text += fmt::format("file {}\nduration 0.1\n", quoted(f));
+      text += fmt::format("file {}\n", quoted(written.back()));
       io::atomic_write_file(list, text);
       ChildJob job;
       const fs::path movie = out_dir / "series.mp4";
@@ -877,8 +889,7 @@ int cmd_render(const RenderOptions& o, int /*argc*/, char** argv) {
       job.log = out_dir / "ffmpeg.log";
       std::vector<ChildJob> jobs{job};
       run_children(jobs, 1);
-      if (jobs[0].exit_code == 0) {
-        fs::rename(out_dir / ".series.tmp.mp4", movie, ec);
+      if (jobs[0].exit_code == 0 && (fs::rename(out_dir / ".series.tmp.mp4", movie, ec), !ec)) {
         fs::remove(jobs[0].log, ec);
         if (!o.quiet) std::printf("render: movie -> %s\n", movie.c_str());
       } else {

@@ -1,7 +1,8 @@
 #pragma once
-// Bulk force evaluation of the lattice: every intact bond (beam_bond.hpp: the same
-// bond_update() that tests call for a single bond) and the self-avoidance repulsion between
-// non-bonded sites.
+// Bulk force evaluation of the lattice: every intact bond (the vector kernel of bond_block.hpp
+// for the elastic bonds with reference directors, the same bond_update() that tests call for a
+// single bond for the rest, or bond_update() for all with ForceWorkspace::scalar_kernel) and the
+// self-avoidance repulsion between non-bonded sites.
 //
 // Threading and determinism (owner computes): the sites are split into T contiguous ranges, one per
 // thread; thread t zeroes and accumulates the force and torque of its own sites directly in F and
@@ -11,9 +12,9 @@
 // later thread is kept in a small list (only bonds and pairs that straddle two ranges: O(sqrt N)
 // with the Hilbert order of the sites) and added by j's owner after a barrier, lists in thread
 // order. No per-thread copies of the force arrays; the summation order of every site is fixed by
-// the thread count, so results are bitwise reproducible for a given thread count (and on one thread
-// equal to a plain serial loop over the bonds, then the pairs). Bonds that break are reported in
-// bond order.
+// the thread count, so results are bitwise reproducible for a given thread count (and with the
+// scalar kernel on one thread equal to a plain serial loop over the bonds, then the pairs; the
+// vector kernel equals that to rounding). Bonds that break are reported in bond order.
 //
 // Self-avoidance (PRL: "elastic repulsion with range h between any two non-neighbouring
 // lattice sites"): E = k/2 (r_c - r)^2 for r < r_c with r_c = min(h, |X_ref,i - X_ref,j|),

@@ -87,15 +87,17 @@ if [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$pv_version" ] && [ -d "$PYDIR/para
   log "python3-paraview $pv_version already unpacked in $PREFIX"
 else
   log "downloading python3-paraview=$pv_version (11 MB) and unpacking it into $PREFIX"
-  # apt-get download as root warns that it cannot drop privileges to _apt in a private
-  # temp dir; let _apt write there instead.
-  chmod 0777 "$TMP"
-  if ! (cd "$TMP" && apt-get download -q "python3-paraview=$pv_version" >"$TMP/download.log" 2>&1); then
+  # apt-get download as root warns that it cannot drop privileges to _apt in a private temp
+  # dir: it downloads into a subdirectory that _apt may write (sticky, like /tmp); the rest of
+  # $TMP stays private
+  mkdir "$TMP/dl"
+  chmod 1777 "$TMP/dl"
+  if ! (cd "$TMP/dl" && apt-get download -q "python3-paraview=$pv_version" >"$TMP/download.log" 2>&1); then
     apt_update
-    (cd "$TMP" && apt-get download -q "python3-paraview=$pv_version" >"$TMP/download.log" 2>&1) \
+    (cd "$TMP/dl" && apt-get download -q "python3-paraview=$pv_version" >"$TMP/download.log" 2>&1) \
       || { cat "$TMP/download.log" >&2; die "apt-get download python3-paraview=$pv_version failed"; }
   fi
-  deb=$(compgen -G "$TMP/python3-paraview_*.deb" | head -n 1) || true
+  deb=$(compgen -G "$TMP/dl/python3-paraview_*.deb" | head -n 1) || true
   [ -n "$deb" ] || die "apt-get download left no python3-paraview .deb in $TMP"
   mkdir "$TMP/stage"
   dpkg-deb -x "$deb" "$TMP/stage" || die "dpkg-deb -x $deb failed"
@@ -106,6 +108,11 @@ else
   $SUDO mkdir -p "$(dirname "$PREFIX")"
   $SUDO rm -rf "$PREFIX.new"
   $SUDO mv "$TMP/stage" "$PREFIX.new"
+  # replace an earlier unpacked copy only (never a directory that is something else)
+  if [ -e "$PREFIX" ] && [ ! -f "$PREFIX/.tearlab-python3-paraview-version" ] && [ -n "$(ls -A "$PREFIX" 2>/dev/null)" ]; then
+    $SUDO rm -rf "$PREFIX.new"
+    die "$PREFIX exists and is not an unpacked python3-paraview of this script: set TEARLAB_PARAVIEW_PREFIX elsewhere"
+  fi
   $SUDO rm -rf "$PREFIX"
   $SUDO mv "$PREFIX.new" "$PREFIX"
 fi

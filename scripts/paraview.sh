@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Renders a tearlab run with ParaView (pvbatch), headless, with the camera and colours of
+# Renders a tearlab run with ParaView (pvbatch), headless, with the camera directions and colours of
 # `tearlab render`: see scripts/paraview_view.py for what it shows.
 #
 #   scripts/paraview.sh OUTDIR [--frame last|all|N] [--view auto|iso|top|side|below] [--field NAME]

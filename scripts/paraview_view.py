@@ -1,4 +1,6 @@
-"""tearlab's view of a run in ParaView: the same camera and colouring as `tearlab render`.
+"""tearlab's view of a run in ParaView: the camera directions, zoom, colour map and log range of
+`tearlab render` (the camera is fitted to the frame's bounds, without the tool, and under
+--frame all each frame takes its own colour range, where `tearlab render` keeps the last frame's).
 
 Batch (headless, writes PNGs), through the wrapper that sets PYTHONPATH and Xvfb:
 

@@ -19,6 +19,7 @@ if [ -f "$out/crack_path.csv" ]; then
 fi
 if [ -f "$out/series.pvd" ]; then
   # the last frame as a picture (under Xvfb when there is no display)
-  build/apps/tearlab render "$out" --frame last -o "$out/render_last.png"
+  build/apps/tearlab render "$out" --frame last -o "$out/render_last.png" \
+    || echo "warning: the run is complete, but rendering its last frame failed (see above)" >&2
 fi
 echo "open $out/series.pvd in ParaView (or: build/apps/tearlab render $out --frame all)"

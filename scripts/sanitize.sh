@@ -53,6 +53,7 @@ long_tests=(  # instrumented seconds, measured
   FemBenchmark.CantileverUnderEndShearMatchesSze2004       # 147
   Calibration.PlasticMomentSaturatesAtSigmaYH2Over4        # 131
   FemBenchmark.PlasticHingeOfACantileverStripAtMpOverL     # 103
+  Render.FemRunGivesAPictureOfTheSheet                     # 373 (the FEM run; the render itself is short)
   Resume.InterruptedAndResumedRunEqualsTheUninterruptedOne # 85
   Calibration.UniaxialStretchGivesEhAndNu                  # 76
   FemDeletion.TensileStripBreaksAtGammaSAndUnloads         # 75

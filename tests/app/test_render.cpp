@@ -158,11 +158,16 @@ TEST(Render, EveryFrameOfASeriesAndAChosenField) {
     EXPECT_GT(fs::file_size(dir / "series.mp4"), 1000u) << "the movie of the frames, where ffmpeg is installed";
   else
     std::printf("ffmpeg not installed: no movie to check\n");
-  r = run_cli("render " + run.string() + " --frame 1 --field displacement --view side --size 320x200 -o " +
-                  (scratch / "one.png").string(),
-              scratch);
-  ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(read_png(scratch / "one.png").height, 200);
+  // frame 1 coloured by the displacement (a vector: its magnitude) and by the default field:
+  // two different pictures of the same frame and view
+  for (const char* field : {"displacement", "stretching_energy_density"}) {
+    r = run_cli("render " + run.string() + " --frame 1 --field " + field + " --view side --size 320x200 -o " +
+                    (scratch / (std::string(field) + ".png")).string(),
+                scratch);
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  EXPECT_EQ(read_png(scratch / "displacement.png").height, 200);
+  EXPECT_NE(slurp(scratch / "displacement.png"), slurp(scratch / "stretching_energy_density.png"));
 }
 
 // Bad input: one line naming the option or the file, exit code 2, no picture written.

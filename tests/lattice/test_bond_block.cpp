@@ -19,7 +19,7 @@ using namespace tearlab::lattice;
 
 namespace {
 
-Model model(double yield, double fracture) {
+Model model(double yield, double fracture, bool plastic_transverse_shear = false) {
   meshing::SheetGeometry g;
   g.length = 40;
   g.width = 24;
@@ -28,6 +28,7 @@ Model model(double yield, double fracture) {
   SheetMaterial mat;
   mat.yield_strain = yield;
   mat.fracture_strain = fracture;
+  mat.plastic_transverse_shear = plastic_transverse_shear;
   return build_model(lat, mat, 0);
 }
 
@@ -122,15 +123,31 @@ TEST(BondBlock, ElasticStatesEqualTheScalarKernel) {
 }
 
 // Yielding: stretches and bends beyond eps_y = 0.01 in a part of the bonds, over several
-// evaluations (bonds with BondFrames then sit in the blocks beside reference ones).
+// evaluations (bonds with BondFrames then sit in the blocks beside reference ones), with the
+// transverse shear elastic (the runs' default: only s . c' yields) and plastic (all of s).
 TEST(BondBlock, YieldingStatesEqualTheScalarKernel) {
-  const Model m = model(0.01, 0.4);
-  for (int threads : {1, 2}) {
-    const Outcome o = compare_kernels(m, 0.5, 0.01, 0.01, 6, threads);
-    EXPECT_GT(o.flowed, o.intact / 20) << "a good part of the bonds flowed";
-    EXPECT_LT(o.flowed, o.intact) << "and some stayed elastic";
-    EXPECT_GT(o.vector_bonds, 0u);
+  for (bool plastic_transverse : {false, true}) {
+    const Model m = model(0.01, 0.4, plastic_transverse);
+    // (with all of s yielding, the chord's tilt by the bump and by the noise takes every bond
+    // past eps_y at the other mode's a = 0.5, dx = 0.01: smaller ones here)
+    const double a = plastic_transverse ? 0.1 : 0.5, dx = plastic_transverse ? 0.002 : 0.01;
+    for (int threads : {1, 2}) {
+      const Outcome o = compare_kernels(m, a, dx, 0.002, 6, threads);
+      EXPECT_GT(o.flowed, o.intact / 20) << "a good part of the bonds flowed";
+      EXPECT_LT(o.flowed, o.intact) << "and some stayed elastic";
+      EXPECT_GT(o.vector_bonds, 0u);
+    }
   }
+}
+
+// Rotations alone: the sites of the unstretched sheet turned by random rotation vectors (0.08 rad
+// per component), which takes the sway, bending and torsion of part of the bonds past their
+// limits.
+TEST(BondBlock, RotatedSitesEqualTheScalarKernel) {
+  const Model m = model(0.01, 0.4);
+  const Outcome o = compare_kernels(m, 0.0, 0.0, 0.08, 3, 1);
+  EXPECT_GT(o.flowed, 0u) << "some bonds flowed";
+  EXPECT_GT(o.vector_bonds, 0u) << "and some stayed in the vector kernel";
 }
 
 // Breaking: random states past gamma_s for a part of the bonds, brittle and ductile.
