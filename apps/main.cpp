@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
     if (analyse->parsed()) return tearlab::app::cmd_analyse(analyse_dir, analyse_quiet);
     if (compare->parsed()) return tearlab::app::cmd_compare(compare_o, argv[0]);
     if (validate->parsed()) return tearlab::app::cmd_validate(validate_o, argv[0]);
-    if (render->parsed()) return tearlab::app::cmd_render(render_o, argc, argv);
+    if (render->parsed()) return tearlab::app::cmd_render(render_o, argv);
     Common& o = run->parsed() ? run_o : mesh_o;
     if (o.threads > 0) omp_set_num_threads(o.threads);
     const auto s = tearlab::io::load_scenario(o.scenario, o.sets);

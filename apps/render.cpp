@@ -479,9 +479,10 @@ ColourScale colour_scale(const RenderOptions& o, const std::string& field, const
                          const std::optional<std::array<double, 2>>& range) {
   ColourScale cs;
   cs.log = o.scale == "log" || (o.scale == "auto" && field.find("energy") != std::string::npos);
-  if (range) {  // (a log scale with HI <= 0 is refused by cmd_render)
+  if (range) {  // (--scale log with HI <= 0 is refused by cmd_render; auto is linear there)
     cs.lo = (*range)[0];
     cs.hi = (*range)[1];
+    if (cs.hi <= 0) cs.log = false;
     if (cs.log && cs.lo <= 0) cs.lo = cs.hi * 1e-4;
     return cs;
   }
@@ -767,7 +768,7 @@ CLI::App* add_render_command(CLI::App& app, RenderOptions& o) {
   return c;
 }
 
-int cmd_render(const RenderOptions& o, int /*argc*/, char** argv) {
+int cmd_render(const RenderOptions& o, char** argv) {
   const Size size = parse_size(o.size);
   const auto range = parse_range(o.range);
   if (range && (*range)[1] <= 0 && o.scale == "log")

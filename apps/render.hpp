@@ -63,6 +63,6 @@ struct RenderOptions {
 CLI::App* add_render_command(CLI::App& app, RenderOptions& o);
 
 /// Runs the command. `argv` is main's (for the re-execution under xvfb-run).
-int cmd_render(const RenderOptions& o, int argc, char** argv);
+int cmd_render(const RenderOptions& o, char** argv);
 
 }  // namespace tearlab::app

@@ -241,7 +241,8 @@ int cmd_validate(const ValidateOptions& o, const char* argv0) {
     std::vector<ChildJob> renders;
     std::vector<std::pair<std::string, std::string>> render_figures;
     for (const auto& r : runs) {
-      const std::string file = fmt::format("figures/render_{}_{}.png", r.name.substr(0, r.name.rfind('.')), r.solver);
+      const std::string case_id = r.name.substr(0, r.name.rfind('.'));  // name = CASE.SOLVER
+      const std::string file = fmt::format("figures/render_{}_{}.png", case_id, r.solver);
       fs::remove(out / file, ec);
       if (!fs::exists(r.dir / "series.pvd", ec)) continue;
       ChildJob j;
@@ -250,7 +251,7 @@ int cmd_validate(const ValidateOptions& o, const char* argv0) {
       j.log = out / "logs" / (r.name + ".render.log");
       j.timeout_s = 300.0;
       renders.push_back(std::move(j));
-      render_figures.push_back({v::render_role(r.name.substr(0, r.name.rfind('.')), r.solver), file});
+      render_figures.push_back({v::render_role(case_id, r.solver), file});
     }
     run_children(renders, o.jobs);
     for (std::size_t i = 0; i < renders.size(); ++i) {

@@ -63,10 +63,6 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
   if (static_cast<int>(ws.remote.size()) < nt) ws.remote.resize(static_cast<std::size_t>(nt));
   if (static_cast<int>(ws.journal.size()) < nt) ws.journal.resize(static_cast<std::size_t>(nt));
   if (static_cast<int>(ws.new_frames.size()) < nt) ws.new_frames.resize(static_cast<std::size_t>(nt));
-  if (static_cast<int>(ws.block_in.size()) < nt) {
-    ws.block_in.resize(static_cast<std::size_t>(nt));
-    ws.block_out.resize(static_cast<std::size_t>(nt));
-  }
   const std::uint32_t mark = ws.journal_on ? ws.journal_mark : 0;  // 0: no journal
   F.resize(3, m.n);  // no-ops at the right size
   T.resize(3, m.n);
@@ -106,6 +102,13 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
         remote.push_back({j, f_j, tau_j});
       }
     };
+    // a bond's elastic energy into the thread's sums (bond order, both kernels)
+    auto book = [&s](const BondEnergy& e) {
+      s.bond_energy.axial += e.axial;
+      s.bond_energy.shear += e.shear;
+      s.bond_energy.bending += e.bending;
+      s.bond_energy.torsion += e.torsion;
+    };
     // the scalar bond law: fracture, return mapping, loads (every bond of the scalar kernel; the
     // bonds the vector kernel flags)
     auto scalar_bond = [&](std::size_t bi) {
@@ -126,10 +129,7 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
         return;
       }
       s.plastic_work += u.plastic_work;
-      s.bond_energy.axial += u.energy.axial;
-      s.bond_energy.shear += u.energy.shear;
-      s.bond_energy.bending += u.energy.bending;
-      s.bond_energy.torsion += u.energy.torsion;
+      book(u.energy);
       add_loads(b.i, b.j, u.load.f_i, u.load.tau_i, u.load.f_j, u.load.tau_j);
     };
     if (ws.scalar_kernel) {
@@ -138,8 +138,8 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
     } else {
       // vector kernel (lattice/bond_block.hpp): blocks of kBondLanes intact bonds in bond order;
       // a lane flagged slow, or a bond with its own directors, goes through scalar_bond()
-      BondBlockIn& in = ws.block_in[static_cast<std::size_t>(t)];
-      BondBlockOut& out = ws.block_out[static_cast<std::size_t>(t)];
+      BondBlockIn in;  // on this thread's stack (4.7 kB together)
+      BondBlockOut out;
       std::size_t idx[kBondLanes];
       std::size_t bi = b0;
       while (bi < b1) {
@@ -187,10 +187,7 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
             continue;
           }
           ++s.vector_bonds;
-          s.bond_energy.axial += out.axial[l];
-          s.bond_energy.shear += out.shear[l];
-          s.bond_energy.bending += out.bending[l];
-          s.bond_energy.torsion += out.torsion[l];
+          book({out.axial[l], out.shear[l], out.bending[l], out.torsion[l]});
           const Vec3 f(out.fi[0][l], out.fi[1][l], out.fi[2][l]);
           add_loads(r.i, r.j, f, Vec3(out.ti[0][l], out.ti[1][l], out.ti[2][l]), -f,
                     Vec3(out.tj[0][l], out.tj[1][l], out.tj[2][l]));

@@ -27,7 +27,6 @@
 #include <vector>
 
 #include "contact/broad_phase.hpp"
-#include "lattice/bond_block.hpp"
 #include "lattice/model.hpp"
 
 namespace tearlab::lattice {
@@ -72,9 +71,6 @@ struct ForceWorkspace {
   /// elastic bonds with reference directors and the scalar bond_update() for the rest; true the
   /// scalar bond_update() for every bond (the reference the vector kernel is tested against).
   bool scalar_kernel = false;
-  /// Per-thread blocks of the vector kernel (64-byte aligned).
-  std::vector<BondBlockIn> block_in;
-  std::vector<BondBlockOut> block_out;
 };
 
 /// True when `bonds` is sorted by its first site (as build_model() makes it) with i < j for every

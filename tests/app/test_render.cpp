@@ -167,6 +167,11 @@ TEST(Render, EveryFrameOfASeriesAndAChosenField) {
     ASSERT_EQ(r.code, 0) << r.err;
   }
   EXPECT_EQ(read_png(scratch / "displacement.png").height, 200);
+  // a range below zero for an energy field (log by default): drawn on a linear scale instead
+  r = run_cli("render " + run.string() + " --frame 1 --range -5:-1 --size 320x200 -o " + (scratch / "neg.png").string(),
+              scratch);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(read_png(scratch / "neg.png").width, 320);
   EXPECT_NE(slurp(scratch / "displacement.png"), slurp(scratch / "stretching_energy_density.png"));
 }
 
@@ -191,6 +196,7 @@ TEST(Render, BadInputGivesOneLineAndExitCode2) {
   expect_bad("--frame first", "--frame");
   expect_bad("--size 10x10", "--size");
   expect_bad("--range 3:1", "--range");
+  expect_bad("--scale log --range -5:-1", "--range");  // a log scale needs HI > 0
   expect_bad("--field no_such_field", "stretching_energy_density");  // lists the arrays there are
   // no display and no xvfb-run on PATH: says what to install
   expect_bad("", "xvfb", "env -u DISPLAY PATH=/nonexistent");
