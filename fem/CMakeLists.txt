@@ -2,6 +2,7 @@
 # section law, element, model bookkeeping, Forms, PETSc Newton, incremental solver, scenario driver.
 add_library(tearlab_fem
   shell_geometry.cpp
+  bending_patch.cpp
   material.cpp
   shell_element.cpp
   shell_model.cpp

@@ -19,6 +19,8 @@
 //   normalise: n = s/|s|, P = (I - n n^T)/|s|, J_n = P J_s,
 //              H_n[i] = sum_j P_ij H_s[j] + J_s^T T_i J_s with
 //              T_i[j][k] = d2 n_i/ds_j ds_k = -(d_ij n_k + d_ik n_j + d_jk n_i - 3 n_i n_j n_k)/|s|^2
+//   product:   w = s u, J_w = u g^T + s J_u,
+//              H_w[i] = u_i H_s + s H_u[i] + g J_u[i]^T + J_u[i] g^T  (J_u[i]: row i as a column)
 //   atan2:     f = atan2(p, q), r2 = p^2 + q^2: f_p = q/r2, f_q = -p/r2,
 //              f_pp = -2pq/r2^2 = -f_qq, f_pq = (p^2 - q^2)/r2^2;
 //              f' = f_p p' + f_q q', f'' = f_p p'' + f_q q'' + f_pp p'p'^T + f_qq q'q'^T + f_pq (p'q'^T + q'p'^T)
@@ -202,6 +204,22 @@ VecJet<N, O> scaled(const VecJet<N, O>& a, double c) {
   if constexpr (O == 2)
     if (!r.linear)
       for (int i = 0; i < 3; ++i) r.H[i] = c * a.H[i];
+  return r;
+}
+
+/// The product s u of a scalar jet and a vector jet.
+template <int N, int O>
+VecJet<N, O> operator*(const ScalarJet<N, O>& s, const VecJet<N, O>& u) {
+  VecJet<N, O> r{JetNoInit{}};
+  r.v = s.v * u.v;
+  r.J = u.v * s.g.transpose() + s.v * u.J;
+  r.linear = false;
+  if constexpr (O == 2)
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Matrix<double, N, N> m = s.g * u.J.row(i);
+      r.H[i] = u.v[i] * s.H + m + m.transpose();
+      if (!u.linear) r.H[i] += s.v * u.H[i];
+    }
   return r;
 }
 

@@ -38,6 +38,7 @@ inline ShellParams shell_params(const io::Scenario& s) {
   par.thickness = s.sheet.thickness;
   par.rule = quadrature_rule(s.fem.quadrature);
   par.points = static_cast<int>(s.fem.layers);
+  par.bending = s.fem.bending == "quadratic_patch" ? Bending::QuadraticPatch : Bending::MidEdgeAverage;
   return par;
 }
 

@@ -7,11 +7,23 @@
 
 namespace tearlab::fem {
 
-FaceReference make_face_reference(const StencilPositions& X, const std::array<EdgeBC, 3>& bc) {
-  if (stencil_degenerate(X, bc))
-    throw std::invalid_argument("shell element: degenerate reference face or neighbour");
+namespace {
+
+FundamentalForms forms_of(const FaceReference& ref, const StencilPositions& x, const std::array<EdgeBC, 3>& bc) {
+  return ref.bending == Bending::QuadraticPatch ? patch_forms(x, bc, ref.W) : fundamental_forms(x, bc);
+}
+
+}  // namespace
+
+FaceReference make_face_reference(const StencilPositions& X, const std::array<EdgeBC, 3>& bc, Bending bending) {
   FaceReference r;
-  const FundamentalForms f = fundamental_forms(X, bc);
+  r.bending = bending;
+  if (bending == Bending::QuadraticPatch) {
+    r.W = make_patch_weights(X, bc);  // throws for a degenerate face or patch
+  } else if (stencil_degenerate(X, bc)) {
+    throw std::invalid_argument("shell element: degenerate reference face or neighbour");
+  }
+  const FundamentalForms f = forms_of(r, X, bc);
   r.abar = f.a;
   r.bbar = f.b;
   const Eigen::Vector3d e1 = X[1] - X[0], e2 = X[2] - X[0];
@@ -39,7 +51,7 @@ FaceReference make_face_reference(const StencilPositions& X, const std::array<Ed
 
 std::pair<Voigt, Voigt> face_strains(const FaceReference& ref, const StencilPositions& x,
                                      const std::array<EdgeBC, 3>& bc) {
-  const FundamentalForms f = fundamental_forms(x, bc);
+  const FundamentalForms f = forms_of(ref, x, bc);
   return {ref.T * (0.5 * (f.a - ref.abar)), ref.T * (f.b - ref.bbar)};
 }
 
@@ -52,6 +64,7 @@ void element_derivatives(const FaceReference& ref, const J2Material& m, const Th
                          const StencilPositions& x, const std::array<EdgeBC, 3>& bc,
                          const std::vector<PointState>& states, bool need_states, ElementResult& r) {
   const FundamentalFormsJetOf<Order> f = [&] {
+    if (ref.bending == Bending::QuadraticPatch) return patch_forms_jet<Order>(x, bc, ref.W);
     if constexpr (Order == 2)
       return fundamental_forms_jet(x, bc);
     else

@@ -1,6 +1,7 @@
 #pragma once
 // tearlab::fem — one rotation-free Kirchhoff–Love shell face: geometry (fem/shell_geometry.hpp)
-// composed with the section law (fem/material.hpp).
+// composed with the section law (fem/material.hpp). The bending discretisation (mid-edge average
+// or quadratic patch, fem/shell_geometry.hpp Bending) is chosen per face reference.
 //
 // Reference data (plain, computed once per face and again when its stencil changes):
 //   A0: reference area; abar, bbar: reference fundamental forms (covariant Voigt 11, 12, 22);
@@ -19,6 +20,7 @@
 #include <array>
 #include <vector>
 
+#include "fem/bending_patch.hpp"
 #include "fem/material.hpp"
 #include "fem/shell_geometry.hpp"
 
@@ -32,11 +34,15 @@ struct FaceReference {
   /// A length of the face for failure regularisation: sqrt(4 A0 / sqrt(3)) (the edge of the
   /// equilateral triangle of the same area).
   double size = 0.0;
+  Bending bending = Bending::MidEdgeAverage;
+  /// QuadraticPatch: the patch's second-derivative weights (fem/bending_patch.hpp).
+  PatchWeights W = PatchWeights::Zero();
 };
 
 /// Reference data from the reference stencil positions and edge rules. Throws
 /// std::invalid_argument for a degenerate face.
-FaceReference make_face_reference(const StencilPositions& X, const std::array<EdgeBC, 3>& bc);
+FaceReference make_face_reference(const StencilPositions& X, const std::array<EdgeBC, 3>& bc,
+                                  Bending bending = Bending::MidEdgeAverage);
 
 enum class EvalLevel { Value, Gradient, Hessian };
 

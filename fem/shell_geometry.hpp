@@ -43,6 +43,12 @@ constexpr int kStencilDofs = 18;
 using StencilVector = Eigen::Matrix<double, kStencilDofs, 1>;
 using StencilMatrix = Eigen::Matrix<double, kStencilDofs, kStencilDofs>;
 
+/// The bending discretisation: MidEdgeAverage (this file: mid-edge normals averaged across each
+/// edge; exact on point-symmetric patches only) or QuadraticPatch (fem/bending_patch.hpp: the
+/// second derivatives of the quadratic interpolant over the six stencil nodes; consistent on any
+/// mesh). docs/fem.md compares the two.
+enum class Bending : std::uint8_t { MidEdgeAverage = 0, QuadraticPatch = 1 };
+
 enum class EdgeRule : std::uint8_t { Interior = 0, Free = 1, Clamped = 2, Symmetry = 3 };
 
 /// The rule of one edge and its vector: Clamped: the prescribed unit normal c; Symmetry: the unit

@@ -258,7 +258,7 @@ void ShellModel::classify_edges() {
 
 void ShellModel::rebuild_reference(int f) {
   const Eigen::VectorXd X = reference_positions();
-  ref_[f] = make_face_reference(gather(f, X), bc_ref_[f]);
+  ref_[f] = make_face_reference(gather(f, X), bc_ref_[f], params_.bending);
 }
 
 int ShellModel::alive_faces() const {

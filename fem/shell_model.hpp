@@ -81,6 +81,8 @@ struct ShellParams {
   double thickness = 1.0;
   ThicknessRule rule = ThicknessRule::Simpson;
   int points = 5;
+  /// Bending discretisation (fem/shell_geometry.hpp Bending; docs/fem.md compares them).
+  Bending bending = Bending::MidEdgeAverage;
 };
 
 /// Per-face topology: across edge i (opposite local node i) lies face nb[i] (-1: none) whose

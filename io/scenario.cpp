@@ -180,6 +180,7 @@ std::vector<KeyDef> make_keys() {
       NonNeg("solver.fem.band_halfwidth", 0, Dim::Length, "half-width of the refined band (0: the tool diameter)"),
       I("solver.fem.layers", 5, 5, 99, "integration layers through the thickness"),
       S("solver.fem.petsc_options", "", "extra PETSc options database entries (solver prefix fem_), e.g. \"-fem_snes_monitor -fem_snes_rtol 1e-10\""),
+      E("solver.fem.bending", "midedge_average", {"midedge_average", "quadratic_patch"}, "bending discretisation of the rotation-free triangle: midedge_average: mid-edge normals averaged across each edge (passes the patch test; exact on point-symmetric patches only); quadratic_patch: curvature of the quadratic interpolant over the face and its three neighbours (exact for quadratic surfaces on any patch, fails the patch test: wrong limits on alternating and criss-cross grids; docs/fem.md)"),
       E("solver.fem.quadrature", "simpson", {"simpson", "gauss", "midpoint"}, "rule through the thickness (simpson: odd layers, exact elastic bending and fully plastic moment when layers - 1 is a multiple of 4)"),
       Pos("solver.fem.step", 0.5, Dim::Length, "tool travel per load step: halved on divergence, regrown by 1.5 after easy steps up to this value"),
       Pos("solver.fem.min_step", 1e-4, Dim::Length, "smallest tool-travel increment before the run gives up"),
@@ -491,6 +492,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.fem.layers = r.get_int("solver.fem.layers");
   s.fem.petsc_options = r.get_string("solver.fem.petsc_options");
   s.fem.quadrature = r.get_string("solver.fem.quadrature");
+  s.fem.bending = r.get_string("solver.fem.bending");
   s.fem.step = r.get_double("solver.fem.step");
   s.fem.min_step = r.get_double("solver.fem.min_step");
   s.fem.regularisation = r.get_double("solver.fem.regularisation");

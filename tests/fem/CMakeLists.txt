@@ -18,6 +18,8 @@ function(tearlab_add_fem_test name)
 endfunction()
 
 tearlab_add_fem_test(test_fem_kernels SOURCES test_kernels.cpp)
+# The quadratic-patch (EBST) curvature: jets, exactness on quadratic surfaces, ghosts, element.
+tearlab_add_fem_test(test_fem_bending_patch SOURCES test_bending_patch.cpp)
 tearlab_add_fem_test(test_fem_benchmarks SOURCES test_benchmarks.cpp)
 # The Newton driver's Hessian hook and the hybrid (projected, then exact) strategy.
 tearlab_add_fem_test(test_fem_newton SOURCES test_newton.cpp)

@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <string>
@@ -109,8 +110,12 @@ int nearest_node(const ShellMesh& m, const Eigen::Vector3d& p) {
   return static_cast<int>(k);
 }
 
+// The bending discretisation of the models below (the study sets it per table).
+Bending g_bending = Bending::MidEdgeAverage;
+
 ShellParams elastic(double E, double nu, double t) {
   ShellParams p;
+  p.bending = g_bending;
   p.material = J2Material{E, nu, std::numeric_limits<double>::infinity()};
   p.thickness = t;
   return p;
@@ -229,15 +234,51 @@ Result pinched_cylinder(int n, Pattern pattern, double lambda) {
   return solve_linear(model, lambda, 3 * P + 1, -1.0);
 }
 
+// --- square plate under uniform pressure -------------------------------------------------------
+// Side a = 1, t = 0.01, E = 1, nu = 0.3, pressure q; D = E t^3 / (12 (1 - nu^2)). Centre deflection
+// w = c q a^4 / D with c = 0.00406235 simply supported (Navier) and 0.00126532 clamped (Timoshenko &
+// Woinowsky-Krieger, Theory of Plates and Shells, tables 8 and 35). Full model, all four sides
+// supported (pinned: free rule, bending free; clamped: clamp rule), probe at the centre node (N even).
+constexpr double kPlateSimple = 0.00406235, kPlateClamped = 0.00126532;
+Result plate(int n, Pattern pattern, double lambda, bool clamped) {
+  const double t = 0.01, nu = 0.3;
+  auto map = [&](double s, double u) { return Eigen::Vector3d(s, u, 0); };
+  ShellMesh mesh = mapped_grid(n, pattern, map);
+  const int probe = nearest_node(mesh, map(0.5, 0.5));
+  const SupportKind k = clamped ? SupportKind::Clamped : SupportKind::Pinned;
+  std::vector<Support> sup{{"s0", k}, {"s1", k}, {"t0", k}, {"t1", k}};
+  std::vector<Load> loads{{LoadKind::Pressure, "", Eigen::Vector3d::Zero(), 1.0}};
+  ShellModel model(std::move(mesh), elastic(1.0, nu, t), sup, loads);
+  const double D = t * t * t / (12 * (1 - nu * nu));
+  Result r = solve_linear(model, lambda, 3 * probe + 2, 1.0);
+  r.u *= D;  // w D / (q a^4)
+  return r;
+}
+Result plate_simple(int n, Pattern p, double lambda) { return plate(n, p, lambda, false); }
+Result plate_clamped(int n, Pattern p, double lambda) { return plate(n, p, lambda, true); }
+
 using Benchmark = Result (*)(int, Pattern, double);
 
 void study(const char* name, Benchmark b, double ref, double lambda, const std::vector<int>& sizes) {
+  const char* only = std::getenv("TEARLAB_STUDY_SIZES");  // e.g. "16,32": a subset of the sizes
+  std::vector<int> use = sizes;
+  if (only) {
+    use.clear();
+    for (const char* c = only; *c;) {
+      use.push_back(std::atoi(c));
+      while (*c && *c != ',') ++c;
+      if (*c) ++c;
+    }
+  }
+  for (Bending bend : {Bending::QuadraticPatch, Bending::MidEdgeAverage})
   for (Pattern p : {Pattern::Regular, Pattern::Reversed, Pattern::Alternating, Pattern::CrissCross,
                     Pattern::FrontalDelaunay})
-    for (int n : sizes) {
+    for (int n : use) {
+      g_bending = bend;
       const Result r1 = b(n, p, lambda), r2 = b(n, p, 2 * lambda);
-      std::printf("%s %-12s N = %3d: u/u_ref = %.4f (2 lambda: %+.1e relative), %d faces, Newton %d, %.2f s\n",
-                  name, pattern_name(p), n, r1.u / ref, r2.u / r1.u - 1, r1.faces, r1.newton, r1.seconds);
+      g_bending = Bending::MidEdgeAverage;
+      std::printf("%s %s %-12s N = %3d: u/u_ref = %.4f (2 lambda: %+.1e relative), %d faces, Newton %d, %.2f s\n",
+                  name, bend == Bending::QuadraticPatch ? "patch" : "midedge", pattern_name(p), n, r1.u / ref, r2.u / r1.u - 1, r1.faces, r1.newton, r1.seconds);
     }
 }
 
@@ -249,6 +290,12 @@ TEST(DISABLED_FemObstacleStudy, ScordelisLo) {
 }
 TEST(DISABLED_FemObstacleStudy, Hemisphere) {
   study("hemisphere", hemisphere, kHemisphereRef, 1e-4, {4, 8, 16, 32, 64});
+}
+TEST(DISABLED_FemObstacleStudy, SimplySupportedPlate) {
+  study("plate (simply supported)", plate_simple, kPlateSimple, 1e-10, {4, 8, 16, 32, 64});
+}
+TEST(DISABLED_FemObstacleStudy, ClampedPlate) {
+  study("plate (clamped)", plate_clamped, kPlateClamped, 1e-10, {4, 8, 16, 32, 64});
 }
 TEST(DISABLED_FemObstacleStudy, PinchedCylinder) {
   study("pinched cylinder", pinched_cylinder, kCylinderRef, 1.0, {4, 8, 16, 32, 64});
