@@ -110,14 +110,25 @@ ShellModel::ShellModel(ShellMesh mesh, ShellParams params, std::vector<Support> 
         break;
       }
       case LoadKind::Pressure:
-      case LoadKind::BodyForce:
+      case LoadKind::BodyForce: {
+        // faces with all three nodes in the group (every face without a group or for "all")
+        std::vector<char> in(static_cast<std::size_t>(nodes()), 1);
+        if (!l.group.empty() && l.group != "all") {
+          std::fill(in.begin(), in.end(), 0);
+          for (int v : group_nodes(l.group)) in[static_cast<std::size_t>(v)] = 1;
+        }
         for (int f = 0; f < faces(); ++f) {
+          const auto& t = mesh_.tris[f];
+          if (!in[static_cast<std::size_t>(t[0])] || !in[static_cast<std::size_t>(t[1])] ||
+              !in[static_cast<std::size_t>(t[2])])
+            continue;
           const Eigen::Vector3d fv = l.kind == LoadKind::Pressure
                                          ? Eigen::Vector3d(l.value * ref_[f].area * ref_[f].normal)
                                          : Eigen::Vector3d(params_.thickness * ref_[f].area * l.vec);
           for (int v : mesh_.tris[f]) f_ext_.segment<3>(3 * v) += fv / 3.0;
         }
         break;
+      }
     }
   }
 }

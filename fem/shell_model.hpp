@@ -17,8 +17,9 @@
 // Loads (dead, i.e. fixed direction, scaled by the load factor lambda):
 //   PointForce:  `vec` [force] shared equally by the group's nodes;
 //   EdgeForce:   `vec` [force/length] on the group's boundary edges, lumped half to each end node;
-//   Pressure:    `value` [stress] on the reference normal of every face, lumped a third per node;
-//   BodyForce:   `vec` [force/volume] times thickness times area, lumped a third per node;
+//   Pressure:    `value` [stress] on the reference normal of each face with all three nodes in the
+//                group (every face when the group is empty or "all"), lumped a third per node;
+//   BodyForce:   `vec` [force/volume] times thickness times area on those faces, a third per node;
 //   EdgeMoment:  `value` m [moment/length = force] on the group's boundary edges, each about the
 //                edge itself as it moves: in a step the potential -lambda m L_e theta_e(x), L_e the
 //                reference edge length and theta_e the edge's rotation about its current tangent

@@ -69,6 +69,56 @@ void shell_conditions(const io::Scenario& s, const std::map<std::string, std::ve
       loads.push_back({LoadKind::EdgeMoment, g, Eigen::Vector3d::Zero(), p.edge_moment});
   if (p.pressure != 0) loads.push_back({LoadKind::Pressure, "", Eigen::Vector3d::Zero(), p.pressure});
   if (vec(p.body_force).norm() > 0) loads.push_back({LoadKind::BodyForce, "", vec(p.body_force), 0.0});
+
+  // [[shell.support]] and [[shell.load]] (shapes checked when the scenario was read)
+  auto check_entry = [&](const io::ShellEntry& e) {
+    if (!groups.count(e.group))
+      throw io::SpecError(s.source_file, e.line, e.name + ".group",
+                          fmt::format("the mesh has no node group '{}' (it has: {})", e.group, join(names)));
+  };
+  auto v3 = [](const std::vector<double>& v) { return Eigen::Vector3d(v[0], v[1], v[2]); };
+  for (const io::ShellEntry& e : p.supports) {
+    check_entry(e);
+    Support x{e.group, SupportKind::Pinned, Eigen::Vector3d::Zero(), 0.0, {true, true, true}};
+    if (e.kind == "clamped") x.kind = SupportKind::Clamped;
+    if (e.kind == "symmetry_x" || e.kind == "symmetry_y" || e.kind == "symmetry_z") {
+      x.kind = SupportKind::Symmetry;
+      x.vec = Eigen::Vector3d::Unit(e.kind.back() - 'x');
+    }
+    if (e.kind == "fix" || e.kind == "displacement") {
+      if (e.kind == "fix") x.kind = SupportKind::Fix;
+      if (e.kind == "displacement") {
+        x.kind = SupportKind::Displacement;
+        x.vec = v3(e.value);
+      }
+      if (!e.components.empty()) {
+        x.components = {false, false, false};
+        for (const std::string& c : e.components) x.components[static_cast<std::size_t>(c[0] - 'x')] = true;
+      }
+      if (e.kind == "fix")
+        for (int c = 0; c < 3; ++c) x.vec[c] = x.components[static_cast<std::size_t>(c)] ? 1.0 : 0.0;
+    }
+    if (e.kind == "rotation") {
+      x.kind = SupportKind::Rotation;
+      x.vec = vec(e.axis);
+      x.angle = e.value[0] * M_PI / 180.0;
+    }
+    sup.push_back(x);
+  }
+  for (const io::ShellEntry& e : p.loads) {
+    check_entry(e);
+    Load l{LoadKind::PointForce, e.group, Eigen::Vector3d::Zero(), 0.0};
+    if (e.kind == "point_force" || e.kind == "edge_force" || e.kind == "body_force") {
+      l.kind = e.kind == "point_force" ? LoadKind::PointForce
+               : e.kind == "edge_force" ? LoadKind::EdgeForce
+                                        : LoadKind::BodyForce;
+      l.vec = v3(e.value);
+    } else {
+      l.kind = e.kind == "pressure" ? LoadKind::Pressure : LoadKind::EdgeMoment;
+      l.value = e.value[0];
+    }
+    loads.push_back(l);
+  }
 }
 
 std::map<std::string, std::vector<int>> groups_with_all(const meshing::TriMesh& mesh) {
@@ -86,22 +136,28 @@ void check_shell_groups(const io::Scenario& s, const meshing::TriMesh& mesh) {
   std::vector<Load> loads;
   const auto groups = groups_with_all(mesh);
   shell_conditions(s, groups, sup, loads);
-  // an edge moment needs boundary edges (both nodes in the group) to act on
-  if (s.shell.edge_moment == 0 || s.shell.edge_moment_groups.empty()) return;
+  // an edge moment or edge force needs boundary edges (both nodes in the group) to act on
   std::map<std::pair<int, int>, int> edge_faces;
   for (const auto& t : mesh.F)
     for (int i = 0; i < 3; ++i) ++edge_faces[std::minmax(t[(i + 1) % 3], t[(i + 2) % 3])];
-  for (const std::string& g : s.shell.edge_moment_groups) {
+  auto has_boundary_edge = [&](const std::string& g) {
     std::vector<char> in(static_cast<std::size_t>(mesh.num_nodes()), 0);
     for (int v : groups.at(g)) in[static_cast<std::size_t>(v)] = 1;
-    const bool any = std::any_of(edge_faces.begin(), edge_faces.end(), [&](const auto& e) {
+    return std::any_of(edge_faces.begin(), edge_faces.end(), [&](const auto& e) {
       const auto [a, b] = e.first;
       return e.second == 1 && in[static_cast<std::size_t>(a)] && in[static_cast<std::size_t>(b)];
     });
-    if (!any)
-      throw io::SpecError(s.source_file, s.resolved.line("shell.edge_moment_groups"), "shell.edge_moment_groups",
-                          fmt::format("node group '{}' has no boundary edge of the mesh for the moment to act on", g));
-  }
+  };
+  if (s.shell.edge_moment != 0)
+    for (const std::string& g : s.shell.edge_moment_groups)
+      if (!has_boundary_edge(g))
+        throw io::SpecError(s.source_file, s.resolved.line("shell.edge_moment_groups"), "shell.edge_moment_groups",
+                            fmt::format("node group '{}' has no boundary edge of the mesh for the moment to act on", g));
+  for (const io::ShellEntry& e : s.shell.loads)
+    if ((e.kind == "edge_moment" || e.kind == "edge_force") && !has_boundary_edge(e.group))
+      throw io::SpecError(s.source_file, e.line, e.name + ".group",
+                          fmt::format("node group '{}' has no boundary edge of the mesh for the {} to act on", e.group,
+                                      e.kind));
 }
 
 ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, const std::filesystem::path& out_dir,

@@ -254,7 +254,54 @@ void check_shell(Scenario& s) {
                                {"shell.edge_force", sp.edge_force}, {"shell.body_force", sp.body_force}})
     if (!std::isfinite(norm(v))) throw err(s, key, "components must be finite");
   if (!std::isfinite(sp.edge_moment)) throw err(s, "shell.edge_moment", "must be finite");
-  const bool loaded = norm(sp.point_force) > 0 || norm(sp.edge_force) > 0 || norm(sp.body_force) > 0 ||
+  // [[shell.support]] and [[shell.load]]: each value of the shape its kind needs
+  bool entry_loaded = false;
+  auto entry_err = [&](const ShellEntry& e, const std::string& key, const std::string& why) {
+    return SpecError(s.source_file, key == "value" && e.value_line ? e.value_line : e.line, e.name + "." + key, why);
+  };
+  auto shape = [&](const ShellEntry& e, std::size_t n, const char* what) {
+    if (e.value.size() != n)
+      throw entry_err(e, "value",
+                      e.value.empty() ? fmt::format("a {} needs {}", e.kind, what)
+                                      : fmt::format("a {} takes {}, got {} number{}", e.kind, what, e.value.size(),
+                                                    e.value.size() == 1 ? "" : "s"));
+    for (double v : e.value)
+      if (!std::isfinite(v)) throw entry_err(e, "value", "must be finite");
+  };
+  for (ShellEntry& e : sp.supports) {
+    if (e.kind == "displacement") {
+      shape(e, 3, "3 numbers (the displacement at lambda = 1)");
+      entry_loaded = entry_loaded || norm({e.value[0], e.value[1], e.value[2]}) > 0;
+    } else if (e.kind == "rotation") {
+      shape(e, 1, "one number (the angle at lambda = 1, degrees)");
+      const double n = norm(e.axis);
+      if (!(n > 1e-12) || !std::isfinite(n)) throw entry_err(e, "axis", "must be a nonzero vector");
+      for (double& c : e.axis) c /= n;
+      entry_loaded = entry_loaded || e.value[0] != 0;
+    } else if (!e.value.empty()) {
+      throw entry_err(e, "value", fmt::format("a {} support takes no value", e.kind));
+    }
+    if (e.kind == "fix" && e.components.empty())
+      throw entry_err(e, "components", "a fix support lists the components it holds, e.g. [\"x\", \"z\"]");
+    if (e.kind != "fix" && e.kind != "displacement" && !e.components.empty())
+      throw entry_err(e, "components", fmt::format("a {} support takes no components", e.kind));
+    if (e.group.empty()) throw entry_err(e, "group", "names no node group");
+  }
+  for (ShellEntry& e : sp.loads) {
+    const bool vector_load = e.kind == "point_force" || e.kind == "edge_force" || e.kind == "body_force";
+    if (vector_load)
+      shape(e, 3, "3 numbers (a vector)");
+    else
+      shape(e, 1, "one number");
+    if (e.group.empty()) {
+      if (e.kind == "pressure" || e.kind == "body_force")
+        e.group = "all";
+      else
+        throw entry_err(e, "group", fmt::format("a {} needs the node group it acts on", e.kind));
+    }
+    for (double v : e.value) entry_loaded = entry_loaded || v != 0;
+  }
+  const bool loaded = entry_loaded || norm(sp.point_force) > 0 || norm(sp.edge_force) > 0 || norm(sp.body_force) > 0 ||
                       sp.pressure != 0 || (!sp.displacement_groups.empty() && norm(sp.displacement) > 0) ||
                       (!sp.rotation_groups.empty() && sp.rotation_angle_deg != 0) ||
                       sp.edge_moment != 0;
@@ -290,8 +337,15 @@ void check_shell(Scenario& s) {
         if (std::find(known.begin(), known.end(), g) == known.end())
           throw err(s, key,
                     fmt::format("the rectangle has no node group '{}' (it has: all, x0, x1, y0, y1, notch; a "
-                                "sheet.mesh_file adds its physical curves)",
+                                "sheet.mesh_file adds its physical groups)",
                                 g));
+    for (const auto* entries : {&sp.supports, &sp.loads})
+      for (const ShellEntry& e : *entries)
+        if (std::find(known.begin(), known.end(), e.group) == known.end())
+          throw entry_err(e, "group",
+                          fmt::format("the rectangle has no node group '{}' (it has: all, x0, x1, y0, y1, notch; a "
+                                      "sheet.mesh_file adds its physical groups)",
+                                      e.group));
   }
   if (s.substrate.enabled) throw err(s, "substrate.enabled", "the shell problem has no substrate");
 }
@@ -408,8 +462,62 @@ void check_physics(Scenario& s) {
 
 }  // namespace
 
+KeyDef Nums(std::string path, std::string doc) {
+  KeyDef k;
+  k.path = std::move(path);
+  k.type = ValueType::Numbers;
+  k.def = std::vector<double>{};
+  k.dim = Dim::None;
+  k.doc = std::move(doc);
+  return k;
+}
+
+// [[shell.support]] and [[shell.load]]: one entry per support or load, each naming its group and
+// its own value (docs/scenario.md).
+std::vector<TableArrayDef> make_arrays() {
+  TableArrayDef sup;
+  sup.path = "shell.support";
+  sup.doc =
+      "One support of the shell problem per entry, on a node group (all, the rectangle's edges x0, x1, y0, y1 "
+      "and notch, or the physical points, curves and surfaces of sheet.mesh_file), several of one kind "
+      "allowed. Kinds: pinned (held at the reference position), clamped (pinned, rotation about its "
+      "boundary edges held), symmetry_x / symmetry_y / symmetry_z (on a symmetry plane normal to that "
+      "axis), fix (the components listed in `components` held), displacement (moved by lambda x `value`, "
+      "3 numbers [length]; the components listed in `components`, all by default), rotation (boundary "
+      "edges clamped to a normal turned by lambda x `value` [deg], one number, about `axis`). Entries add "
+      "to the single-group keys above.";
+  sup.members = {
+      E("kind", "pinned",
+        {"pinned", "clamped", "symmetry_x", "symmetry_y", "symmetry_z", "fix", "displacement", "rotation"},
+        "what the support holds"),
+      S("group", "", "node group it acts on"),
+      Nums("value", "displacement: 3 numbers [length]; rotation: the angle at lambda = 1 [deg]; other kinds: none"),
+      V3("axis", {0, 1, 0}, Dim::None, "rotation: the axis of the edge rotation (normalised)"),
+      L("components", {}, {"x", "y", "z"}, "fix: the components held (required); displacement: those prescribed (all when empty)"),
+  };
+  sup.required = {"kind", "group"};
+  TableArrayDef load;
+  load.path = "shell.load";
+  load.doc =
+      "One dead load of the shell problem per entry, scaled by the load factor lambda, several of one kind "
+      "allowed (e.g. the two opposite forces of a pinched hemisphere). Kinds and their `value`: point_force "
+      "(3 numbers [force], the group's total, shared equally by its nodes), edge_force (3 numbers [force/"
+      "length] on the group's boundary edges), edge_moment (one number [moment/length = force] about each "
+      "boundary edge of the group, positive curling it towards the face normal), pressure (one number "
+      "[stress] along the reference normal of the faces with all three nodes in the group; default group "
+      "all), body_force (3 numbers [force/volume] on those faces). Entries add to the single-group keys above.";
+  load.members = {
+      E("kind", "point_force", {"point_force", "edge_force", "edge_moment", "pressure", "body_force"},
+        "what the load is"),
+      S("group", "", "node group it acts on (pressure and body_force: all when empty)"),
+      Nums("value", "the load at lambda = 1: 3 numbers for point_force, edge_force, body_force; 1 for edge_moment and pressure"),
+  };
+  load.required = {"kind", "value"};
+  return {sup, load};
+}
+
 const Spec& scenario_spec() {
-  static const Spec spec(make_keys());
+  static const Spec spec(make_keys(), make_arrays());
   return spec;
 }
 
@@ -508,6 +616,27 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   {
     ShellProblemParams& sp = s.shell;
     sp.enabled = r.get_bool("shell.enabled");
+    for (const std::string which : {"shell.support", "shell.load"}) {
+      const auto& entries = r.arrays.at(which);
+      for (std::size_t i = 0; i < entries.size(); ++i) {
+        const Resolved& e = entries[i];
+        ShellEntry x;
+        x.name = fmt::format("{}[{}]", which, i + 1);
+        x.line = r.array_lines.at(which)[i];
+        x.kind = e.get_string("kind");
+        x.group = e.get_string("group");
+        x.value = e.get_vec("value");
+        x.value_line = e.line("value");
+        if (which == "shell.support") {
+          const auto& a = e.get_vec("axis");
+          x.axis = {a[0], a[1], a[2]};
+          x.components = e.get_list("components");
+          sp.supports.push_back(std::move(x));
+        } else {
+          sp.loads.push_back(std::move(x));
+        }
+      }
+    }
     sp.steps = r.get_int("shell.steps");
     sp.pinned = r.get_list("shell.pinned");
     sp.clamped = r.get_list("shell.clamped");

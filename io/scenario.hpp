@@ -59,6 +59,18 @@ struct SubstrateParams {
 /// groups, ramped by the load factor lambda from 0 to 1 over `steps` load steps; probes.
 /// Node groups: "all", the edges x0, x1, y0, y1 (and "notch") of the rectangle, or the physical
 /// curves of sheet.mesh_file by name.
+/// One entry of [[shell.support]] or [[shell.load]] (plain data; checked by check_shell).
+/// `value`: the numbers given (shape by kind: 3 for a vector, 1 for a scalar, none for a support that
+/// holds only); `axis` and `components`: supports only. `name` ("shell.load[2]") and the lines name
+/// the entry in messages.
+struct ShellEntry {
+  std::string name, kind, group;
+  std::vector<double> value;
+  std::array<double, 3> axis{0, 1, 0};
+  std::vector<std::string> components;
+  int line = 0, value_line = 0;
+};
+
 struct ShellProblemParams {
   bool enabled = false;
   std::int64_t steps = 10;
@@ -69,6 +81,7 @@ struct ShellProblemParams {
   double rotation_angle_deg = 0, pressure = 0;
   double edge_moment = 0;  ///< moment per unit edge length about each edge [force]
   std::vector<std::array<double, 3>> probes;  ///< reference positions
+  std::vector<ShellEntry> supports, loads;     ///< [[shell.support]], [[shell.load]]
 };
 
 struct LatticeSolverParams {

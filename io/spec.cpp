@@ -127,6 +127,7 @@ std::string type_name(ValueType t) {
     case ValueType::Enum: return "a string";
     case ValueType::Vec3: return "an array of 3 numbers";
     case ValueType::StringList: return "an array of strings";
+    case ValueType::Numbers: return "a number or an array of numbers";
   }
   return "?";
 }
@@ -239,6 +240,21 @@ Value convert(const KeyDef& k, const toml::node& n, const std::string& file, int
         if (std::find(v.begin(), v.end(), s) != v.end())
           throw fail(fmt::format("'{}' is listed twice", s));
         v.push_back(std::move(s));
+      }
+      return v;
+    }
+    case ValueType::Numbers: {
+      std::vector<double> v(1);
+      if (number(n, v[0])) {
+        if (auto r = check_range(k, v[0]); !r.empty()) throw fail(r);
+        return v;
+      }
+      const toml::array* a = n.as_array();
+      if (!a || a->size() < 1 || a->size() > 3) throw wrong();
+      v.resize(a->size());
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        if (!number(*a->get(i), v[i])) throw wrong();
+        if (auto r = check_range(k, v[i]); !r.empty()) throw fail(r);
       }
       return v;
     }
@@ -471,11 +487,14 @@ class AsciiToml {
 }  // namespace
 
 // ------------------------------------------------------------------ Spec
-Spec::Spec(std::vector<KeyDef> keys) : keys_(std::move(keys)) {
+Spec::Spec(std::vector<KeyDef> keys, std::vector<TableArrayDef> arrays)
+    : keys_(std::move(keys)), arrays_(std::move(arrays)) {
   for (std::size_t i = 0; i < keys_.size(); ++i) {
     if (!index_.emplace(keys_[i].path, i).second)
       throw std::logic_error("scenario spec declares a key twice: " + keys_[i].path);
   }
+  for (const auto& a : arrays_)
+    if (index_.count(a.path)) throw std::logic_error("scenario spec declares a key and an array: " + a.path);
 }
 
 const KeyDef* Spec::find(const std::string& path) const {
@@ -513,6 +532,10 @@ Resolved Spec::resolve(const std::string& toml_text, const std::string& file,
       tables.insert(k.path.substr(0, p));
   }
 
+  for (const auto& a : arrays_)
+    for (std::size_t p = a.path.find('.'); p != std::string::npos; p = a.path.find('.', p + 1))
+      tables.insert(a.path.substr(0, p));
+
   Resolved r;
   for (const auto& k : keys_) {
     r.values[k.path] = k.def;
@@ -534,6 +557,58 @@ Resolved Spec::resolve(const std::string& toml_text, const std::string& file,
     return SpecError(file, line, path, why);
   };
 
+  for (const auto& a : arrays_) {
+    r.arrays[a.path];
+    r.array_lines[a.path];
+  }
+  // One [[path]] array: every element a table of the declared keys, the required ones set.
+  auto read_array = [&](const TableArrayDef& a, const toml::node& node, int line) {
+    const toml::array* arr = node.as_array();
+    if (!arr || !arr->is_array_of_tables())
+      throw SpecError(file, line, a.path, "must be an array of tables ([[" + a.path + "]] entries)");
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const toml::table& t = *arr->get(i)->as_table();
+      const std::string name = fmt::format("{}[{}]", a.path, i + 1);
+      const int eline = static_cast<int>(t.source().begin.line);
+      Resolved e;
+      for (const auto& k : a.members) {
+        e.values[k.path] = k.def;
+        e.lines[k.path] = 0;
+        e.user[k.path] = false;
+      }
+      for (auto&& [key, v] : t) {
+        const std::string kname(key.str());
+        const int kline = static_cast<int>(v.source().begin.line);
+        const KeyDef* def = nullptr;
+        for (const auto& k : a.members)
+          if (k.path == kname) def = &k;
+        if (!def) {
+          std::string hint;
+          std::size_t best = 3;
+          for (const auto& k : a.members)
+            if (std::size_t d = levenshtein(kname, k.path); d < best) {
+              best = d;
+              hint = k.path;
+            }
+          std::vector<std::string> names;
+          for (const auto& k : a.members) names.push_back(k.path);
+          throw SpecError(file, kline, name + "." + kname,
+                          hint.empty() ? fmt::format("unknown key (an entry has: {})", join(names, ", "))
+                                       : fmt::format("unknown key (did you mean '{}'?)", hint));
+        }
+        KeyDef named = *def;
+        named.path = name + "." + kname;
+        e.values[kname] = convert(named, v, file, kline);
+        e.lines[kname] = kline;
+        e.user[kname] = true;
+      }
+      for (const auto& req : a.required)
+        if (!e.user[req]) throw SpecError(file, eline, name + "." + req, "missing: every entry sets it");
+      r.arrays[a.path].push_back(std::move(e));
+      r.array_lines[a.path].push_back(eline);
+    }
+  };
+
   // Walk the document; the first problem wins (one clear message).
   std::function<void(const toml::table&, const std::string&)> walk =
       [&](const toml::table& t, const std::string& prefix) {
@@ -542,6 +617,13 @@ Resolved Spec::resolve(const std::string& toml_text, const std::string& file,
                                                   : prefix + "." + std::string(key.str());
           const int line = static_cast<int>(node.source().begin.line);
           const KeyDef* def = find(path);
+          const TableArrayDef* arr = nullptr;
+          for (const auto& a : arrays_)
+            if (a.path == path) arr = &a;
+          if (arr) {
+            read_array(*arr, node, line);
+            continue;
+          }
           if (node.is_table()) {
             if (def) throw SpecError(file, line, path, fmt::format("expected {}, got a table", type_name(def->type)));
             if (!tables.count(path)) throw unknown(path, line, true);
@@ -616,6 +698,16 @@ std::string Spec::to_toml(const Resolved& r, bool si, const std::string& header)
       o << fmt::format("  # [{}]{} {}\n", unit, r.from_user(k->path) ? "" : " (default)", k->doc);
     }
   }
+  // arrays of tables: the keys each entry set (the others take their defaults when read again)
+  for (const auto& a : arrays_) {
+    const auto it = r.arrays.find(a.path);
+    if (it == r.arrays.end()) continue;
+    for (const Resolved& e : it->second) {
+      o << "\n[[" << a.path << "]]\n";
+      for (const auto& k : a.members)
+        if (e.from_user(k.path)) o << fmt::format("{} = {}\n", k.path, value_to_toml(e.values.at(k.path)));
+    }
+  }
   return o.str();
 }
 
@@ -643,11 +735,31 @@ std::string Spec::to_markdown(const std::string& title, const std::string& intro
       case ValueType::Enum: type = "enum"; break;
       case ValueType::Vec3: type = "[x, y, z]"; break;
       case ValueType::StringList: type = "list of strings"; break;
+      case ValueType::Numbers: type = "number or [numbers]"; break;
     }
     std::string def = value_to_toml(k.def);
     std::string unit = unit_of(k.dim, false) + " / " + unit_of(k.dim, true);
     o << fmt::format("| `{}` | {} | `{}` | {} | {} | {} |\n", last_component(k.path), type, def,
                      unit, allowed, k.doc);
+  }
+  for (const auto& a : arrays_) {
+    o << "\n## [[" << a.path << "]]\n\n" << a.doc << "\n\n";
+    o << "| key | type | default | unit (non-dim / SI) | allowed | description |\n";
+    o << "|---|---|---|---|---|---|\n";
+    for (const auto& k : a.members) {
+      std::string allowed = range_text(k);
+      if (!k.choices.empty()) allowed = join(k.choices, " \\| ");
+      std::string type = k.type == ValueType::Enum         ? "enum"
+                         : k.type == ValueType::String     ? "string"
+                         : k.type == ValueType::Vec3       ? "[x, y, z]"
+                         : k.type == ValueType::StringList ? "list of strings"
+                         : k.type == ValueType::Numbers    ? "number or [numbers]"
+                                                           : "number";
+      const bool req = std::find(a.required.begin(), a.required.end(), k.path) != a.required.end();
+      o << fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", k.path, type,
+                       req ? "required" : "`" + value_to_toml(k.def) + "`",
+                       unit_of(k.dim, false) + " / " + unit_of(k.dim, true), allowed, k.doc);
+    }
   }
   return o.str();
 }

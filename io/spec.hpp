@@ -8,6 +8,10 @@
 // Keys are dotted paths ("sheet.thickness", "solver.lattice.damping"); the last
 // component is the key, the rest names the (sub-)table it lives in.
 //
+// Arrays of tables ([[shell.load]] in TOML: several entries of one kind, each with its own values)
+// are declared as a TableArrayDef: the keys of one entry (names relative to the entry) and which
+// of them every entry must set. An entry's key is named path[i].key in messages, i counted from 1.
+//
 // Errors are reported as a single SpecError carrying file, line (0 when unknown),
 // key and reason; `what()` is the full one-line message (control characters of the input, e.g. a
 // newline in a key or a string value, are written as C escapes: \n, \r, \t, \xNN).
@@ -22,7 +26,9 @@
 
 namespace tearlab::io {
 
-enum class ValueType { Bool, Int, Double, String, Enum, Vec3, StringList };
+/// Numbers: a number or an array of 1 to 3 numbers, read as a list (its shape is checked by the
+/// reader, which knows what the entry's kind needs).
+enum class ValueType { Bool, Int, Double, String, Enum, Vec3, StringList, Numbers };
 
 /// Physical dimension of a value; decides the unit printed for it (Force: E h^2 / N, LineForce:
 /// force per length E h / N/m, BodyForce: force per volume E/h / N/m^3).
@@ -79,12 +85,26 @@ class Resolved {
   std::map<std::string, Value> values;
   std::map<std::string, int> lines;
   std::map<std::string, bool> user;
+  /// Arrays of tables: per declared array path, its entries in file order, each resolved over the
+  /// entry's keys (relative names); the line of each entry's [[path]] header in `array_lines`.
+  std::map<std::string, std::vector<Resolved>> arrays;
+  std::map<std::string, std::vector<int>> array_lines;
+};
+
+/// An array of tables: `path` (e.g. "shell.load"), the keys of one entry (KeyDef::path is the
+/// name within the entry, e.g. "kind"), those every entry must set, and a description.
+struct TableArrayDef {
+  std::string path;
+  std::vector<KeyDef> members;
+  std::vector<std::string> required;
+  std::string doc;
 };
 
 class Spec {
  public:
-  explicit Spec(std::vector<KeyDef> keys);
+  explicit Spec(std::vector<KeyDef> keys, std::vector<TableArrayDef> arrays = {});
   const std::vector<KeyDef>& keys() const { return keys_; }
+  const std::vector<TableArrayDef>& arrays() const { return arrays_; }
   const KeyDef* find(const std::string& path) const;
 
   /// Parses TOML text (`file` is used in messages only), applies the overrides
@@ -104,6 +124,7 @@ class Spec {
 
  private:
   std::vector<KeyDef> keys_;
+  std::vector<TableArrayDef> arrays_;
   std::map<std::string, std::size_t> index_;
 };
 

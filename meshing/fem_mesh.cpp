@@ -233,12 +233,14 @@ TriMesh load_mesh_file(const std::string& path) {
     m = read_current_model(tag_to_index);
     if (m.F.empty()) return;
 
+    // physical points, curves and surfaces (a name used in several dimensions: the union)
     gmsh::vectorpair groups;
-    gmsh::model::getPhysicalGroups(groups, 1);
+    gmsh::model::getPhysicalGroups(groups, -1);
     for (const auto& [dim, tag] : groups) {
+      if (dim > 2) continue;
       std::string name;
       gmsh::model::getPhysicalName(dim, tag, name);
-      if (name.empty()) name = "curve_" + std::to_string(tag);
+      if (name.empty()) name = std::string(dim == 0 ? "point_" : dim == 1 ? "curve_" : "surface_") + std::to_string(tag);
       std::vector<std::size_t> tags;
       std::vector<double> coord;
       gmsh::model::mesh::getNodesForPhysicalGroup(dim, tag, tags, coord);
@@ -247,7 +249,7 @@ TriMesh load_mesh_file(const std::string& path) {
         if (t < tag_to_index.size() && tag_to_index[t] >= 0) nodes.push_back(tag_to_index[t]);
       std::sort(nodes.begin(), nodes.end());
       nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
-      if (const std::uint8_t bit = edge_bit_from_name(name))
+      if (const std::uint8_t bit = dim == 1 ? edge_bit_from_name(name) : std::uint8_t{0})
         for (int v : nodes) m.edge_flags[static_cast<std::size_t>(v)] |= bit;
     }
   });

@@ -55,9 +55,11 @@ TriMesh make_fem_mesh(const SheetGeometry& g, const FemMeshOptions& opt);
 //   .geo and CAD files (.step, .stp, .brep, .iges, .igs): opened, then meshed in 2-D
 //        (gmsh::model::mesh::generate(2)) with the options the file sets.
 // Only nodes used by triangles are kept, in ascending tag order. Triangles are oriented CCW seen
-// from +z when the mesh is planar (z = const). Physical groups of curves (dimension 1) become
-// node_groups under their physical name (unnamed groups: "curve_<tag>"); groups named "x0",
-// "x1", "y0", "y1" or "notch" (any case) also set the corresponding edge bits in edge_flags;
+// from +z when the mesh is planar (z = const). Physical groups of points, curves and surfaces
+// (dimensions 0, 1, 2) become node_groups under their physical name (unnamed groups: "point_<tag>",
+// "curve_<tag>", "surface_<tag>"; a name given in several dimensions: the union of their nodes);
+// curve groups named "x0", "x1", "y0", "y1" or "notch" (any case) also set the corresponding edge
+// bits in edge_flags;
 // every other boundary node (on an edge used by one triangle) gets edge::OTHER, so
 // edge_flags != 0 exactly on boundary nodes.
 // Throws std::runtime_error naming the path if the file is missing or unreadable, if gmsh

@@ -18,6 +18,12 @@
 //     largest distance 0.0050 L (at lambda = 1: tip (-11.959, -0.191, 0.044) for (-12, 0, 0)),
 //     balance error 5.0e-4 of the work (the committed normal re-projected at each step: the moment
 //     is not exactly conservative where the edge leaves its line, docs/fem.md).
+//   * scenarios/shell_pinched_hemisphere.toml: Sze, Liu & Lo (2004) problem (iv), the hemisphere
+//     with an 18 degree hole under four alternating forces, quarter model written with the node
+//     groups of the .geo's physical points and one [[shell.load]] entry per load point: both load
+//     points against Sze's table at all 20 levels. Measured with the quadratic-patch curvature
+//     on the shipped mesh (element size 0.5): A -0.4 .. +1.3 %, B -1.6 .. +0.5 % (the mid-edge
+//     average: A -4.5 .. -0.8 %, B -5.6 .. -2.1 %).
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -164,5 +170,35 @@ TEST(ShellScenario, EdgeMomentOnAGroupWithoutBoundaryEdgesIsBadInput) {
   EXPECT_NE(msg.find("no boundary edge"), std::string::npos) << msg;
   EXPECT_EQ(std::count(msg.begin(), msg.end(), '\n'), 1) << msg;
   EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(out.parent_path());
+}
+
+TEST(ShellScenario, PinchedHemisphereQuarterModelFromPhysicalPointsFollowsSze) {
+  const fs::path out = scratch("hemisphere");
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/shell_pinched_hemisphere.toml";
+  ASSERT_EQ(run("run " + sc + " --out " + out.string(), out.string() + ".err"), 0) << slurp(out.string() + ".err");
+  // Sze, Liu & Lo (2004), table of problem (iv): outward displacement of A, inward of B, at
+  // P / P_max = 0.05, 0.10, .., 1.00
+  const double A[20] = {0.855, 1.499, 1.969, 2.321, 2.596, 2.819, 3.002, 3.158, 3.291, 3.406,
+                        3.508, 3.598, 3.678, 3.750, 3.816, 3.875, 3.929, 3.979, 4.025, 4.067};
+  const double B[20] = {0.955, 1.840, 2.604, 3.261, 3.833, 4.339, 4.790, 5.196, 5.565, 5.902,
+                        6.212, 6.497, 6.761, 7.006, 7.234, 7.448, 7.647, 7.835, 8.011, 8.178};
+  const tearlab::io::CsvTable h = tearlab::io::read_csv(out / "history.csv");
+  const Eigen::VectorXd lam = h.column("load_factor"), ua = h.column("probe1_ux"), ub = h.column("probe2_uy");
+  ASSERT_EQ(lam.size(), 21);
+  double worst_a = 0, worst_b = 0;
+  for (int k = 0; k < 20; ++k) {
+    EXPECT_NEAR(lam[k + 1], 0.05 * (k + 1), 1e-12);
+    worst_a = std::max(worst_a, std::abs(ua[k + 1] / A[k] - 1));
+    worst_b = std::max(worst_b, std::abs(-ub[k + 1] / B[k] - 1));
+  }
+  std::printf("pinched hemisphere: largest error against Sze at A %.2f %%, at B %.2f %%; at P_max A %.4f, B %.4f\n",
+              100 * worst_a, 100 * worst_b, ua[20], -ub[20]);
+  EXPECT_LT(worst_a, 0.02);  // measured 1.3 % (the 1 % not reached on this mesh, docs/fem.md)
+  EXPECT_LT(worst_b, 0.02);  // measured 1.6 %
+  // the two forces are opposite and equal: the supports carry no net force along z
+  const auto j = tearlab::io::read_json_file(out / "summary.json");
+  EXPECT_EQ(j["exit_status"], "ok");
+  EXPECT_LT(static_cast<double>(j["energy"]["balance_error_relative"]), 5e-3);  // measured 1.7e-3
   fs::remove_all(out.parent_path());
 }

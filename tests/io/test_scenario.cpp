@@ -155,6 +155,33 @@ TEST(Scenario, ResolvedTomlReadsBackToTheSameScenario) {
   EXPECT_NE(text.find("# [E]"), std::string::npos);  // units column
 }
 
+// [[shell.support]] and [[shell.load]]: one entry per support and load, each with its group and
+// value, read in file order; the resolved file writes them back.
+TEST(Scenario, ShellSupportAndLoadArraysReadAndReadBack) {
+  const auto a = load_scenario(std::string(TEARLAB_SOURCE_DIR) + "/scenarios/shell_pinched_hemisphere.toml");
+  ASSERT_EQ(a.shell.supports.size(), 3u);
+  ASSERT_EQ(a.shell.loads.size(), 2u);
+  EXPECT_EQ(a.shell.supports[0].kind, "symmetry_y");
+  EXPECT_EQ(a.shell.supports[0].group, "sym_y");
+  EXPECT_EQ(a.shell.supports[2].kind, "fix");
+  EXPECT_EQ(a.shell.supports[2].components, std::vector<std::string>{"z"});
+  EXPECT_EQ(a.shell.loads[0].group, "A");
+  EXPECT_EQ(a.shell.loads[0].value, (std::vector<double>{200.0, 0.0, 0.0}));
+  EXPECT_EQ(a.shell.loads[1].group, "B");
+  EXPECT_EQ(a.shell.loads[1].value, (std::vector<double>{0.0, -200.0, 0.0}));
+  EXPECT_EQ(a.shell.loads[1].name, "shell.load[2]");
+  EXPECT_GT(a.shell.loads[1].line, a.shell.loads[0].line);
+  const auto b = parse_scenario(tearlab::io::resolved_toml(a), a.source_file);
+  ASSERT_EQ(b.shell.loads.size(), 2u);
+  ASSERT_EQ(b.shell.supports.size(), 3u);
+  for (const char* which : {"shell.support", "shell.load"}) {
+    const auto& ea = a.resolved.arrays.at(which);
+    const auto& eb = b.resolved.arrays.at(which);
+    ASSERT_EQ(ea.size(), eb.size()) << which;
+    for (std::size_t i = 0; i < ea.size(); ++i) EXPECT_EQ(ea[i].values, eb[i].values) << which << " " << i;
+  }
+}
+
 TEST(Scenario, DocsAreUpToDate) {
   const fs::path doc = fs::path(TEARLAB_SOURCE_DIR) / "docs" / "scenario.md";
   ASSERT_TRUE(fs::exists(doc)) << "run: tearlab spec --markdown > docs/scenario.md";
