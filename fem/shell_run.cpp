@@ -193,9 +193,15 @@ ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, co
 
   const double F_loads = std::hypot(model.load_vector().norm(), model.moment_force_scale());
   const double F0 = F_loads > 0 ? F_loads : E * h * h;
+  // The force residual has a rounding floor: the unknowns are positions, not displacements, so
+  // each nodal force carries about E h ulp(|X|) of rounding; measured floors are 0.5-4 times
+  // E h eps max|X| sqrt(dofs) (slit annular plate 4.0, pinched hemisphere 0.3). Below 16 times
+  // that Newton only stagnates (it did 2-4 iterations more per load step at the floor).
+  const double X_max = std::max(model.reference_positions().cwiseAbs().maxCoeff(), h);
+  const double floor = E * h * std::numeric_limits<double>::epsilon() * X_max * std::sqrt(double(model.dofs()));
   ShellSolverOptions so;
   so.distributed = true;
-  so.newton.atol = 1e-10 * F0;
+  so.newton.atol = std::max(1e-10 * F0, 16.0 * floor);
   so.newton.rtol = 1e-9;
   so.regularisation = s.fem.regularisation * E * h;
   so.min_increment = 1e-6;
@@ -275,9 +281,11 @@ ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, co
   };
 
   log.info(fmt::format("fem shell problem: {} nodes, {} triangles, {} supports, {} loads, {} thickness points ({}), {} "
-                       "rank(s), {} load steps",
+                       "rank(s), {} load steps, bending {}; Newton |F| tolerance {:.3g} {} (rounding floor estimate "
+                       "{:.3g})",
                        model.nodes(), model.faces(), sup.size(), loads.size(), model.quadrature().z.size(),
-                       s.fem.quadrature, solver.newton().size(), s.shell.steps));
+                       s.fem.quadrature, solver.newton().size(), s.shell.steps, s.fem.bending, so.newton.atol,
+                       detail::u_force(s), floor));
   const std::vector<double> gamma =
       failure_strains(model, s.material.fracture_strain, s.fem.failure_regularisation == "crack_band");
   guard_check();

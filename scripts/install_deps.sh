@@ -13,6 +13,10 @@ PKGS=(
   libgtest-dev libbenchmark-dev
   python3-numpy python3-matplotlib python3-vtk9
   xvfb xauth ffmpeg  # tearlab render: an X server for VTK's OpenGL renderer, MP4 of a frame sequence
+  # the serial OpenBLAS takes the libblas.so.3/liblapack.so.3 alternatives from the reference BLAS
+  # (higher priority): MUMPS' LU in the FEM's Newton steps runs 2.1x faster (docs/fem.md); serial,
+  # so a run is deterministic (one thread, no run-to-run change of the reduction order)
+  libopenblas0-serial
 )
 PKGS+=("$@")
 

@@ -18,6 +18,16 @@
 //     largest distance 0.0050 L (at lambda = 1: tip (-11.959, -0.191, 0.044) for (-12, 0, 0)),
 //     balance error 5.0e-4 of the work (the committed normal re-projected at each step: the moment
 //     is not exactly conservative where the edge leaves its line, docs/fem.md).
+//   * scenarios/shell_cantilever_shear.toml: Sze, Liu & Lo (2004) problem (i), the cantilever under
+//     an end shear force on gmsh's Frontal-Delaunay mesh of the rectangle (element size 0.125),
+//     with the quadratic-patch curvature: W and -U against Sze's table at all 20 levels. Measured:
+//     W -0.26 .. -0.06 %, -U -0.42 .. -0.13 % from 0.10 P on (+1.1 % at 0.05 P, where the table's
+//     0.026 is itself rounded by 1.9 %).
+//   * scenarios/shell_slit_annular_plate.toml: Sze, Liu & Lo (2004) problem (iii), the slit annular
+//     plate lifted by a line force at one edge of the slit, on gmsh's mesh of
+//     scenarios/meshes/slit_annular_plate.geo (element size 0.35, the slit's edges and the probe
+//     points physical groups), with the quadratic-patch curvature: W_A and W_B against Sze's table
+//     at its 11 levels. Measured: W_A -0.85 .. -0.31 %, W_B -0.67 .. -0.36 %.
 //   * scenarios/shell_pinched_hemisphere.toml: Sze, Liu & Lo (2004) problem (iv), the hemisphere
 //     with an 18 degree hole under four alternating forces, quarter model written with the node
 //     groups of the .geo's physical points and one [[shell.load]] entry per load point: both load
@@ -200,5 +210,59 @@ TEST(ShellScenario, PinchedHemisphereQuarterModelFromPhysicalPointsFollowsSze) {
   const auto j = tearlab::io::read_json_file(out / "summary.json");
   EXPECT_EQ(j["exit_status"], "ok");
   EXPECT_LT(static_cast<double>(j["energy"]["balance_error_relative"]), 5e-3);  // measured 1.7e-3
+  fs::remove_all(out.parent_path());
+}
+
+TEST(ShellScenario, CantileverUnderAnEndShearFollowsSzeOnAFrontalDelaunayMesh) {
+  const fs::path out = scratch("cantilever");
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/shell_cantilever_shear.toml";
+  ASSERT_EQ(run("run " + sc + " --out " + out.string(), out.string() + ".err"), 0) << slurp(out.string() + ".err");
+  // Sze, Liu & Lo (2004), table of problem (i): W and -U at P / P_max = 0.05, 0.10, .., 1.00
+  const double W[20] = {0.663, 1.309, 1.922, 2.493, 3.015, 3.488, 3.912, 4.292, 4.631, 4.933,
+                        5.202, 5.444, 5.660, 5.855, 6.031, 6.190, 6.335, 6.467, 6.588, 6.698};
+  const double U[20] = {0.026, 0.103, 0.224, 0.381, 0.563, 0.763, 0.971, 1.184, 1.396, 1.604,
+                        1.807, 2.002, 2.190, 2.370, 2.541, 2.705, 2.861, 3.010, 3.151, 3.286};
+  const tearlab::io::CsvTable h = tearlab::io::read_csv(out / "history.csv");
+  const Eigen::VectorXd lam = h.column("load_factor"), ux = h.column("probe1_ux"), uz = h.column("probe1_uz");
+  ASSERT_EQ(lam.size(), 21);
+  double worst_w = 0, worst_u = 0;
+  for (int k = 0; k < 20; ++k) {
+    worst_w = std::max(worst_w, std::abs(uz[k + 1] / W[k] - 1));
+    // the table's 0.026 at 0.05 P carries a rounding of 1.9 %: compared within that rounding
+    const double rounding = 0.0005 / U[k];
+    worst_u = std::max(worst_u, std::max(0.0, std::abs(-ux[k + 1] / U[k] - 1) - rounding));
+  }
+  std::printf("cantilever: largest error against Sze: W %.2f %%, -U %.2f %% (beyond the table's rounding); "
+              "at P_max W %.4f, -U %.4f\n",
+              100 * worst_w, 100 * worst_u, uz[20], -ux[20]);
+  EXPECT_LT(worst_w, 0.01);  // measured 0.26 %
+  EXPECT_LT(worst_u, 0.01);  // measured 0.42 %
+  fs::remove_all(out.parent_path());
+}
+
+TEST(ShellScenario, SlitAnnularPlateFollowsSzeWithinOnePercent) {
+  const fs::path out = scratch("slit");
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/shell_slit_annular_plate.toml";
+  ASSERT_EQ(run("run " + sc + " --out " + out.string(), out.string() + ".err"), 0) << slurp(out.string() + ".err");
+  // Sze, Liu & Lo (2004), table of problem (iii): W_A (r = 6) and W_B (r = 10) of the loaded edge
+  const double L[11] = {0.025, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
+  const double A[11] = {1.305, 4.277, 6.725, 8.340, 9.529, 10.468, 11.257, 11.970, 12.642, 13.282, 13.891};
+  const double B[11] = {1.789, 5.876, 9.160, 11.213, 12.661, 13.768, 14.674, 15.469, 16.202, 16.886, 17.528};
+  const tearlab::io::CsvTable h = tearlab::io::read_csv(out / "history.csv");
+  const Eigen::VectorXd lam = h.column("load_factor"), wa = h.column("probe1_uz"), wb = h.column("probe2_uz");
+  double worst_a = 0, worst_b = 0;
+  int found = 0;
+  for (int k = 0; k < 11; ++k)
+    for (Eigen::Index r = 0; r < lam.size(); ++r)
+      if (std::abs(lam[r] - L[k]) < 1e-9) {
+        ++found;
+        worst_a = std::max(worst_a, std::abs(wa[r] / A[k] - 1));
+        worst_b = std::max(worst_b, std::abs(wb[r] / B[k] - 1));
+      }
+  ASSERT_EQ(found, 11) << "every tabulated level is a load step";
+  std::printf("slit annular plate: largest error against Sze: W_A %.2f %%, W_B %.2f %%; at q_max %.4f, %.4f\n",
+              100 * worst_a, 100 * worst_b, wa[lam.size() - 1], wb[lam.size() - 1]);
+  EXPECT_LT(worst_a, 0.01);  // measured 0.85 %
+  EXPECT_LT(worst_b, 0.01);  // measured 0.67 %
   fs::remove_all(out.parent_path());
 }
