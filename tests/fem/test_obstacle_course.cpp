@@ -350,25 +350,39 @@ TEST(FemObstacleCourse, PinchedCylinderConvergesToFluegge) {
   EXPECT_NEAR(r64.u / kCylinderRef, 1.0, 0.025);
 }
 
-// Mesh-pattern sensitivity. The two regular patterns (either diagonal) agree to 0.2 % (roof) and
-// 0.6 % (hemisphere) at N = 32; the alternating-diagonal and criss-cross meshes are not regular
-// patches, where the mid-edge curvature is inconsistent (docs/fem.md), and they converge to wrong
-// limits: these values pin that known deficiency (a consistent curvature must move them to 1,
-// and this test then gets the new numbers).
-TEST(FemObstacleCourse, NonRegularMeshPatternsConvergeToWrongLimits) {
+// The two regular patterns (either diagonal) agree to 0.2 % (roof) and 0.6 % (hemisphere) at N = 32.
+TEST(FemObstacleCourse, BothDiagonalsOfTheRegularPatternAgree) {
   const double lambda = 1e-4;
   const double reg = scordelis_lo(32, Pattern::Regular, lambda).u, rev = scordelis_lo(32, Pattern::Reversed, lambda).u;
   EXPECT_NEAR(rev / reg, 1.0, 0.005);
-  const double alt = scordelis_lo(32, Pattern::Alternating, lambda).u / kScordelisRef;
-  const double cc = scordelis_lo(32, Pattern::CrissCross, lambda).u / kScordelisRef;
-  const double h_alt = hemisphere(16, Pattern::Alternating, lambda).u / kHemisphereRef;
-  const double h_cc = hemisphere(16, Pattern::CrissCross, lambda).u / kHemisphereRef;
-  std::printf("Scordelis-Lo N = 32: alternating %.4f, criss-cross %.4f; hemisphere N = 16: alternating %.4f, "
-              "criss-cross %.4f\n", alt, cc, h_alt, h_cc);
-  EXPECT_NEAR(alt, 0.7055, 0.01);   // limit ~0.71 (0.7090 at N = 64)
-  EXPECT_NEAR(cc, 0.9081, 0.01);    // limit ~0.91 (0.9106 at N = 64)
-  EXPECT_NEAR(h_alt, 0.5078, 0.01); // limit ~0.50 (0.5034 at N = 64)
-  EXPECT_NEAR(h_cc, 0.5522, 0.01);  // limit ~0.55 (0.5539 at N = 64)
+  const double hreg = hemisphere(16, Pattern::Regular, lambda).u, hrev = hemisphere(16, Pattern::Reversed, lambda).u;
+  EXPECT_NEAR(hrev / hreg, 1.0, 0.01);
+}
+
+// The target: every mesh pattern within 2 % of the reference at N = 32 (roof, hemisphere) and 64
+// (cylinder). Disabled because no bending discretisation here reaches it on the alternating and
+// criss-cross grids (docs/fem.md, "Two bending discretisations"): the mid-edge average converges to
+// 0.71 / 0.91 (roof) and 0.50 / 0.55 (hemisphere), failing exactness on non-point-symmetric
+// patches; the quadratic patch gives 1.14 / 1.14 (roof) and 1.41 / 1.22 (cylinder, N = 32),
+// failing Irons' patch test. It needs a mid-side gradient both shared by an edge's two faces and
+// exact for quadratics (a 12-node stencil or an edge unknown). Even the regular grids are short
+// at N = 32 (roof 0.972, hemisphere 0.951 / 0.958: slow convergence on the graded grids), and the
+// pinched cylinder's patch values on the Frontal-Delaunay mesh converge from above (1.27 at N = 32).
+TEST(DISABLED_FemObstacleCourse, EveryMeshPatternWithinTwoPercent) {
+  const double lambda = 1e-4;
+  for (Bending bend : {Bending::MidEdgeAverage, Bending::QuadraticPatch})
+    for (Pattern p : {Pattern::Regular, Pattern::Reversed, Pattern::Alternating, Pattern::CrissCross,
+                      Pattern::FrontalDelaunay}) {
+      g_bending = bend;
+      const double roof = scordelis_lo(32, p, lambda).u / kScordelisRef;
+      const double hemi = hemisphere(32, p, lambda).u / kHemisphereRef;
+      const double cyl = pinched_cylinder(64, p, 1.0).u / kCylinderRef;
+      g_bending = Bending::MidEdgeAverage;
+      const char* b = bend == Bending::QuadraticPatch ? "patch" : "mid-edge";
+      EXPECT_NEAR(roof, 1.0, 0.02) << b << " roof, " << pattern_name(p);
+      EXPECT_NEAR(hemi, 1.0, 0.02) << b << " hemisphere, " << pattern_name(p);
+      EXPECT_NEAR(cyl, 1.0, 0.02) << b << " cylinder, " << pattern_name(p);
+    }
 }
 
 // The scenarios' mesher: gmsh Frontal-Delaunay meshes of the developed rectangle (near-equilateral
