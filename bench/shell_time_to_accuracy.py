@@ -12,7 +12,7 @@ tabulated quantity; the first mesh whose error is at most the target (1 %) gives
 its best error and time.
 
   bench/shell_time_to_accuracy.py [--tearlab build/apps/tearlab] [--target 0.01]
-                                  [--bending quadratic_patch,midedge_average] [--only cantilever,..]
+                                  [--bending shared_gradient,quadratic_patch,midedge_average] [--only cantilever,..]
 
 Reference values (Sze's tables; the hemisphere's displacements at A (pulled) and B (pushed)):
   cantilever:   W and -U at P/P_max = 0.05 .. 1.00;
@@ -152,7 +152,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--tearlab", default=os.path.join(ROOT, "build", "apps", "tearlab"))
     ap.add_argument("--target", type=float, default=0.01)
-    ap.add_argument("--bending", default="quadratic_patch,midedge_average")
+    ap.add_argument("--bending", default="shared_gradient,quadratic_patch,midedge_average")
     ap.add_argument("--only", default=",".join(BENCHMARKS))
     a = ap.parse_args()
     if not os.access(a.tearlab, os.X_OK):

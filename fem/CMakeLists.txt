@@ -3,6 +3,7 @@
 add_library(tearlab_fem
   shell_geometry.cpp
   bending_patch.cpp
+  bending_shared_gradient.cpp
   material.cpp
   shell_element.cpp
   shell_model.cpp

@@ -32,16 +32,68 @@ double ShellForm::value(const Eigen::VectorXd& x) const {
     for (int f = b0; f < b1; ++f) {
       u[f - b0] = 0.0;
       if (!m_.alive(f)) continue;
-      u[f - b0] = shell_element(m_.reference(f), m_.params().material, m_.quadrature(), m_.gather(f, x),
-                                m_.edge_bc(f, ctx_.lambda), m_.state(f), EvalLevel::Value)
-                      .U;
+      u[f - b0] = m_.face_value(f, x, ctx_.lambda, m_.params().material).U;
     }
     for (int f = b0; f < b1; ++f) sum += u[f - b0];
   }
   return sum;
 }
 
+// The shared-gradient faces (12-node stencils, fem/bending_shared_gradient.hpp): the same
+// block-parallel evaluation and ordered summation as the 6-node faces below.
+void ShellForm::add_wide_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const {
+  const auto [lo, hi] = part_.range(m_.faces());
+  std::vector<WideVector, Eigen::aligned_allocator<WideVector>> ge(kBlock);
+  for (int b0 = lo; b0 < hi; b0 += kBlock) {
+    const int b1 = std::min(hi, b0 + kBlock);
+#pragma omp parallel for schedule(static)
+    for (int f = b0; f < b1; ++f) {
+      ge[f - b0].setZero();
+      if (!m_.alive(f)) continue;
+      ge[f - b0] = wide_shell_element(m_.reference(f), m_.wide_weights(f), m_.params().material, m_.quadrature(),
+                                      m_.gather_wide(f, x), m_.edge_bc(f, ctx_.lambda), m_.state(f),
+                                      EvalLevel::Gradient)
+                       .grad;
+    }
+    for (int f = b0; f < b1; ++f) {
+      if (!m_.alive(f)) continue;
+      const auto& s = m_.wide_nodes(f);
+      for (int k = 0; k < kWideNodes; ++k)
+        if (s[k] >= 0) g.segment<3>(3 * s[k]) += ge[f - b0].segment<3>(3 * k);
+    }
+  }
+}
+
+void ShellForm::add_wide_hessian(const Eigen::VectorXd& x, HessianSink& sink) const {
+  const auto [lo, hi] = part_.range(m_.faces());
+  std::vector<WideMatrix, Eigen::aligned_allocator<WideMatrix>> he(kBlock);
+  for (int b0 = lo; b0 < hi; b0 += kBlock) {
+    const int b1 = std::min(hi, b0 + kBlock);
+#pragma omp parallel for schedule(static)
+    for (int f = b0; f < b1; ++f) {
+      if (!m_.alive(f)) continue;
+      he[f - b0] = wide_shell_element(m_.reference(f), m_.wide_weights(f), m_.params().material, m_.quadrature(),
+                                      m_.gather_wide(f, x), m_.edge_bc(f, ctx_.lambda), m_.state(f),
+                                      EvalLevel::Hessian)
+                       .hess;
+      if (psd_) {
+        const Eigen::SelfAdjointEigenSolver<WideMatrix> es(he[f - b0]);
+        he[f - b0] = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+      }
+    }
+    for (int f = b0; f < b1; ++f) {
+      if (!m_.alive(f)) continue;
+      const auto& s = m_.wide_nodes(f);
+      std::array<int, kWideDofs> d{};
+      for (int k = 0; k < kWideNodes; ++k)
+        for (int c = 0; c < 3; ++c) d[3 * k + c] = s[k] >= 0 ? 3 * s[k] + c : -1;
+      sink.add(d.data(), kWideDofs, he[f - b0].data());
+    }
+  }
+}
+
 void ShellForm::add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const {
+  if (m_.wide()) return add_wide_gradient(x, g);
   const auto [lo, hi] = part_.range(m_.faces());
   std::vector<StencilVector, Eigen::aligned_allocator<StencilVector>> ge(kBlock);
   for (int b0 = lo; b0 < hi; b0 += kBlock) {
@@ -64,6 +116,7 @@ void ShellForm::add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const
 }
 
 void ShellForm::add_hessian(const Eigen::VectorXd& x, HessianSink& sink) const {
+  if (m_.wide()) return add_wide_hessian(x, sink);
   const auto [lo, hi] = part_.range(m_.faces());
   std::vector<StencilMatrix, Eigen::aligned_allocator<StencilMatrix>> he(kBlock);
   for (int b0 = lo; b0 < hi; b0 += kBlock) {
@@ -231,7 +284,14 @@ std::vector<std::vector<int>> node_adjacency(const ShellModel& model) {
   std::vector<std::vector<int>> adj(static_cast<std::size_t>(model.nodes()));
   for (int v = 0; v < model.nodes(); ++v) adj[v].push_back(v);
   for (int f = 0; f < model.faces(); ++f) {
-    const std::array<int, 6> s = model.stencil_nodes(f);
+    std::vector<int> s;
+    if (model.wide()) {
+      const auto& w = model.wide_nodes(f);
+      s.assign(w.begin(), w.end());
+    } else {
+      const std::array<int, 6> n = model.stencil_nodes(f);
+      s.assign(n.begin(), n.end());
+    }
     for (int a : s)
       if (a >= 0)
         for (int b : s)

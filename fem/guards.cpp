@@ -54,9 +54,7 @@ std::optional<FemBlowUp> FemGuard::check(const ShellModel& m, const ShellSolver&
   int f_max = -1;
   for (int f = 0; f < m.faces(); ++f) {
     if (!m.alive(f)) continue;
-    const double ef = shell_element(m.reference(f), elastic, m.quadrature(), m.gather(f, x),
-                                    m.edge_bc(f, solver.lambda()), m.state(f), EvalLevel::Value)
-                          .elastic;
+    const double ef = m.face_value(f, x, solver.lambda(), elastic).elastic;
     U += ef;
     if (!(ef <= e_max)) {  // NaN-safe: a NaN face is the location
       e_max = ef;

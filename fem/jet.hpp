@@ -19,7 +19,8 @@
 //   normalise: n = s/|s|, P = (I - n n^T)/|s|, J_n = P J_s,
 //              H_n[i] = sum_j P_ij H_s[j] + J_s^T T_i J_s with
 //              T_i[j][k] = d2 n_i/ds_j ds_k = -(d_ij n_k + d_ik n_j + d_jk n_i - 3 n_i n_j n_k)/|s|^2
-//   product:   w = s u, J_w = u g^T + s J_u,
+//   products:  (a b)' = b a' + a b', (a b)'' = b a'' + a b'' + a' b'^T + b' a'^T (two scalars);
+//              w = s u, J_w = u g^T + s J_u,
 //              H_w[i] = u_i H_s + s H_u[i] + g J_u[i]^T + J_u[i] g^T  (J_u[i]: row i as a column)
 //   atan2:     f = atan2(p, q), r2 = p^2 + q^2: f_p = q/r2, f_q = -p/r2,
 //              f_pp = -2pq/r2^2 = -f_qq, f_pq = (p^2 - q^2)/r2^2;
@@ -220,6 +221,19 @@ VecJet<N, O> operator*(const ScalarJet<N, O>& s, const VecJet<N, O>& u) {
       r.H[i] = u.v[i] * s.H + m + m.transpose();
       if (!u.linear) r.H[i] += s.v * u.H[i];
     }
+  return r;
+}
+
+/// The product a b of two scalar jets: (ab)' = b a' + a b', (ab)'' = b a'' + a b'' + a' b'^T + b' a'^T.
+template <int N, int O>
+ScalarJet<N, O> operator*(const ScalarJet<N, O>& a, const ScalarJet<N, O>& b) {
+  ScalarJet<N, O> r{JetNoInit{}};
+  r.v = a.v * b.v;
+  r.g = b.v * a.g + a.v * b.g;
+  if constexpr (O == 2) {
+    const Eigen::Matrix<double, N, N> m = a.g * b.g.transpose();
+    r.H = b.v * a.H + a.v * b.H + m + m.transpose();
+  }
   return r;
 }
 

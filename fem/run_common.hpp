@@ -38,7 +38,12 @@ inline ShellParams shell_params(const io::Scenario& s) {
   par.thickness = s.sheet.thickness;
   par.rule = quadrature_rule(s.fem.quadrature);
   par.points = static_cast<int>(s.fem.layers);
-  par.bending = s.fem.bending == "quadratic_patch" ? Bending::QuadraticPatch : Bending::MidEdgeAverage;
+  // auto: consistent and patch-test passing for shell problems; the cheaper mid-edge average for
+  // tearing runs (docs/fem.md, "Two bending discretisations")
+  const std::string b = s.fem.bending == "auto" ? (s.shell.enabled ? "shared_gradient" : "midedge_average") : s.fem.bending;
+  par.bending = b == "quadratic_patch"   ? Bending::QuadraticPatch
+                : b == "shared_gradient" ? Bending::SharedGradient
+                                         : Bending::MidEdgeAverage;
   return par;
 }
 

@@ -5,6 +5,8 @@
 
 #include <Eigen/LU>
 
+#include "fem/element_chain_rule.hpp"
+
 namespace tearlab::fem {
 
 namespace {
@@ -12,6 +14,13 @@ namespace {
 FundamentalForms forms_of(const FaceReference& ref, const StencilPositions& x, const std::array<EdgeBC, 3>& bc) {
   return ref.bending == Bending::QuadraticPatch ? patch_forms(x, bc, ref.W) : fundamental_forms(x, bc);
 }
+
+}  // namespace
+
+namespace {
+
+// Area, normal, size and the covariant-to-Cartesian map T of the reference face (X0, X1, X2).
+void face_frame(const Eigen::Vector3d& X0, const Eigen::Vector3d& X1, const Eigen::Vector3d& X2, FaceReference& r);
 
 }  // namespace
 
@@ -26,7 +35,50 @@ FaceReference make_face_reference(const StencilPositions& X, const std::array<Ed
   const FundamentalForms f = forms_of(r, X, bc);
   r.abar = f.a;
   r.bbar = f.b;
+  face_frame(X[0], X[1], X[2], r);
+  return r;
+}
+
+FaceReference make_wide_face_reference(const WidePositions& X, const std::array<EdgeBC, 3>& bc, const WideWeights& W) {
   const Eigen::Vector3d e1 = X[1] - X[0], e2 = X[2] - X[0];
+  if (!(e1.cross(e2).norm() > 1e-10 * (e1.squaredNorm() + e2.squaredNorm())))
+    throw std::invalid_argument("shell element: degenerate reference face");
+  FaceReference r;
+  r.bending = Bending::SharedGradient;
+  const FundamentalForms f = shared_gradient_forms(X, bc, W);
+  r.abar = f.a;
+  r.bbar = f.b;
+  face_frame(X[0], X[1], X[2], r);
+  return r;
+}
+
+WideElementResult wide_shell_element(const FaceReference& ref, const WideWeights& W, const J2Material& m,
+                                     const ThicknessQuadrature& q, const WidePositions& x,
+                                     const std::array<EdgeBC, 3>& bc, const std::vector<PointState>& states,
+                                     EvalLevel level, bool need_states) {
+  WideElementResult r;
+  if (level == EvalLevel::Value) {
+    const FundamentalForms f = shared_gradient_forms(x, bc, W);
+    r.eps_m = ref.T * (0.5 * (f.a - ref.abar));
+    r.kappa = ref.T * (f.b - ref.bbar);
+    const SectionResponse s = section_response(m, q, r.eps_m, r.kappa, states, false, need_states);
+    r.U = ref.area * s.W;
+    r.elastic = ref.area * s.elastic;
+    r.dissipation = ref.area * s.dissipation;
+    if (need_states) r.updated = s.updated;
+    return r;
+  }
+  if (level == EvalLevel::Gradient)
+    detail::chain_rule<1, kWideDofs>(ref, m, q, shared_gradient_forms_jet<1>(x, bc, W), states, need_states, r);
+  else
+    detail::chain_rule<2, kWideDofs>(ref, m, q, shared_gradient_forms_jet<2>(x, bc, W), states, need_states, r);
+  return r;
+}
+
+namespace {
+
+void face_frame(const Eigen::Vector3d& X0, const Eigen::Vector3d& X1, const Eigen::Vector3d& X2, FaceReference& r) {
+  const Eigen::Vector3d e1 = X1 - X0, e2 = X2 - X0;
   const Eigen::Vector3d m = e1.cross(e2);
   r.area = 0.5 * m.norm();
   r.normal = m.normalized();
@@ -46,8 +98,9 @@ FaceReference make_face_reference(const StencilPositions& X, const std::array<Ed
     const Eigen::Matrix2d Ec = Gi.transpose() * basis[c] * Gi;
     r.T.col(c) = Eigen::Vector3d(Ec(0, 0), Ec(1, 1), 2.0 * Ec(0, 1));
   }
-  return r;
 }
+
+}  // namespace
 
 std::pair<Voigt, Voigt> face_strains(const FaceReference& ref, const StencilPositions& x,
                                      const std::array<EdgeBC, 3>& bc) {
@@ -70,34 +123,7 @@ void element_derivatives(const FaceReference& ref, const J2Material& m, const Th
     else
       return fundamental_forms_gradient(x, bc);
   }();
-  const Eigen::Vector3d a(f.a[0].v, f.a[1].v, f.a[2].v), b(f.b[0].v, f.b[1].v, f.b[2].v);
-  r.eps_m = ref.T * (0.5 * (a - ref.abar));
-  r.kappa = ref.T * (b - ref.bbar);
-  const SectionResponse s = section_response(m, q, r.eps_m, r.kappa, states, Order == 2, need_states);
-  r.U = ref.area * s.W;
-  r.elastic = ref.area * s.elastic;
-  r.dissipation = ref.area * s.dissipation;
-  if (need_states) r.updated = s.updated;
-  // d(eps_m, kappa)/dq = blockdiag(T/2, T)
-  Eigen::Matrix<double, 6, 6> D = Eigen::Matrix<double, 6, 6>::Zero();
-  D.block<3, 3>(0, 0) = 0.5 * ref.T;
-  D.block<3, 3>(3, 3) = ref.T;
-  const Eigen::Matrix<double, 6, 1> dUdq = ref.area * (D.transpose() * s.grad);
-  Eigen::Matrix<double, 6, kStencilDofs> Jq;
-  for (int k = 0; k < 3; ++k) {
-    Jq.row(k) = f.a[k].g.transpose();
-    Jq.row(3 + k) = f.b[k].g.transpose();
-  }
-  r.grad = Jq.transpose() * dUdq;
-  if constexpr (Order == 2) {
-    const Eigen::Matrix<double, 6, 6> Hq = ref.area * (D.transpose() * s.tangent * D);
-    r.hess = Jq.transpose() * Hq * Jq;
-    for (int k = 0; k < 3; ++k) {
-      r.hess += dUdq[k] * f.a[k].H;
-      r.hess += dUdq[3 + k] * f.b[k].H;
-    }
-    r.hess = 0.5 * (r.hess + r.hess.transpose()).eval();
-  }
+  detail::chain_rule<Order, kStencilDofs>(ref, m, q, f, states, need_states, r);
 }
 
 }  // namespace

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "fem/bending_patch.hpp"
+#include "fem/bending_shared_gradient.hpp"
 #include "fem/material.hpp"
 #include "fem/shell_geometry.hpp"
 
@@ -58,6 +59,25 @@ struct ElementResult {
 ElementResult shell_element(const FaceReference& ref, const J2Material& m, const ThicknessQuadrature& q,
                             const StencilPositions& x, const std::array<EdgeBC, 3>& bc,
                             const std::vector<PointState>& states, EvalLevel level, bool need_states = false);
+
+/// Reference data of a shared-gradient face (fem/bending_shared_gradient.hpp) from its 12 wide
+/// stencil positions and weights. Throws std::invalid_argument for a degenerate face.
+FaceReference make_wide_face_reference(const WidePositions& X, const std::array<EdgeBC, 3>& bc, const WideWeights& W);
+
+/// ElementResult over the 36 DOFs of a shared-gradient face.
+struct WideElementResult {
+  double U = 0.0, elastic = 0.0, dissipation = 0.0;
+  WideVector grad = WideVector::Zero();
+  WideMatrix hess = WideMatrix::Zero();
+  Voigt eps_m = Voigt::Zero(), kappa = Voigt::Zero();
+  std::vector<PointState> updated;
+};
+
+/// Energy of a shared-gradient face at its wide stencil positions x (same slots as the reference).
+WideElementResult wide_shell_element(const FaceReference& ref, const WideWeights& W, const J2Material& m,
+                                     const ThicknessQuadrature& q, const WidePositions& x,
+                                     const std::array<EdgeBC, 3>& bc, const std::vector<PointState>& states,
+                                     EvalLevel level, bool need_states = false);
 
 /// Cartesian membrane strain and curvature change (no derivatives).
 std::pair<Voigt, Voigt> face_strains(const FaceReference& ref, const StencilPositions& x,

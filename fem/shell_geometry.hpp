@@ -47,7 +47,9 @@ using StencilMatrix = Eigen::Matrix<double, kStencilDofs, kStencilDofs>;
 /// edge; exact on point-symmetric patches only) or QuadraticPatch (fem/bending_patch.hpp: the
 /// second derivatives of the quadratic interpolant over the six stencil nodes; consistent on any
 /// mesh). docs/fem.md compares the two.
-enum class Bending : std::uint8_t { MidEdgeAverage = 0, QuadraticPatch = 1 };
+/// SharedGradient (fem/bending_shared_gradient.hpp): the mid-side gradients of a least-squares
+/// quadratic per edge, shared by its two faces, on a 12-node stencil.
+enum class Bending : std::uint8_t { MidEdgeAverage = 0, QuadraticPatch = 1, SharedGradient = 2 };
 
 enum class EdgeRule : std::uint8_t { Interior = 0, Free = 1, Clamped = 2, Symmetry = 3 };
 
@@ -63,9 +65,9 @@ struct EdgeBC {
 using StencilPositions = std::array<Eigen::Vector3d, 6>;
 
 /// a and b (Voigt 11, 12, 22) with exact gradients (Order 1) and Hessians (Order 2) over the 18 DOFs.
-template <int Order>
+template <int Order, int N = kStencilDofs>
 struct FundamentalFormsJetOf {
-  std::array<ScalarJet<kStencilDofs, Order>, 3> a, b;
+  std::array<ScalarJet<N, Order>, 3> a, b;
 };
 using FundamentalFormsJet = FundamentalFormsJetOf<2>;
 using FundamentalFormsGradient = FundamentalFormsJetOf<1>;

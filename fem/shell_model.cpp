@@ -40,6 +40,10 @@ ShellModel::ShellModel(ShellMesh mesh, ShellParams params, std::vector<Support> 
   frozen_ = reference_positions();
   classify_edges();
   ref_.resize(static_cast<std::size_t>(faces()));
+  if (wide()) {
+    wide_nodes_.assign(static_cast<std::size_t>(faces()), {});
+    wide_W_.assign(static_cast<std::size_t>(faces()), WideWeights::Zero());
+  }
   for (int f = 0; f < faces(); ++f) rebuild_reference(f);
   state_.assign(static_cast<std::size_t>(faces()), std::vector<PointState>(quad_.z.size()));
 
@@ -269,7 +273,121 @@ void ShellModel::classify_edges() {
 
 void ShellModel::rebuild_reference(int f) {
   const Eigen::VectorXd X = reference_positions();
+  if (wide()) {
+    build_wide_stencil(f);
+    ref_[f] = make_wide_face_reference(gather_wide(f, X), bc_ref_[f], wide_W_[static_cast<std::size_t>(f)]);
+    return;
+  }
   ref_[f] = make_face_reference(gather(f, X), bc_ref_[f], params_.bending);
+}
+
+// The shared-gradient stencil of face f (fem/bending_shared_gradient.hpp): for each interior edge,
+// the least-squares gradient at its midpoint over the edge's point set (sorted by node index, in the
+// edge's canonical frame, so that both faces of the edge compute the same one), mapped to the face's
+// edge vectors and weighted into W.
+void ShellModel::build_wide_stencil(int f) {
+  auto& slots = wide_nodes_[static_cast<std::size_t>(f)];
+  WideWeights& W = wide_W_[static_cast<std::size_t>(f)];
+  const auto& t = mesh_.tris[static_cast<std::size_t>(f)];
+  slots.fill(-1);
+  W.setZero();
+  for (int k = 0; k < 3; ++k) slots[static_cast<std::size_t>(k)] = t[static_cast<std::size_t>(k)];
+  auto slot_of = [&](int node) {
+    for (int k = 0; k < kWideNodes; ++k) {
+      if (slots[static_cast<std::size_t>(k)] == node) return k;
+      if (slots[static_cast<std::size_t>(k)] < 0) {
+        slots[static_cast<std::size_t>(k)] = node;
+        return k;
+      }
+    }
+    throw std::logic_error("shell: a shared-gradient stencil needs more than 12 nodes");
+  };
+  auto X = [&](int v) -> Eigen::Vector3d { return mesh_.X.col(v); };
+  auto normal = [&](int g) {
+    const auto& u = mesh_.tris[static_cast<std::size_t>(g)];
+    return Eigen::Vector3d((X(u[1]) - X(u[0])).cross(X(u[2]) - X(u[0])).normalized());
+  };
+  const Eigen::Vector3d E[2] = {X(t[1]) - X(t[0]), X(t[2]) - X(t[0])};
+  for (int i = 0; i < 3; ++i) {
+    if (bc_ref_[static_cast<std::size_t>(f)][static_cast<std::size_t>(i)].rule != EdgeRule::Interior) continue;
+    const int g = topo_[static_cast<std::size_t>(f)].nb[static_cast<std::size_t>(i)];
+    const int A = t[static_cast<std::size_t>((i + 1) % 3)], B = t[static_cast<std::size_t>((i + 2) % 3)];
+    std::vector<int> S = {A, B, t[static_cast<std::size_t>(i)], topo_[static_cast<std::size_t>(f)].opp[static_cast<std::size_t>(i)]};
+    for (int side : {f, g})
+      for (int k = 0; k < 3; ++k) {
+        const FaceTopology& tp = topo_[static_cast<std::size_t>(side)];
+        const int other = tp.nb[static_cast<std::size_t>(k)];
+        if (other < 0 || other == f || other == g) continue;
+        S.push_back(tp.opp[static_cast<std::size_t>(k)]);
+      }
+    std::sort(S.begin(), S.end());
+    S.erase(std::unique(S.begin(), S.end()), S.end());
+    const int lo = std::min(A, B), hi = std::max(A, B);
+    const Eigen::Vector3d tau = (X(hi) - X(lo)).normalized();
+    const Eigen::Vector3d nu = (normal(f) + normal(g)).normalized();
+    const Eigen::Vector3d mu = nu.cross(tau).normalized();
+    const Eigen::Vector3d M = 0.5 * (X(A) + X(B));
+    std::vector<Eigen::Vector3d> P;
+    for (int v : S) P.push_back(X(v));
+    std::vector<double> wt, wm;
+    edge_gradient_weights(P, M, tau, mu, (X(B) - X(A)).norm(), wt, wm);
+    for (std::size_t j = 0; j < S.size(); ++j) {
+      const int k = slot_of(S[j]);
+      for (int a = 0; a < 2; ++a) {
+        const double c = wt[j] * E[a].dot(tau) + wm[j] * E[a].dot(mu);
+        for (int r = 0; r < 3; ++r) W(r, k) += shared_gradient_coefficient(r, i, a) * c;
+      }
+    }
+  }
+  // A free edge belongs to this face alone: its mid-side gradient is the least-squares quadratic's
+  // over the nodes the face reads already (consistent at the boundary too; the zero-moment
+  // condition then holds weakly). Where that fit is not possible (fewer than six nodes, or badly
+  // conditioned), the edge adds nothing (the face's own gradient).
+  std::vector<int> S;
+  for (int v : slots)
+    if (v >= 0) S.push_back(v);
+  std::sort(S.begin(), S.end());
+  for (int i = 0; i < 3; ++i) {
+    if (bc_ref_[static_cast<std::size_t>(f)][static_cast<std::size_t>(i)].rule != EdgeRule::Free) continue;
+    const int A = t[static_cast<std::size_t>((i + 1) % 3)], B = t[static_cast<std::size_t>((i + 2) % 3)];
+    const Eigen::Vector3d tau = (X(B) - X(A)).normalized();
+    const Eigen::Vector3d mu = normal(f).cross(tau).normalized();
+    std::vector<Eigen::Vector3d> P;
+    for (int v : S) P.push_back(X(v));
+    std::vector<double> wt, wm;
+    if (!edge_gradient_weights(P, 0.5 * (X(A) + X(B)), tau, mu, (X(B) - X(A)).norm(), wt, wm)) continue;
+    for (std::size_t j = 0; j < S.size(); ++j) {
+      const int k = slot_of(S[j]);
+      for (int a = 0; a < 2; ++a) {
+        const double c = wt[j] * E[a].dot(tau) + wm[j] * E[a].dot(mu);
+        for (int r = 0; r < 3; ++r) W(r, k) += shared_gradient_coefficient(r, i, a) * c;
+      }
+    }
+  }
+}
+
+WidePositions ShellModel::gather_wide(int f, const Eigen::VectorXd& x) const {
+  const auto& s = wide_nodes_[static_cast<std::size_t>(f)];
+  WidePositions p;
+  for (int k = 0; k < kWideNodes; ++k)
+    p[static_cast<std::size_t>(k)] = x.segment<3>(3 * (s[static_cast<std::size_t>(k)] >= 0 ? s[static_cast<std::size_t>(k)] : s[0]));
+  return p;
+}
+
+FaceValue ShellModel::face_value(int f, const Eigen::VectorXd& x, double lambda, const J2Material& material,
+                                 bool need_states) const {
+  FaceValue v;
+  if (wide()) {
+    WideElementResult r = wide_shell_element(ref_[static_cast<std::size_t>(f)], wide_W_[static_cast<std::size_t>(f)],
+                                             material, quad_, gather_wide(f, x), edge_bc(f, lambda),
+                                             state_[static_cast<std::size_t>(f)], EvalLevel::Value, need_states);
+    v = {r.U, r.elastic, r.dissipation, r.eps_m, r.kappa, std::move(r.updated)};
+  } else {
+    ElementResult r = shell_element(ref_[static_cast<std::size_t>(f)], material, quad_, gather(f, x), edge_bc(f, lambda),
+                                    state_[static_cast<std::size_t>(f)], EvalLevel::Value, need_states);
+    v = {r.U, r.elastic, r.dissipation, r.eps_m, r.kappa, std::move(r.updated)};
+  }
+  return v;
 }
 
 int ShellModel::alive_faces() const {
@@ -324,6 +442,7 @@ Eigen::VectorXd ShellModel::reference_positions() const {
 bool ShellModel::delete_face(int f, const Eigen::VectorXd& x) {
   if (!alive_[f]) return false;
   alive_[f] = 0;
+  const std::array<int, 3> former_nb = topo_[f].nb;
   for (int i = 0; i < 3; ++i) {
     const int g = topo_[f].nb[i];
     if (g < 0) continue;
@@ -334,9 +453,25 @@ bool ShellModel::delete_face(int f, const Eigen::VectorXd& x) {
         bc_ref_[g][j].rule = EdgeRule::Free;
         rotation_support_[g][j] = -1;
       }
-    rebuild_reference(g);
+    if (!wide()) rebuild_reference(g);
     topo_[f].nb[i] = -1;
     topo_[f].opp[i] = -1;
+  }
+  if (wide()) {
+    // the shared gradients of the edges of f's neighbours read f's nodes: rebuild every alive face
+    // within two face steps of f (its neighbours and theirs)
+    std::vector<int> near;
+    for (int k = 0; k < 3; ++k) {
+      const int g = former_nb[static_cast<std::size_t>(k)];
+      if (g < 0) continue;
+      near.push_back(g);
+      for (int h : topo_[static_cast<std::size_t>(g)].nb)
+        if (h >= 0) near.push_back(h);
+    }
+    std::sort(near.begin(), near.end());
+    near.erase(std::unique(near.begin(), near.end()), near.end());
+    for (int g : near)
+      if (alive_[static_cast<std::size_t>(g)]) rebuild_reference(g);
   }
   for (int v : mesh_.tris[f]) {
     if (--node_faces_[v] == 0) {

@@ -86,6 +86,13 @@ struct ShellParams {
   Bending bending = Bending::MidEdgeAverage;
 };
 
+/// A face's energy without derivatives (any bending discretisation; ShellModel::face_value).
+struct FaceValue {
+  double U = 0.0, elastic = 0.0, dissipation = 0.0;
+  Voigt eps_m = Voigt::Zero(), kappa = Voigt::Zero();
+  std::vector<PointState> updated;  ///< with need_states
+};
+
 /// Per-face topology: across edge i (opposite local node i) lies face nb[i] (-1: none) whose
 /// third node is opp[i].
 struct FaceTopology {
@@ -129,6 +136,17 @@ class ShellModel {
     const auto& r = rotation_support_[static_cast<std::size_t>(f)];
     return r[0] >= 0 || r[1] >= 0 || r[2] >= 0;
   }
+  /// Whether the faces read the 12-node shared-gradient stencil (Bending::SharedGradient) instead
+  /// of the 6-node one.
+  bool wide() const { return params_.bending == Bending::SharedGradient; }
+  /// Shared-gradient faces: the 12 stencil slots (-1 unused), their positions and the weights.
+  const std::array<int, kWideNodes>& wide_nodes(int f) const { return wide_nodes_[static_cast<std::size_t>(f)]; }
+  WidePositions gather_wide(int f, const Eigen::VectorXd& x) const;
+  const WideWeights& wide_weights(int f) const { return wide_W_[static_cast<std::size_t>(f)]; }
+  /// Energy, strains and (need_states) updated point states of face f at x and load factor lambda,
+  /// with `material` (the model's or, e.g., an elastic copy), whatever the stencil.
+  FaceValue face_value(int f, const Eigen::VectorXd& x, double lambda, const J2Material& material,
+                       bool need_states = false) const;
   /// Global node index of the 6 stencil slots (-1 for unused q slots).
   std::array<int, 6> stencil_nodes(int f) const;
   /// Stencil positions gathered from x (unused slots: copies of v0).
@@ -192,6 +210,7 @@ class ShellModel {
   void build_topology();
   void classify_edges();
   void rebuild_reference(int f);
+  void build_wide_stencil(int f);
   std::vector<int> group_nodes(const std::string& g) const;
   /// Boundary edges (face f, edge i opposite its node i) with both nodes in group g, face order.
   std::vector<std::pair<int, int>> group_boundary_edges(const std::string& g) const;
@@ -205,6 +224,8 @@ class ShellModel {
   std::vector<std::array<EdgeBC, 3>> bc_ref_;           // edge rules at lambda = 0
   std::vector<std::array<int, 3>> rotation_support_;    // per edge: index of its Rotation support, -1
   std::vector<FaceReference> ref_;
+  std::vector<std::array<int, kWideNodes>> wide_nodes_;  // shared-gradient stencils (wide() only)
+  std::vector<WideWeights> wide_W_;
   std::vector<std::vector<PointState>> state_;
   std::vector<char> alive_, orphan_;
   std::vector<int> node_faces_;  // alive faces per node

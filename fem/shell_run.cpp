@@ -284,7 +284,11 @@ ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, co
                        "rank(s), {} load steps, bending {}; Newton |F| tolerance {:.3g} {} (rounding floor estimate "
                        "{:.3g})",
                        model.nodes(), model.faces(), sup.size(), loads.size(), model.quadrature().z.size(),
-                       s.fem.quadrature, solver.newton().size(), s.shell.steps, s.fem.bending, so.newton.atol,
+                       s.fem.quadrature, solver.newton().size(), s.shell.steps,
+                       model.params().bending == Bending::SharedGradient   ? "shared_gradient"
+                       : model.params().bending == Bending::QuadraticPatch ? "quadratic_patch"
+                                                                           : "midedge_average",
+                       so.newton.atol,
                        detail::u_force(s), floor));
   const std::vector<double> gamma =
       failure_strains(model, s.material.fracture_strain, s.fem.failure_regularisation == "crack_band");

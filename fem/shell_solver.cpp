@@ -72,9 +72,7 @@ double ShellSolver::shell_elastic(const Eigen::VectorXd& x) const {
   double s = 0;
   for (int f = 0; f < model_.faces(); ++f)
     if (model_.alive(f))
-      s += shell_element(model_.reference(f), model_.params().material, model_.quadrature(), model_.gather(f, x),
-                         model_.edge_bc(f, lambda_), model_.state(f), EvalLevel::Value)
-               .elastic;
+      s += model_.face_value(f, x, lambda_, model_.params().material).elastic;
   return s;
 }
 
@@ -85,10 +83,7 @@ double ShellSolver::contact_energy(const Eigen::VectorXd& x) const {
 }
 
 double ShellSolver::face_elastic(int f) const {
-  const ElementResult r = shell_element(model_.reference(f), model_.params().material, model_.quadrature(),
-                                        model_.gather(f, x_), model_.edge_bc(f, lambda_), model_.state(f),
-                                        EvalLevel::Value);
-  return r.elastic;
+  return model_.face_value(f, x_, lambda_, model_.params().material).elastic;
 }
 
 Eigen::Vector3d ShellSolver::obstacle_force(int k) const {
@@ -111,9 +106,9 @@ void ShellSolver::face_fields(std::vector<Voigt>& eps_m, std::vector<Voigt>& kap
   kappa.assign(static_cast<std::size_t>(model_.faces()), Voigt::Zero());
   for (int f = 0; f < model_.faces(); ++f) {
     if (!model_.alive(f)) continue;
-    const auto [e, k] = face_strains(model_.reference(f), model_.gather(f, x_), model_.edge_bc(f, lambda_));
-    eps_m[f] = e;
-    kappa[f] = k;
+    const FaceValue v = model_.face_value(f, x_, lambda_, model_.params().material);
+    eps_m[f] = v.eps_m;
+    kappa[f] = v.kappa;
   }
 }
 
@@ -296,12 +291,7 @@ double ShellSolver::rotation_power(const Eigen::VectorXd& x, double lambda) cons
   double p = 0;
   for (int f = 0; f < model_.faces(); ++f) {
     if (!model_.alive(f) || !model_.has_rotation_edge(f)) continue;
-    const StencilPositions X = model_.gather(f, x);
-    auto U = [&](double l) {
-      return shell_element(model_.reference(f), model_.params().material, model_.quadrature(), X,
-                           model_.edge_bc(f, l), model_.state(f), EvalLevel::Value)
-          .U;
-    };
+    auto U = [&](double l) { return model_.face_value(f, x, l, model_.params().material).U; };
     p += (U(lambda + d) - U(lambda - d)) / (2 * d);
   }
   return p;
@@ -316,9 +306,7 @@ void ShellSolver::commit(double lambda) {
 #pragma omp parallel for schedule(static)
   for (int f = 0; f < model_.faces(); ++f) {
     if (!model_.alive(f)) continue;
-    ElementResult r = shell_element(model_.reference(f), model_.params().material, model_.quadrature(),
-                                    model_.gather(f, x_), model_.edge_bc(f, lambda), model_.state(f),
-                                    EvalLevel::Value, true);
+    FaceValue r = model_.face_value(f, x_, lambda, model_.params().material, true);
     model_.state(f) = std::move(r.updated);
     diss[f] = r.dissipation;
     el[f] = r.elastic;

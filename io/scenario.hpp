@@ -96,7 +96,7 @@ struct FemSolverParams {
   std::int64_t layers = 5;
   std::string petsc_options;
   std::string quadrature = "simpson", failure_regularisation = "crack_band";
-  std::string bending = "midedge_average";
+  std::string bending = "auto";  ///< auto | shared_gradient | midedge_average | quadratic_patch
   double step = 0.5, min_step = 1e-4, regularisation = 1e-6, contact_scale = 10;
   std::int64_t max_deletion_passes = 30, deletions_per_pass = 8;
   bool dynamic = true;

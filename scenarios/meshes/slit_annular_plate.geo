@@ -3,12 +3,12 @@
 // are the physical curves "clamped" (at angle 0) and "loaded" (at angle 2 pi - 1e-6: a gap of
 // 6e-6..1e-5, so that a probe at the loaded edge finds the loaded edge's node; negligible against
 // the element size). Physical points: A = (6, 0) and B = (10, 0) of the loaded edge (the probes'
-// points). Element size lc (0.35: within 0.85 % of the table with the quadratic patch), gmsh's
+// points). Element size lc (0.5: within 0.74 % of the table with the shared gradient), gmsh's
 // default 2-D algorithm (Frontal-Delaunay).
 Ri = 6.0;
 Ro = 10.0;
 eps = 1e-6;
-lc = 0.35;
+lc = 0.5;
 Point(1) = {0, 0, 0, lc};
 Point(2) = {Ri, 0, 0, lc};  // clamped edge, inner
 Point(3) = {Ro, 0, 0, lc};  // clamped edge, outer

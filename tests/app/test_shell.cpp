@@ -4,8 +4,9 @@
 //   * scenarios/shell_scordelis_lo.toml: the Scordelis–Lo roof (MacNeal & Harder, Finite Elem.
 //     Anal. Des. 1, 3 (1985)), quarter model on gmsh's mesh of the curved panel (element size 1 m,
 //     559 nodes), self weight x 1e-4: the probe's vertical displacement against 0.3024 m x 1e-4.
-//     Measured u / u_ref = 0.9328, 0.9725, 0.9873 at element sizes 2, 1, 0.5 m (from below, as the
-//     obstacle-course tests of tests/fem on mapped meshes);
+//     Measured u / u_ref = 0.9859 with the shared-gradient curvature (the mid-edge average:
+//     0.9328, 0.9725, 0.9873 at element sizes 2, 1, 0.5 m, from below, as the obstacle-course tests
+//     of tests/fem on mapped meshes);
 //   * scenarios/shell_cantilever_rollup.toml: a strip clamped at x = 0 whose end x = L is rotated
 //     by 360 degrees (shell.rotation_groups) rolls up into a closed circle of radius L / 2 pi: the
 //     tip returns to the root (u = (-L, 0, 0)) and the mid-length point reaches the top of the
@@ -20,20 +21,21 @@
 //     is not exactly conservative where the edge leaves its line, docs/fem.md).
 //   * scenarios/shell_cantilever_shear.toml: Sze, Liu & Lo (2004) problem (i), the cantilever under
 //     an end shear force on gmsh's Frontal-Delaunay mesh of the rectangle (element size 0.125),
-//     with the quadratic-patch curvature: W and -U against Sze's table at all 20 levels. Measured:
-//     W -0.26 .. -0.06 %, -U -0.42 .. -0.13 % from 0.10 P on (+1.1 % at 0.05 P, where the table's
-//     0.026 is itself rounded by 1.9 %).
+//     with the shell problems' shared-gradient curvature: W and -U against Sze's table at all 20
+//     levels. Measured: W +0.04 .. +0.11 %, -U +0.14 .. +0.42 % from 0.15 P on (+1.8 % at 0.05 P,
+//     where the table's 0.026 is itself rounded by 1.9 %).
 //   * scenarios/shell_slit_annular_plate.toml: Sze, Liu & Lo (2004) problem (iii), the slit annular
 //     plate lifted by a line force at one edge of the slit, on gmsh's mesh of
-//     scenarios/meshes/slit_annular_plate.geo (element size 0.35, the slit's edges and the probe
-//     points physical groups), with the quadratic-patch curvature: W_A and W_B against Sze's table
-//     at its 11 levels. Measured: W_A -0.85 .. -0.31 %, W_B -0.67 .. -0.36 %.
+//     scenarios/meshes/slit_annular_plate.geo (element size 0.5, the slit's edges and the probe
+//     points physical groups), with the shared-gradient curvature: W_A and W_B against Sze's table
+//     at its 11 levels. Measured: W_A -0.74 .. +0.17 %, W_B -0.58 .. +0.05 %.
 //   * scenarios/shell_pinched_hemisphere.toml: Sze, Liu & Lo (2004) problem (iv), the hemisphere
 //     with an 18 degree hole under four alternating forces, quarter model written with the node
 //     groups of the .geo's physical points and one [[shell.load]] entry per load point: both load
-//     points against Sze's table at all 20 levels. Measured with the quadratic-patch curvature
-//     on the shipped mesh (element size 0.5): A -0.4 .. +1.3 %, B -1.6 .. +0.5 % (the mid-edge
-//     average: A -4.5 .. -0.8 %, B -5.6 .. -2.1 %).
+//     points against Sze's table at all 20 levels. Measured with the shared-gradient curvature
+//     on the shipped mesh (element size 0.5): A +0.5 .. +1.1 %, B -0.7 .. +0.9 % (the quadratic
+//     patch: A -0.4 .. +1.3 %, B -1.6 .. +0.5 %; the mid-edge average: A -4.5 .. -0.8 %, B -5.6 ..
+//     -2.1 %).
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -86,7 +88,9 @@ TEST(ShellScenario, ScordelisLoRoofOnACurvedGeoSurfaceMatchesMacNealHarder) {
   const double ratio = uz / (-0.3024e-4);
   std::printf("Scordelis-Lo roof (scenario, gmsh .geo, %d nodes): u_z = %.5g m, u / u_ref = %.4f\n",
               static_cast<int>(j["nodes"]), uz, ratio);
-  EXPECT_NEAR(ratio, 0.9725, 0.01);  // measured 0.9725 (deterministic mesh); converges from below
+  // measured 0.9859 with the shell problems' shared-gradient curvature (0.9725 with the mid-edge
+  // average; deterministic mesh); converges from below
+  EXPECT_NEAR(ratio, 0.9859, 0.01);
   EXPECT_LT(static_cast<double>(j["energy"]["balance_error_relative"]), 1e-4);  // measured 5.8e-6
   // the free edge moves inwards as well (the roof spreads at the crown and closes at the edge)
   EXPECT_LT(static_cast<double>(j["probes"][0]["displacement"][1]), 0.0);
@@ -204,8 +208,8 @@ TEST(ShellScenario, PinchedHemisphereQuarterModelFromPhysicalPointsFollowsSze) {
   }
   std::printf("pinched hemisphere: largest error against Sze at A %.2f %%, at B %.2f %%; at P_max A %.4f, B %.4f\n",
               100 * worst_a, 100 * worst_b, ua[20], -ub[20]);
-  EXPECT_LT(worst_a, 0.02);  // measured 1.3 % (the 1 % not reached on this mesh, docs/fem.md)
-  EXPECT_LT(worst_b, 0.02);  // measured 1.6 %
+  EXPECT_LT(worst_a, 0.02);  // measured 1.1 % (1 % at every level not reached on this mesh, docs/fem.md)
+  EXPECT_LT(worst_b, 0.02);  // measured 0.9 %
   // the two forces are opposite and equal: the supports carry no net force along z
   const auto j = tearlab::io::read_json_file(out / "summary.json");
   EXPECT_EQ(j["exit_status"], "ok");
@@ -235,7 +239,7 @@ TEST(ShellScenario, CantileverUnderAnEndShearFollowsSzeOnAFrontalDelaunayMesh) {
   std::printf("cantilever: largest error against Sze: W %.2f %%, -U %.2f %% (beyond the table's rounding); "
               "at P_max W %.4f, -U %.4f\n",
               100 * worst_w, 100 * worst_u, uz[20], -ux[20]);
-  EXPECT_LT(worst_w, 0.01);  // measured 0.26 %
+  EXPECT_LT(worst_w, 0.01);  // measured 0.11 %
   EXPECT_LT(worst_u, 0.01);  // measured 0.42 %
   fs::remove_all(out.parent_path());
 }
@@ -262,7 +266,7 @@ TEST(ShellScenario, SlitAnnularPlateFollowsSzeWithinOnePercent) {
   ASSERT_EQ(found, 11) << "every tabulated level is a load step";
   std::printf("slit annular plate: largest error against Sze: W_A %.2f %%, W_B %.2f %%; at q_max %.4f, %.4f\n",
               100 * worst_a, 100 * worst_b, wa[lam.size() - 1], wb[lam.size() - 1]);
-  EXPECT_LT(worst_a, 0.01);  // measured 0.85 %
-  EXPECT_LT(worst_b, 0.01);  // measured 0.67 %
+  EXPECT_LT(worst_a, 0.01);  // measured 0.74 %
+  EXPECT_LT(worst_b, 0.01);  // measured 0.58 %
   fs::remove_all(out.parent_path());
 }

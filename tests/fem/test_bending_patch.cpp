@@ -325,3 +325,180 @@ TEST(DISABLED_FemPatchTest, QuadraticPatchPassesIronsPatchTest) {
   EXPECT_LT(irons_patch_residual(false, Bending::QuadraticPatch), 1e-12);
   EXPECT_LT(irons_patch_residual(true, Bending::QuadraticPatch), 1e-12);
 }
+
+// ---- the shared mid-side gradient (fem/bending_shared_gradient.hpp) ---------------------------
+
+namespace {
+
+WidePositions widen(const StencilPositions& x, unsigned seed) {
+  // slots 0-5 from a stencil, 6-11 further points around it
+  WidePositions w;
+  for (int k = 0; k < 6; ++k) w[static_cast<std::size_t>(k)] = x[static_cast<std::size_t>(k)];
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  for (int k = 6; k < kWideNodes; ++k) w[static_cast<std::size_t>(k)] = Eigen::Vector3d(u(rng), u(rng), 0.1 * u(rng));
+  return w;
+}
+
+WideVector flatten_wide(const WidePositions& x) {
+  WideVector v;
+  for (int k = 0; k < kWideNodes; ++k) v.segment<3>(3 * k) = x[static_cast<std::size_t>(k)];
+  return v;
+}
+WidePositions unflatten_wide(const WideVector& v) {
+  WidePositions x;
+  for (int k = 0; k < kWideNodes; ++k) x[static_cast<std::size_t>(k)] = v.segment<3>(3 * k);
+  return x;
+}
+
+}  // namespace
+
+TEST(FemSharedGradient, JetsMatchFiniteDifferencesForEveryEdgeRule) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  WideWeights W;
+  for (int r = 0; r < 3; ++r)
+    for (int j = 0; j < kWideNodes; ++j) W(r, j) = u(rng);
+  for (EdgeRule rule : {EdgeRule::Interior, EdgeRule::Free, EdgeRule::Clamped, EdgeRule::Symmetry}) {
+    std::array<EdgeBC, 3> bc = all_interior();
+    bc[1].rule = rule;
+    bc[1].vec = rule == EdgeRule::Symmetry ? Eigen::Vector3d(1, 0.3, 0).normalized()
+                                           : Eigen::Vector3d(0.1, -0.2, 1).normalized();
+    const WidePositions x = widen(perturbed(distorted_patch(), 0.15, 7), 3);
+    const auto J = shared_gradient_forms_jet<2>(x, bc, W);
+    const auto G = shared_gradient_forms_jet<1>(x, bc, W);
+    const FundamentalForms F = shared_gradient_forms(x, bc, W);
+    const WideVector x0 = flatten_wide(x);
+    const double h = 1e-6;
+    for (int q = 0; q < 6; ++q) {
+      const auto& j = q < 3 ? J.a[q] : J.b[q - 3];
+      EXPECT_NEAR(j.v, q < 3 ? F.a[q] : F.b[q - 3], 1e-13);
+      const auto& g1 = q < 3 ? G.a[q] : G.b[q - 3];
+      EXPECT_LT((g1.g - j.g).norm(), 1e-13 * (1 + j.g.norm())) << "rule " << int(rule) << " q " << q;
+      for (int d = 0; d < kWideDofs; ++d) {
+        WideVector xp = x0, xm = x0;
+        xp[d] += h;
+        xm[d] -= h;
+        const auto jp = shared_gradient_forms_jet<2>(unflatten_wide(xp), bc, W);
+        const auto jm = shared_gradient_forms_jet<2>(unflatten_wide(xm), bc, W);
+        const auto& a = q < 3 ? jp.a[q] : jp.b[q - 3];
+        const auto& b = q < 3 ? jm.a[q] : jm.b[q - 3];
+        EXPECT_NEAR(j.g[d], (a.v - b.v) / (2 * h), 1e-6 * (1 + j.g.norm())) << "rule " << int(rule) << " q " << q << " d " << d;
+        const WideVector hd = (a.g - b.g) / (2 * h);
+        EXPECT_LT((j.H.col(d) - hd).norm(), 1e-6 * (1 + hd.norm())) << "rule " << int(rule) << " q " << q;
+      }
+    }
+  }
+}
+
+TEST(FemSharedGradient, LeastSquaresGradientIsExactForQuadratics) {
+  // eight points around an edge from (0,0,0) to (1,0,0): the fitted gradient at the midpoint of a
+  // quadratic field is its exact gradient; with four points the linear fit is used
+  const std::vector<Eigen::Vector3d> P = {{0, 0, 0}, {1, 0, 0}, {0.4, 0.8, 0}, {0.6, -0.9, 0},
+                                          {1.3, 0.7, 0}, {-0.5, 0.6, 0}, {1.2, -0.8, 0}, {-0.4, -0.7, 0}};
+  auto q = [](const Eigen::Vector3d& p) { return 0.3 + 0.2 * p.x() - 0.5 * p.y() + 0.7 * p.x() * p.x() - 0.4 * p.x() * p.y() + 0.9 * p.y() * p.y(); };
+  std::vector<double> wt, wm;
+  const Eigen::Vector3d M(0.5, 0, 0), tau = Eigen::Vector3d::UnitX(), mu = Eigen::Vector3d::UnitY();
+  EXPECT_TRUE(edge_gradient_weights(P, M, tau, mu, 1.0, wt, wm));
+  double gt = 0, gm = 0;
+  for (std::size_t j = 0; j < P.size(); ++j) {
+    gt += wt[j] * q(P[j]);
+    gm += wm[j] * q(P[j]);
+  }
+  EXPECT_NEAR(gt, 0.2 + 2 * 0.7 * 0.5, 1e-12);
+  EXPECT_NEAR(gm, -0.5 - 0.4 * 0.5, 1e-12);
+  const std::vector<Eigen::Vector3d> few(P.begin(), P.begin() + 4);
+  EXPECT_FALSE(edge_gradient_weights(few, M, tau, mu, 1.0, wt, wm));
+  const std::vector<Eigen::Vector3d> line = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
+  EXPECT_THROW(edge_gradient_weights(line, M, tau, mu, 1.0, wt, wm), std::invalid_argument);
+}
+
+TEST(FemPatchTest, SharedGradientPassesIronsPatchTestOnEveryGrid) {
+  EXPECT_LT(irons_patch_residual(false, Bending::SharedGradient), 1e-12);
+  EXPECT_LT(irons_patch_residual(true, Bending::SharedGradient), 1e-12);
+}
+
+TEST(FemSharedGradient, ExactForAQuadraticDeflectionOnAnAlternatingGrid) {
+  // every interior face of a skewed alternating grid lifted by z = (A x^2 + 2 B x y + C y^2) / 2
+  // carries the exact curvature change (the consistency the mid-edge average lacks there)
+  const int n = 8;
+  ShellMesh m;
+  m.X.resize(3, (n + 1) * (n + 1));
+  auto id = [&](int i, int j) { return j * (n + 1) + i; };
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) m.X.col(id(i, j)) = Eigen::Vector3d(i, 0.8 * j + 0.1 * i, 0);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
+      if ((i + j) % 2 == 0) {
+        m.tris.push_back({a, b, c});
+        m.tris.push_back({a, c, d});
+      } else {
+        m.tris.push_back({a, b, d});
+        m.tris.push_back({b, c, d});
+      }
+    }
+  for (Bending bending : {Bending::SharedGradient, Bending::MidEdgeAverage}) {
+    ShellParams p;
+    p.bending = bending;
+    const ShellModel model(m, p, {}, {});
+    Eigen::VectorXd x = model.reference_positions();
+    const double A = 2e-3, B = -1e-3, C = 3e-3;
+    for (int v = 0; v < model.nodes(); ++v) {
+      const double X = x[3 * v], Y = x[3 * v + 1];
+      x[3 * v + 2] = 0.5 * (A * X * X + 2 * B * X * Y + C * Y * Y);
+    }
+    double worst = 0;
+    for (int f = 0; f < model.faces(); ++f) {
+      const auto& t = model.face(f);
+      bool interior = true;  // faces two rings away from the boundary
+      for (int v : t) {
+        const int i = v % (n + 1), j = v / (n + 1);
+        interior = interior && i >= 2 && i <= n - 2 && j >= 2 && j <= n - 2;
+      }
+      if (!interior) continue;
+      const FaceValue fv = model.face_value(f, x, 0.0, p.material);
+      // kappa = -(z_xx, z_yy, 2 z_xy) to first order in the small slopes (b = -x_,ab . t, t up)
+      worst = std::max(worst, (fv.kappa + Eigen::Vector3d(A, C, 2 * B)).norm() / std::hypot(A, C));
+    }
+    if (bending == Bending::SharedGradient)
+      EXPECT_LT(worst, 5e-3) << "relative curvature error";  // second order in the slopes (~1e-2 here)
+    else
+      EXPECT_GT(worst, 0.05);  // the mid-edge average on this grid
+  }
+}
+
+TEST(FemSharedGradient, ElementGradientAndHessianMatchFiniteDifferences) {
+  // a face of a small mesh with a clamped edge, elastic and after plastic flow
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1, 1);
+  WideWeights W;
+  for (int r = 0; r < 3; ++r)
+    for (int j = 0; j < kWideNodes; ++j) W(r, j) = 0.3 * u(rng);
+  std::array<EdgeBC, 3> bc = all_interior();
+  bc[2] = EdgeBC{EdgeRule::Clamped, Eigen::Vector3d::UnitZ()};
+  const WidePositions X = widen(distorted_patch(), 2);
+  const FaceReference ref = make_wide_face_reference(X, bc, W);
+  const ThicknessQuadrature q = thickness_quadrature(ThicknessRule::Simpson, 5, 0.1);
+  for (double sy : {std::numeric_limits<double>::infinity(), 2e-3}) {
+    const J2Material mat{1.0, 0.3, sy};
+    std::vector<PointState> st(5);
+    WidePositions pre = X;
+    for (auto& p : pre) p += 0.05 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    if (std::isfinite(sy)) st = wide_shell_element(ref, W, mat, q, pre, bc, st, EvalLevel::Value, true).updated;
+    WidePositions x = X;
+    for (auto& p : x) p += 0.04 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const WideElementResult r = wide_shell_element(ref, W, mat, q, x, bc, st, EvalLevel::Hessian);
+    const WideVector x0 = flatten_wide(x);
+    const double h = 1e-6;
+    for (int d = 0; d < kWideDofs; ++d) {
+      WideVector xp = x0, xm = x0;
+      xp[d] += h;
+      xm[d] -= h;
+      const WideElementResult rp = wide_shell_element(ref, W, mat, q, unflatten_wide(xp), bc, st, EvalLevel::Gradient);
+      const WideElementResult rm = wide_shell_element(ref, W, mat, q, unflatten_wide(xm), bc, st, EvalLevel::Gradient);
+      EXPECT_NEAR(r.grad[d], (rp.U - rm.U) / (2 * h), 1e-6 * r.grad.norm()) << "d " << d;
+      EXPECT_LT((r.hess.col(d) - (rp.grad - rm.grad) / (2 * h)).norm(), 2e-5 * r.hess.norm()) << "d " << d;
+    }
+  }
+}

@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <string>
@@ -270,7 +271,11 @@ void study(const char* name, Benchmark b, double ref, double lambda, const std::
       if (*c) ++c;
     }
   }
-  for (Bending bend : {Bending::QuadraticPatch, Bending::MidEdgeAverage})
+  // TEARLAB_STUDY_BENDINGS: a subset, e.g. "shared,midedge" (default: all three)
+  const char* which = std::getenv("TEARLAB_STUDY_BENDINGS");
+  auto wanted = [&](const char* name) { return !which || std::strstr(which, name) != nullptr; };
+  for (Bending bend : {Bending::SharedGradient, Bending::QuadraticPatch, Bending::MidEdgeAverage})
+  if (wanted(bend == Bending::SharedGradient ? "shared" : bend == Bending::QuadraticPatch ? "patch" : "midedge"))
   for (Pattern p : {Pattern::Regular, Pattern::Reversed, Pattern::Alternating, Pattern::CrissCross,
                     Pattern::FrontalDelaunay})
     for (int n : use) {
@@ -278,7 +283,8 @@ void study(const char* name, Benchmark b, double ref, double lambda, const std::
       const Result r1 = b(n, p, lambda), r2 = b(n, p, 2 * lambda);
       g_bending = Bending::MidEdgeAverage;
       std::printf("%s %s %-12s N = %3d: u/u_ref = %.4f (2 lambda: %+.1e relative), %d faces, Newton %d, %.2f s\n",
-                  name, bend == Bending::QuadraticPatch ? "patch" : "midedge", pattern_name(p), n, r1.u / ref, r2.u / r1.u - 1, r1.faces, r1.newton, r1.seconds);
+                  name, bend == Bending::QuadraticPatch ? "patch" : bend == Bending::SharedGradient ? "shared" : "midedge",
+                  pattern_name(p), n, r1.u / ref, r2.u / r1.u - 1, r1.faces, r1.newton, r1.seconds);
     }
 }
 
@@ -359,30 +365,53 @@ TEST(FemObstacleCourse, BothDiagonalsOfTheRegularPatternAgree) {
   EXPECT_NEAR(hrev / hreg, 1.0, 0.01);
 }
 
-// The target: every mesh pattern within 2 % of the reference at N = 32 (roof, hemisphere) and 64
-// (cylinder). Disabled because no bending discretisation here reaches it on the alternating and
-// criss-cross grids (docs/fem.md, "Two bending discretisations"): the mid-edge average converges to
-// 0.71 / 0.91 (roof) and 0.50 / 0.55 (hemisphere), failing exactness on non-point-symmetric
-// patches; the quadratic patch gives 1.14 / 1.14 (roof) and 1.41 / 1.22 (cylinder, N = 32),
-// failing Irons' patch test. It needs a mid-side gradient both shared by an edge's two faces and
-// exact for quadratics (a 12-node stencil or an edge unknown). Even the regular grids are short
-// at N = 32 (roof 0.972, hemisphere 0.951 / 0.958: slow convergence on the graded grids), and the
-// pinched cylinder's patch values on the Frontal-Delaunay mesh converge from above (1.27 at N = 32).
-TEST(DISABLED_FemObstacleCourse, EveryMeshPatternWithinTwoPercent) {
+// The shared mid-side gradient (the bending of shell problems, fem/bending_shared_gradient.hpp)
+// converges to the right limit on every mesh pattern. Measured at N = 32: roof 0.9854, 0.9851,
+// 0.9860, 0.9901, 0.9896 and hemisphere 0.9948, 0.9953, 0.9968, 0.9902, 0.9997 (regular, reversed,
+// alternating, criss-cross, Frontal-Delaunay), where the mid-edge average gives 0.71 / 0.91 and
+// 0.50 / 0.55 on the alternating and criss-cross grids and the quadratic patch 1.14 / 1.14 on the
+// roof (docs/fem.md).
+TEST(FemObstacleCourse, SharedGradientIsWithinTwoPercentOnEveryMeshPattern) {
   const double lambda = 1e-4;
-  for (Bending bend : {Bending::MidEdgeAverage, Bending::QuadraticPatch})
-    for (Pattern p : {Pattern::Regular, Pattern::Reversed, Pattern::Alternating, Pattern::CrissCross,
-                      Pattern::FrontalDelaunay}) {
-      g_bending = bend;
-      const double roof = scordelis_lo(32, p, lambda).u / kScordelisRef;
-      const double hemi = hemisphere(32, p, lambda).u / kHemisphereRef;
-      const double cyl = pinched_cylinder(64, p, 1.0).u / kCylinderRef;
-      g_bending = Bending::MidEdgeAverage;
-      const char* b = bend == Bending::QuadraticPatch ? "patch" : "mid-edge";
-      EXPECT_NEAR(roof, 1.0, 0.02) << b << " roof, " << pattern_name(p);
-      EXPECT_NEAR(hemi, 1.0, 0.02) << b << " hemisphere, " << pattern_name(p);
-      EXPECT_NEAR(cyl, 1.0, 0.02) << b << " cylinder, " << pattern_name(p);
-    }
+  g_bending = Bending::SharedGradient;
+  for (Pattern p : {Pattern::Regular, Pattern::Reversed, Pattern::Alternating, Pattern::CrissCross,
+                    Pattern::FrontalDelaunay}) {
+    const double roof = scordelis_lo(32, p, lambda).u / kScordelisRef;
+    const double hemi = hemisphere(32, p, lambda).u / kHemisphereRef;
+    std::printf("shared gradient, %s, N = 32: roof %.4f, hemisphere %.4f\n", pattern_name(p), roof, hemi);
+    EXPECT_NEAR(roof, 1.0, 0.02) << pattern_name(p);
+    EXPECT_NEAR(hemi, 1.0, 0.02) << pattern_name(p);
+  }
+  g_bending = Bending::MidEdgeAverage;
+}
+
+// The target for the pinched cylinder as well: within 2 % at N = 32 on every pattern. Disabled:
+// under its point load the shared gradient converges from above, 1.034 (criss-cross) to 1.112
+// (alternating) at N = 32 and 1.010 to 1.038 at N = 64 (the mid-edge average: 0.80 to 1.08, the
+// quadratic patch 0.98 to 1.41); the roof and the hemisphere are within 2 % (test above).
+TEST(DISABLED_FemObstacleCourse, PinchedCylinderWithinTwoPercentOnEveryMeshPattern) {
+  g_bending = Bending::SharedGradient;
+  for (Pattern p : {Pattern::Regular, Pattern::Reversed, Pattern::Alternating, Pattern::CrissCross,
+                    Pattern::FrontalDelaunay})
+    EXPECT_NEAR(pinched_cylinder(32, p, 1.0).u / kCylinderRef, 1.0, 0.02) << pattern_name(p);
+  g_bending = Bending::MidEdgeAverage;
+}
+
+// Navier's simply supported and the clamped square plate under pressure converge on every
+// pattern with the shared gradient. Measured at N = 32: simply supported 1.0072, 1.0072, 1.0040,
+// 1.0017, 1.0046; clamped 1.0273, 1.0273, 1.0220, 1.0108, 1.0222 (1.0070 .. 1.0027 at N = 64);
+// the mid-edge average gives 0.60 (simply supported, alternating), the quadratic patch 1.65-1.75.
+TEST(FemObstacleCourse, SharedGradientPlatesConvergeOnEveryMeshPattern) {
+  g_bending = Bending::SharedGradient;
+  for (Pattern p : {Pattern::Regular, Pattern::Reversed, Pattern::Alternating, Pattern::CrissCross,
+                    Pattern::FrontalDelaunay}) {
+    const double ss = plate_simple(32, p, 1e-10).u / kPlateSimple, cl = plate_clamped(32, p, 1e-10).u / kPlateClamped;
+    std::printf("shared gradient, %s, N = 32: simply supported plate %.4f, clamped plate %.4f\n", pattern_name(p), ss,
+                cl);
+    EXPECT_NEAR(ss, 1.0, 0.01) << pattern_name(p);
+    EXPECT_NEAR(cl, 1.0, 0.03) << pattern_name(p);  // from above, 2.7 % at N = 32 and 0.7 % at N = 64
+  }
+  g_bending = Bending::MidEdgeAverage;
 }
 
 // The scenarios' mesher: gmsh Frontal-Delaunay meshes of the developed rectangle (near-equilateral

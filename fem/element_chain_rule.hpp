@@ -1,0 +1,51 @@
+#pragma once
+// tearlab::fem — the chain rule from the fundamental forms to a face's stencil DOFs, shared by the
+// 6-node (fem/shell_element.hpp) and 12-node (shared-gradient) faces:
+//   eps_m = T 1/2 (a - abar),  kappa = T (b - bbar),  U = A0 W_section(eps_m, kappa),
+//   dU/dx = J_q^T dU/dq,  d2U/dx2 = J_q^T d2U/dq2 J_q + sum_k dU/dq_k d2q_k/dx2,  q = (a, b).
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "fem/material.hpp"
+#include "fem/shell_geometry.hpp"
+
+namespace tearlab::fem::detail {
+
+/// R: a result with U, elastic, dissipation, eps_m, kappa, updated, grad (N) and hess (N x N).
+template <int Order, int N, class R, class Ref>
+void chain_rule(const Ref& ref, const J2Material& m, const ThicknessQuadrature& q,
+                const FundamentalFormsJetOf<Order, N>& f, const std::vector<PointState>& states, bool need_states,
+                R& r) {
+  const Eigen::Vector3d a(f.a[0].v, f.a[1].v, f.a[2].v), b(f.b[0].v, f.b[1].v, f.b[2].v);
+  r.eps_m = ref.T * (0.5 * (a - ref.abar));
+  r.kappa = ref.T * (b - ref.bbar);
+  const SectionResponse s = section_response(m, q, r.eps_m, r.kappa, states, Order == 2, need_states);
+  r.U = ref.area * s.W;
+  r.elastic = ref.area * s.elastic;
+  r.dissipation = ref.area * s.dissipation;
+  if (need_states) r.updated = s.updated;
+  // d(eps_m, kappa)/dq = blockdiag(T/2, T)
+  Eigen::Matrix<double, 6, 6> D = Eigen::Matrix<double, 6, 6>::Zero();
+  D.block<3, 3>(0, 0) = 0.5 * ref.T;
+  D.block<3, 3>(3, 3) = ref.T;
+  const Eigen::Matrix<double, 6, 1> dUdq = ref.area * (D.transpose() * s.grad);
+  Eigen::Matrix<double, 6, N> Jq;
+  for (int k = 0; k < 3; ++k) {
+    Jq.row(k) = f.a[k].g.transpose();
+    Jq.row(3 + k) = f.b[k].g.transpose();
+  }
+  r.grad = Jq.transpose() * dUdq;
+  if constexpr (Order == 2) {
+    const Eigen::Matrix<double, 6, 6> Hq = ref.area * (D.transpose() * s.tangent * D);
+    r.hess = Jq.transpose() * Hq * Jq;
+    for (int k = 0; k < 3; ++k) {
+      r.hess += dUdq[k] * f.a[k].H;
+      r.hess += dUdq[3 + k] * f.b[k].H;
+    }
+    r.hess = 0.5 * (r.hess + r.hess.transpose()).eval();
+  }
+}
+
+}  // namespace tearlab::fem::detail
