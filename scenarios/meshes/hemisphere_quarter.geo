@@ -8,7 +8,7 @@
 // hole (free edges); surface shell. gmsh's default 2-D algorithm (Frontal-Delaunay) on the sphere.
 R = 10.0;
 th = 18.0 * Pi / 180.0;
-lc = 0.5;
+lc = 0.35;
 Point(1) = {0, 0, 0, lc};                            // centre
 Point(2) = {R, 0, 0, lc};                            // A
 Point(3) = {0, R, 0, lc};                            // B

@@ -33,9 +33,9 @@
 //     with an 18 degree hole under four alternating forces, quarter model written with the node
 //     groups of the .geo's physical points and one [[shell.load]] entry per load point: both load
 //     points against Sze's table at all 20 levels. Measured with the shared-gradient curvature
-//     on the shipped mesh (element size 0.5): A +0.5 .. +1.1 %, B -0.7 .. +0.9 % (the quadratic
-//     patch: A -0.4 .. +1.3 %, B -1.6 .. +0.5 %; the mid-edge average: A -4.5 .. -0.8 %, B -5.6 ..
-//     -2.1 %).
+//     on the shipped mesh (element size 0.35): within 0.76 % (at element size 0.5: A +0.5 .. +1.1 %,
+//     B -0.7 .. +0.9 %; the quadratic patch there: A -0.4 .. +1.3 %, B -1.6 .. +0.5 %; the mid-edge
+//     average: A -4.5 .. -0.8 %, B -5.6 .. -2.1 %).
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -208,8 +208,8 @@ TEST(ShellScenario, PinchedHemisphereQuarterModelFromPhysicalPointsFollowsSze) {
   }
   std::printf("pinched hemisphere: largest error against Sze at A %.2f %%, at B %.2f %%; at P_max A %.4f, B %.4f\n",
               100 * worst_a, 100 * worst_b, ua[20], -ub[20]);
-  EXPECT_LT(worst_a, 0.02);  // measured 1.1 % (1 % at every level not reached on this mesh, docs/fem.md)
-  EXPECT_LT(worst_b, 0.02);  // measured 0.9 %
+  EXPECT_LT(worst_a, 0.01);  // measured 0.76 % (largest of A and B)
+  EXPECT_LT(worst_b, 0.01);
   // the two forces are opposite and equal: the supports carry no net force along z
   const auto j = tearlab::io::read_json_file(out / "summary.json");
   EXPECT_EQ(j["exit_status"], "ok");
@@ -268,5 +268,32 @@ TEST(ShellScenario, SlitAnnularPlateFollowsSzeWithinOnePercent) {
               100 * worst_a, 100 * worst_b, wa[lam.size() - 1], wb[lam.size() - 1]);
   EXPECT_LT(worst_a, 0.01);  // measured 0.74 %
   EXPECT_LT(worst_b, 0.01);  // measured 0.58 %
+  fs::remove_all(out.parent_path());
+}
+
+// The roll-up by an end moment on gmsh's Frontal-Delaunay mesh of the plain rectangle (no
+// sheet.mesh_file) with the shared-gradient curvature at element size 0.125: every step's tip
+// against the pure-bending arc. Measured: largest distance 0.34 % of L (the mid-edge average and
+// the quadratic patch stop before lambda = 1 on these meshes, docs/fem.md).
+TEST(ShellScenario, CantileverUnderAnEndMomentOnAFrontalDelaunayMeshWithTheSharedGradient) {
+  const fs::path out = scratch("moment_frontal");
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/shell_cantilever_moment.toml";
+  ASSERT_EQ(run("run " + sc + " --set 'sheet.mesh_file=\"\"' --set solver.fem.bending=shared_gradient --set "
+                "solver.fem.mesh_size=0.125 --set solver.fem.band_size=0.125 --out " + out.string(),
+                out.string() + ".err"),
+            0)
+      << slurp(out.string() + ".err");
+  const double L = 12.0;
+  const tearlab::io::CsvTable h = tearlab::io::read_csv(out / "history.csv");
+  const Eigen::VectorXd lam = h.column("load_factor"), ux = h.column("probe1_ux"), uz = h.column("probe1_uz");
+  ASSERT_EQ(lam.size(), 21);
+  double worst = 0;
+  for (Eigen::Index k = 1; k < lam.size(); ++k) {
+    const double phi = 2 * M_PI * lam[k];
+    const double u = L * (std::sin(phi) / phi - 1), w = L * (1 - std::cos(phi)) / phi;
+    worst = std::max(worst, std::hypot(ux[k] - u, uz[k] - w) / L);
+  }
+  std::printf("end moment, Frontal-Delaunay, shared gradient: largest tip distance from the arc %.4f L\n", worst);
+  EXPECT_LT(worst, 0.01);  // measured 0.0034
   fs::remove_all(out.parent_path());
 }
