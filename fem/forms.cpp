@@ -12,12 +12,58 @@ namespace {
 
 constexpr int kBlock = 256;  // faces evaluated in parallel per block, then summed in order
 
-// DOF indices of a stencil (-1 for unused slots).
-std::array<int, 18> stencil_dofs(const std::array<int, 6>& nodes) {
-  std::array<int, 18> d{};
-  for (int k = 0; k < 6; ++k)
+// DOF indices of a stencil's node slots (-1 for unused slots).
+template <std::size_t K>
+std::array<int, 3 * K> stencil_dofs(const std::array<int, K>& nodes) {
+  std::array<int, 3 * K> d{};
+  for (std::size_t k = 0; k < K; ++k)
     for (int c = 0; c < 3; ++c) d[3 * k + c] = nodes[k] >= 0 ? 3 * nodes[k] + c : -1;
   return d;
+}
+
+// The faces [lo, hi) in blocks of kBlock: each block's elements evaluated in parallel (`eval(f)`:
+// the element's gradient or Hessian over its stencil), then added in face order, so that the sum
+// does not depend on the number of threads. `nodes(f)`: the stencil's node slots (6 or 12).
+template <class Vec, class Eval, class Nodes>
+void block_gradient(const ShellModel& m, int lo, int hi, Eval eval, Nodes nodes, Eigen::VectorXd& g) {
+  std::vector<Vec, Eigen::aligned_allocator<Vec>> ge(kBlock);
+  for (int b0 = lo; b0 < hi; b0 += kBlock) {
+    const int b1 = std::min(hi, b0 + kBlock);
+#pragma omp parallel for schedule(static)
+    for (int f = b0; f < b1; ++f) {
+      ge[f - b0].setZero();
+      if (m.alive(f)) ge[f - b0] = eval(f);
+    }
+    for (int f = b0; f < b1; ++f) {
+      if (!m.alive(f)) continue;
+      const auto d = stencil_dofs(nodes(f));
+      for (std::size_t k = 0; k < d.size(); ++k)
+        if (d[k] >= 0) g[d[k]] += ge[f - b0][static_cast<Eigen::Index>(k)];
+    }
+  }
+}
+
+// The same for the Hessian blocks, each projected on the PSD cone when `psd`.
+template <class Mat, class Eval, class Nodes>
+void block_hessian(const ShellModel& m, int lo, int hi, bool psd, Eval eval, Nodes nodes, HessianSink& sink) {
+  std::vector<Mat, Eigen::aligned_allocator<Mat>> he(kBlock);
+  for (int b0 = lo; b0 < hi; b0 += kBlock) {
+    const int b1 = std::min(hi, b0 + kBlock);
+#pragma omp parallel for schedule(static)
+    for (int f = b0; f < b1; ++f) {
+      if (!m.alive(f)) continue;
+      he[f - b0] = eval(f);
+      if (psd) {
+        const Eigen::SelfAdjointEigenSolver<Mat> es(he[f - b0]);
+        he[f - b0] = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+      }
+    }
+    for (int f = b0; f < b1; ++f) {
+      if (!m.alive(f)) continue;
+      const auto d = stencil_dofs(nodes(f));
+      sink.add(d.data(), static_cast<int>(d.size()), he[f - b0].data());
+    }
+  }
 }
 
 }  // namespace
@@ -39,105 +85,48 @@ double ShellForm::value(const Eigen::VectorXd& x) const {
   return sum;
 }
 
-// The shared-gradient faces (12-node stencils, fem/bending_shared_gradient.hpp): the same
-// block-parallel evaluation and ordered summation as the 6-node faces below.
-void ShellForm::add_wide_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const {
-  const auto [lo, hi] = part_.range(m_.faces());
-  std::vector<WideVector, Eigen::aligned_allocator<WideVector>> ge(kBlock);
-  for (int b0 = lo; b0 < hi; b0 += kBlock) {
-    const int b1 = std::min(hi, b0 + kBlock);
-#pragma omp parallel for schedule(static)
-    for (int f = b0; f < b1; ++f) {
-      ge[f - b0].setZero();
-      if (!m_.alive(f)) continue;
-      ge[f - b0] = wide_shell_element(m_.reference(f), m_.wide_weights(f), m_.params().material, m_.quadrature(),
-                                      m_.gather_wide(f, x), m_.edge_bc(f, ctx_.lambda), m_.state(f),
-                                      EvalLevel::Gradient)
-                       .grad;
-    }
-    for (int f = b0; f < b1; ++f) {
-      if (!m_.alive(f)) continue;
-      const auto& s = m_.wide_nodes(f);
-      for (int k = 0; k < kWideNodes; ++k)
-        if (s[k] >= 0) g.segment<3>(3 * s[k]) += ge[f - b0].segment<3>(3 * k);
-    }
-  }
-}
-
-void ShellForm::add_wide_hessian(const Eigen::VectorXd& x, HessianSink& sink) const {
-  const auto [lo, hi] = part_.range(m_.faces());
-  std::vector<WideMatrix, Eigen::aligned_allocator<WideMatrix>> he(kBlock);
-  for (int b0 = lo; b0 < hi; b0 += kBlock) {
-    const int b1 = std::min(hi, b0 + kBlock);
-#pragma omp parallel for schedule(static)
-    for (int f = b0; f < b1; ++f) {
-      if (!m_.alive(f)) continue;
-      he[f - b0] = wide_shell_element(m_.reference(f), m_.wide_weights(f), m_.params().material, m_.quadrature(),
-                                      m_.gather_wide(f, x), m_.edge_bc(f, ctx_.lambda), m_.state(f),
-                                      EvalLevel::Hessian)
-                       .hess;
-      if (psd_) {
-        const Eigen::SelfAdjointEigenSolver<WideMatrix> es(he[f - b0]);
-        he[f - b0] = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
-      }
-    }
-    for (int f = b0; f < b1; ++f) {
-      if (!m_.alive(f)) continue;
-      const auto& s = m_.wide_nodes(f);
-      std::array<int, kWideDofs> d{};
-      for (int k = 0; k < kWideNodes; ++k)
-        for (int c = 0; c < 3; ++c) d[3 * k + c] = s[k] >= 0 ? 3 * s[k] + c : -1;
-      sink.add(d.data(), kWideDofs, he[f - b0].data());
-    }
-  }
-}
-
 void ShellForm::add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const {
-  if (m_.wide()) return add_wide_gradient(x, g);
   const auto [lo, hi] = part_.range(m_.faces());
-  std::vector<StencilVector, Eigen::aligned_allocator<StencilVector>> ge(kBlock);
-  for (int b0 = lo; b0 < hi; b0 += kBlock) {
-    const int b1 = std::min(hi, b0 + kBlock);
-#pragma omp parallel for schedule(static)
-    for (int f = b0; f < b1; ++f) {
-      ge[f - b0].setZero();
-      if (!m_.alive(f)) continue;
-      ge[f - b0] = shell_element(m_.reference(f), m_.params().material, m_.quadrature(), m_.gather(f, x),
-                                 m_.edge_bc(f, ctx_.lambda), m_.state(f), EvalLevel::Gradient)
-                       .grad;
-    }
-    for (int f = b0; f < b1; ++f) {
-      if (!m_.alive(f)) continue;
-      const std::array<int, 18> d = stencil_dofs(m_.stencil_nodes(f));
-      for (int k = 0; k < 18; ++k)
-        if (d[k] >= 0) g[d[k]] += ge[f - b0][k];
-    }
-  }
+  if (m_.wide())
+    block_gradient<WideVector>(
+        m_, lo, hi,
+        [&](int f) {
+          return wide_shell_element(m_.reference(f), m_.wide_weights(f), m_.params().material, m_.quadrature(),
+                                    m_.gather_wide(f, x), m_.edge_bc(f, ctx_.lambda), m_.state(f), EvalLevel::Gradient)
+              .grad;
+        },
+        [&](int f) { return m_.wide_nodes(f); }, g);
+  else
+    block_gradient<StencilVector>(
+        m_, lo, hi,
+        [&](int f) {
+          return shell_element(m_.reference(f), m_.params().material, m_.quadrature(), m_.gather(f, x),
+                               m_.edge_bc(f, ctx_.lambda), m_.state(f), EvalLevel::Gradient)
+              .grad;
+        },
+        [&](int f) { return m_.stencil_nodes(f); }, g);
 }
 
 void ShellForm::add_hessian(const Eigen::VectorXd& x, HessianSink& sink) const {
-  if (m_.wide()) return add_wide_hessian(x, sink);
   const auto [lo, hi] = part_.range(m_.faces());
-  std::vector<StencilMatrix, Eigen::aligned_allocator<StencilMatrix>> he(kBlock);
-  for (int b0 = lo; b0 < hi; b0 += kBlock) {
-    const int b1 = std::min(hi, b0 + kBlock);
-#pragma omp parallel for schedule(static)
-    for (int f = b0; f < b1; ++f) {
-      if (!m_.alive(f)) continue;
-      he[f - b0] = shell_element(m_.reference(f), m_.params().material, m_.quadrature(), m_.gather(f, x),
-                                 m_.edge_bc(f, ctx_.lambda), m_.state(f), EvalLevel::Hessian)
-                       .hess;
-      if (psd_) {
-        const Eigen::SelfAdjointEigenSolver<StencilMatrix> es(he[f - b0]);
-        he[f - b0] = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
-      }
-    }
-    for (int f = b0; f < b1; ++f) {
-      if (!m_.alive(f)) continue;
-      const std::array<int, 18> d = stencil_dofs(m_.stencil_nodes(f));
-      sink.add(d.data(), 18, he[f - b0].data());
-    }
-  }
+  if (m_.wide())
+    block_hessian<WideMatrix>(
+        m_, lo, hi, psd_,
+        [&](int f) {
+          return wide_shell_element(m_.reference(f), m_.wide_weights(f), m_.params().material, m_.quadrature(),
+                                    m_.gather_wide(f, x), m_.edge_bc(f, ctx_.lambda), m_.state(f), EvalLevel::Hessian)
+              .hess;
+        },
+        [&](int f) { return m_.wide_nodes(f); }, sink);
+  else
+    block_hessian<StencilMatrix>(
+        m_, lo, hi, psd_,
+        [&](int f) {
+          return shell_element(m_.reference(f), m_.params().material, m_.quadrature(), m_.gather(f, x),
+                               m_.edge_bc(f, ctx_.lambda), m_.state(f), EvalLevel::Hessian)
+              .hess;
+        },
+        [&](int f) { return m_.stencil_nodes(f); }, sink);
 }
 
 double LoadForm::value(const Eigen::VectorXd& x) const {

@@ -85,9 +85,6 @@ class ShellForm : public Form {
   void add_hessian(const Eigen::VectorXd& x, HessianSink& sink) const override;
 
  private:
-  void add_wide_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const;
-  void add_wide_hessian(const Eigen::VectorXd& x, HessianSink& sink) const;
-
   const ShellModel& m_;
   const StepContext& ctx_;
   Partition part_;

@@ -64,9 +64,14 @@ long_tests=(  # instrumented seconds, measured
   BlowUp.FemRunStopsOnAnEnergyJumpAndANonFinitePosition    # 20 s Release
   FemRestart.CheckpointedPlasticTearingStripContinuesWithinSolverTolerance # 5 s Release
   FemObstacleCourse.PinchedCylinderConvergesToFluegge      # 3 s Release
-  FemObstacleCourse.NonRegularMeshPatternsConvergeToWrongLimits # 3 s Release
   FemObstacleCourse.FrontalDelaunayMeshesConvergeLikeRegularOnes # 4 s Release
+  FemObstacleCourse.SharedGradientIsWithinTwoPercentOnEveryMeshPattern # 4 s Release
+  FemObstacleCourse.SharedGradientPlatesConvergeOnEveryMeshPattern # 5 s Release
   ShellScenario.CantileverRolledUpByAnEndRotationClosesIntoACircle # 4 s Release
+  ShellScenario.CantileverUnderAnEndShearFollowsSzeOnAFrontalDelaunayMesh # 9 s Release
+  ShellScenario.PinchedHemisphereQuarterModelFromPhysicalPointsFollowsSze # 29 s Release
+  ShellScenario.SlitAnnularPlateFollowsSzeWithinOnePercent # 64 s Release
+  ShellScenario.CantileverUnderAnEndMomentOnAFrontalDelaunayMeshWithTheSharedGradient # 20 s Release
 )
 long_re='^$'  # matches no test name
 if [ "${TEARLAB_SANITIZE_FULL:-0}" != "1" ]; then

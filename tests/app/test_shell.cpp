@@ -75,6 +75,19 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
+// Largest distance of the tip from the pure-bending arc of a strip of length L under an end moment
+// growing to 2 pi EI / L, over the steps of history.csv (tip u = L (sin(phi)/phi - 1),
+// w = L (1 - cos(phi))/phi at phi = 2 pi lambda), relative to L.
+double worst_arc_distance(const Eigen::VectorXd& lam, const Eigen::VectorXd& ux, const Eigen::VectorXd& uz, double L) {
+  double worst = 0;
+  for (Eigen::Index k = 1; k < lam.size(); ++k) {
+    const double phi = 2 * M_PI * lam[k];
+    const double u = L * (std::sin(phi) / phi - 1), w = L * (1 - std::cos(phi)) / phi;
+    worst = std::max(worst, std::hypot(ux[k] - u, uz[k] - w) / L);
+  }
+  return worst;
+}
+
 }  // namespace
 
 TEST(ShellScenario, ScordelisLoRoofOnACurvedGeoSurfaceMatchesMacNealHarder) {
@@ -142,12 +155,7 @@ TEST(ShellScenario, CantileverUnderAnEndMomentFollowsThePureBendingArcToAClosedC
   const tearlab::io::CsvTable h = tearlab::io::read_csv(out / "history.csv");
   const Eigen::VectorXd lam = h.column("load_factor"), ux = h.column("probe1_ux"), uz = h.column("probe1_uz");
   ASSERT_EQ(lam.size(), 21);  // lambda = 0 and the 20 steps
-  double worst = 0;
-  for (Eigen::Index k = 1; k < lam.size(); ++k) {
-    const double phi = 2 * M_PI * lam[k];
-    const double u = L * (std::sin(phi) / phi - 1), w = L * (1 - std::cos(phi)) / phi;
-    worst = std::max(worst, std::hypot(ux[k] - u, uz[k] - w) / L);
-  }
+  const double worst = worst_arc_distance(lam, ux, uz, L);
   const auto& tip = j["probes"][0]["displacement"];
   const auto& mid = j["probes"][1]["displacement"];
   std::printf("end moment: largest tip distance from the arc %.4f L; tip (%.5g, %.3g, %.3g), mid (%.5g, %.3g, %.5g); "
@@ -287,12 +295,7 @@ TEST(ShellScenario, CantileverUnderAnEndMomentOnAFrontalDelaunayMeshWithTheShare
   const tearlab::io::CsvTable h = tearlab::io::read_csv(out / "history.csv");
   const Eigen::VectorXd lam = h.column("load_factor"), ux = h.column("probe1_ux"), uz = h.column("probe1_uz");
   ASSERT_EQ(lam.size(), 21);
-  double worst = 0;
-  for (Eigen::Index k = 1; k < lam.size(); ++k) {
-    const double phi = 2 * M_PI * lam[k];
-    const double u = L * (std::sin(phi) / phi - 1), w = L * (1 - std::cos(phi)) / phi;
-    worst = std::max(worst, std::hypot(ux[k] - u, uz[k] - w) / L);
-  }
+  const double worst = worst_arc_distance(lam, ux, uz, L);
   std::printf("end moment, Frontal-Delaunay, shared gradient: largest tip distance from the arc %.4f L\n", worst);
   EXPECT_LT(worst, 0.01);  // measured 0.0034
   fs::remove_all(out.parent_path());

@@ -13,47 +13,12 @@
 #include "fem/bending_patch.hpp"
 #include "fem/shell_element.hpp"
 #include "fem/shell_model.hpp"
+#include "stencil_helpers.hpp"
 
 using namespace tearlab::fem;
+using namespace tearlab::fem::testing;
 
 namespace {
-
-// A distorted flat patch (no neighbour point-symmetric to the face).
-StencilPositions distorted_patch() {
-  StencilPositions x;
-  x[0] = {0, 0, 0};
-  x[1] = {1, 0, 0};
-  x[2] = {0.2, 0.9, 0};
-  x[3] = {1.1, 0.95, 0};
-  x[4] = {-0.7, 0.5, 0};
-  x[5] = {0.55, -0.85, 0};
-  return x;
-}
-
-std::array<EdgeBC, 3> all_interior() {
-  std::array<EdgeBC, 3> bc;
-  for (auto& e : bc) e.rule = EdgeRule::Interior;
-  return bc;
-}
-
-StencilVector flatten(const StencilPositions& x) {
-  StencilVector v;
-  for (int k = 0; k < 6; ++k) v.segment<3>(3 * k) = x[k];
-  return v;
-}
-StencilPositions unflatten(const StencilVector& v) {
-  StencilPositions x;
-  for (int k = 0; k < 6; ++k) x[k] = v.segment<3>(3 * k);
-  return x;
-}
-
-StencilPositions perturbed(const StencilPositions& x, double amp, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-amp, amp);
-  StencilPositions y = x;
-  for (auto& p : y) p += Eigen::Vector3d(u(rng), u(rng), u(rng));
-  return y;
-}
 
 // z = (A x^2 + 2 B x y + C y^2) / 2 over the flat reference: exact second derivatives in the face's
 // coordinates, x_,ab = (0, 0, E_a^T Hz E_b), with E_a the reference edge vectors.
@@ -65,13 +30,13 @@ Eigen::Vector3d lift(const Eigen::Vector3d& p, double A, double B, double C) {
 
 TEST(FemPatch, JetsMatchFiniteDifferencesForEveryEdgeRule) {
   for (EdgeRule rule : {EdgeRule::Interior, EdgeRule::Free, EdgeRule::Clamped, EdgeRule::Symmetry}) {
-    std::array<EdgeBC, 3> bc = all_interior();
+    std::array<EdgeBC, 3> bc = interior_bc();
     bc[1].rule = rule;
     bc[1].vec = rule == EdgeRule::Symmetry ? Eigen::Vector3d(1, 0.3, 0).normalized()
                                            : Eigen::Vector3d(0.1, -0.2, 1).normalized();
     bc[2].rule = EdgeRule::Free;
-    const PatchWeights W = make_patch_weights(distorted_patch(), bc);
-    const StencilPositions x = perturbed(distorted_patch(), 0.15, 7);
+    const PatchWeights W = make_patch_weights(flat_stencil(), bc);
+    const StencilPositions x = perturbed(flat_stencil(), 0.15, 7);
     const FundamentalFormsJetOf<2> J = patch_forms_jet<2>(x, bc, W);
     const FundamentalFormsJetOf<1> G = patch_forms_jet<1>(x, bc, W);
     const FundamentalForms F = patch_forms(x, bc, W);
@@ -100,13 +65,13 @@ TEST(FemPatch, JetsMatchFiniteDifferencesForEveryEdgeRule) {
 
 TEST(FemPatch, ExactOnQuadraticSurfacesOverDistortedPatches) {
   // b_ab = -t . x_,ab with t the face normal; for the lifted patch x_,ab = (0, 0, E_a^T Hz E_b)
-  const StencilPositions X = distorted_patch();
-  const PatchWeights W = make_patch_weights(X, all_interior());
+  const StencilPositions X = flat_stencil();
+  const PatchWeights W = make_patch_weights(X, interior_bc());
   const Eigen::Vector2d E1 = (X[1] - X[0]).head<2>(), E2 = (X[2] - X[0]).head<2>();
   for (const auto& [A, B, C] : {std::tuple{0.1, 0.0, 0.0}, {0.0, 0.07, 0.0}, {0.05, -0.03, 0.12}}) {
     StencilPositions x;
     for (int k = 0; k < 6; ++k) x[k] = lift(X[k], A, B, C);
-    const FundamentalForms f = patch_forms(x, all_interior(), W);
+    const FundamentalForms f = patch_forms(x, interior_bc(), W);
     Eigen::Matrix2d Hz;
     Hz << A, B, B, C;
     const Eigen::Vector3d t = (x[1] - x[0]).cross(x[2] - x[0]).normalized();
@@ -116,7 +81,7 @@ TEST(FemPatch, ExactOnQuadraticSurfacesOverDistortedPatches) {
   // the mid-edge average on the same patch is off by a finite amount (why the patch exists)
   StencilPositions x;
   for (int k = 0; k < 6; ++k) x[k] = lift(X[k], 0.05, -0.03, 0.12);
-  const FundamentalForms p = patch_forms(x, all_interior(), W), m = fundamental_forms(x, all_interior());
+  const FundamentalForms p = patch_forms(x, interior_bc(), W), m = fundamental_forms(x, interior_bc());
   EXPECT_GT((p.b - m.b).norm(), 0.05 * p.b.norm());
 }
 
@@ -126,11 +91,11 @@ TEST(FemPatch, SphereCapOnDistortedPatchGivesMetricOverRadius) {
     const Eigen::Vector3d d(p.x(), p.y(), R);
     return Eigen::Vector3d(R * d.normalized() - Eigen::Vector3d(0, 0, R));
   };
-  const StencilPositions X = distorted_patch();
-  const PatchWeights W = make_patch_weights(X, all_interior());
+  const StencilPositions X = flat_stencil();
+  const PatchWeights W = make_patch_weights(X, interior_bc());
   StencilPositions x;
   for (int k = 0; k < 6; ++k) x[k] = on_sphere(X[k]);
-  const FundamentalForms f = patch_forms(x, all_interior(), W);
+  const FundamentalForms f = patch_forms(x, interior_bc(), W);
   // exact to O((l/R)^2) on any patch; the mid-edge average errs by up to 16 % here
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(f.b[k], f.a[k] / R, 2e-3 * f.a.norm() / R) << k;
 }
@@ -145,7 +110,7 @@ TEST(FemPatch, SymmetryGhostIsExactForSymmetricBending) {
   X[3] = X[0];  // unused (ghost)
   X[4] = {0.6, -0.9, 0};
   X[5] = {1.1, 1.2, 0};
-  std::array<EdgeBC, 3> bc = all_interior();
+  std::array<EdgeBC, 3> bc = interior_bc();
   bc[0] = EdgeBC{EdgeRule::Symmetry, Eigen::Vector3d::UnitX()};
   const PatchWeights W = make_patch_weights(X, bc);
   const double A = 0.08, C = -0.05;
@@ -156,8 +121,8 @@ TEST(FemPatch, SymmetryGhostIsExactForSymmetricBending) {
   StencilPositions y = x;
   y[3] = lift(Eigen::Vector3d(-X[0].x(), X[0].y(), 0), A, 0.0, C);
   const PatchWeights Wm = make_patch_weights(
-      StencilPositions{X[0], X[1], X[2], Eigen::Vector3d(-X[0].x(), X[0].y(), 0), X[4], X[5]}, all_interior());
-  const FundamentalForms g = patch_forms(y, all_interior(), Wm);
+      StencilPositions{X[0], X[1], X[2], Eigen::Vector3d(-X[0].x(), X[0].y(), 0), X[4], X[5]}, interior_bc());
+  const FundamentalForms g = patch_forms(y, interior_bc(), Wm);
   EXPECT_LT((f.b - g.b).norm(), 1e-14);
   EXPECT_GT(f.b.norm(), 1e-3);
 }
@@ -172,7 +137,7 @@ TEST(FemPatch, ClampGhostMakesTheEdgeNormalTheClampNormal) {
   X[3] = X[0];
   X[4] = {1.2, 1.1, 0};
   X[5] = {-0.6, 0.8, 0};
-  std::array<EdgeBC, 3> bc = all_interior();
+  std::array<EdgeBC, 3> bc = interior_bc();
   bc[0] = EdgeBC{EdgeRule::Clamped, Eigen::Vector3d::UnitZ()};
   const PatchWeights W = make_patch_weights(X, bc);
   EXPECT_LT(patch_forms(X, bc, W).b.norm(), 1e-15);
@@ -187,10 +152,10 @@ TEST(FemPatch, ClampGhostMakesTheEdgeNormalTheClampNormal) {
 }
 
 TEST(FemPatch, RigidMotionLeavesTheFormsUnchanged) {
-  std::array<EdgeBC, 3> bc = all_interior();
+  std::array<EdgeBC, 3> bc = interior_bc();
   bc[2] = EdgeBC{EdgeRule::Free, Eigen::Vector3d::Zero()};
-  const PatchWeights W = make_patch_weights(distorted_patch(), bc);
-  const StencilPositions x = perturbed(distorted_patch(), 0.2, 3);
+  const PatchWeights W = make_patch_weights(flat_stencil(), bc);
+  const StencilPositions x = perturbed(flat_stencil(), 0.2, 3);
   const FundamentalForms f = patch_forms(x, bc, W);
   const Eigen::Matrix3d R = Eigen::AngleAxisd(2.1, Eigen::Vector3d(0.3, -1, 0.5).normalized()).toRotationMatrix();
   StencilPositions y;
@@ -205,26 +170,26 @@ TEST(FemPatch, ConicPatchIsRefused) {
   StencilPositions X;
   const double a[6] = {0.0, 2.0, 4.0, 1.0, 3.0, 5.2};
   for (int k = 0; k < 6; ++k) X[k] = Eigen::Vector3d(std::cos(a[k]), std::sin(a[k]), 0);
-  EXPECT_THROW(make_patch_weights(X, all_interior()), std::invalid_argument);
-  EXPECT_GT(patch_conditioning(distorted_patch(), all_interior()), 1e-2);
+  EXPECT_THROW(make_patch_weights(X, interior_bc()), std::invalid_argument);
+  EXPECT_GT(patch_conditioning(flat_stencil(), interior_bc()), 1e-2);
 }
 
 TEST(FemPatch, ElementGradientAndHessianMatchFiniteDifferences) {
   const ThicknessQuadrature q = thickness_quadrature(ThicknessRule::Simpson, 5, 0.1);
   for (double sy : {std::numeric_limits<double>::infinity(), 2e-3}) {
     for (EdgeRule rule : {EdgeRule::Interior, EdgeRule::Free, EdgeRule::Clamped, EdgeRule::Symmetry}) {
-      std::array<EdgeBC, 3> bc = all_interior();
+      std::array<EdgeBC, 3> bc = interior_bc();
       bc[1].rule = rule;
       bc[1].vec = rule == EdgeRule::Symmetry ? Eigen::Vector3d(1, 0.3, 0).normalized() : Eigen::Vector3d::UnitZ();
-      const FaceReference ref = make_face_reference(distorted_patch(), bc, Bending::QuadraticPatch);
+      const FaceReference ref = make_face_reference(flat_stencil(), bc, Bending::QuadraticPatch);
       const J2Material mat{1.0, 0.3, sy};
       std::vector<PointState> st(5);
       if (std::isfinite(sy)) {
-        const ElementResult pre = shell_element(ref, mat, q, perturbed(distorted_patch(), 0.1, 5), bc, st,
+        const ElementResult pre = shell_element(ref, mat, q, perturbed(flat_stencil(), 0.1, 5), bc, st,
                                                 EvalLevel::Value, true);
         st = pre.updated;
       }
-      const StencilPositions x = perturbed(distorted_patch(), 0.08, 11);
+      const StencilPositions x = perturbed(flat_stencil(), 0.08, 11);
       const ElementResult r = shell_element(ref, mat, q, x, bc, st, EvalLevel::Hessian);
       const StencilVector x0 = flatten(x);
       const double h = 1e-6;
@@ -243,14 +208,14 @@ TEST(FemPatch, ElementGradientAndHessianMatchFiniteDifferences) {
 }
 
 TEST(FemPatch, ElementRigidModesAreInTheNullSpace) {
-  const FaceReference ref = make_face_reference(distorted_patch(), all_interior(), Bending::QuadraticPatch);
+  const FaceReference ref = make_face_reference(flat_stencil(), interior_bc(), Bending::QuadraticPatch);
   const ThicknessQuadrature q = thickness_quadrature(ThicknessRule::Simpson, 5, 0.1);
   const J2Material mat{1.0, 0.3, std::numeric_limits<double>::infinity()};
   const std::vector<PointState> st(5);
   const Eigen::Matrix3d R = Eigen::AngleAxisd(1.7, Eigen::Vector3d(1, 2, -0.5).normalized()).toRotationMatrix();
   StencilPositions x;
-  for (int k = 0; k < 6; ++k) x[k] = R * distorted_patch()[k] + Eigen::Vector3d(3, -1, 7);
-  const ElementResult r = shell_element(ref, mat, q, x, all_interior(), st, EvalLevel::Hessian);
+  for (int k = 0; k < 6; ++k) x[k] = R * flat_stencil()[k] + Eigen::Vector3d(3, -1, 7);
+  const ElementResult r = shell_element(ref, mat, q, x, interior_bc(), st, EvalLevel::Hessian);
   EXPECT_NEAR(r.U, 0.0, 1e-24);
   EXPECT_LT(r.grad.norm(), 1e-12);
   for (int m = 0; m < 6; ++m) {
@@ -269,8 +234,9 @@ TEST(FemPatch, ElementRigidModesAreInTheNullSpace) {
 // discrete solution of a quadratic field is exact). The mid-edge average passes on every grid
 // pattern (its hinge normal is shared by the two faces of an edge).
 namespace {
-double irons_patch_residual(bool alternating, Bending bending) {
-  const int n = 8;
+// n x n skewed unit cells (node (i, j) at (i, 0.8 j + 0.1 i)), each cut along the same diagonal,
+// or along alternating ones.
+ShellMesh skewed_grid(int n, bool alternating) {
   ShellMesh m;
   m.X.resize(3, (n + 1) * (n + 1));
   auto id = [&](int i, int j) { return j * (n + 1) + i; };
@@ -287,6 +253,13 @@ double irons_patch_residual(bool alternating, Bending bending) {
         m.tris.push_back({b, c, d});
       }
     }
+  return m;
+}
+
+double irons_patch_residual(bool alternating, Bending bending) {
+  const int n = 8;
+  const ShellMesh m = skewed_grid(n, alternating);
+  auto id = [&](int i, int j) { return j * (n + 1) + i; };
   ShellParams p;
   p.bending = bending;
   const ShellModel model(m, p, {}, {});
@@ -360,11 +333,11 @@ TEST(FemSharedGradient, JetsMatchFiniteDifferencesForEveryEdgeRule) {
   for (int r = 0; r < 3; ++r)
     for (int j = 0; j < kWideNodes; ++j) W(r, j) = u(rng);
   for (EdgeRule rule : {EdgeRule::Interior, EdgeRule::Free, EdgeRule::Clamped, EdgeRule::Symmetry}) {
-    std::array<EdgeBC, 3> bc = all_interior();
+    std::array<EdgeBC, 3> bc = interior_bc();
     bc[1].rule = rule;
     bc[1].vec = rule == EdgeRule::Symmetry ? Eigen::Vector3d(1, 0.3, 0).normalized()
                                            : Eigen::Vector3d(0.1, -0.2, 1).normalized();
-    const WidePositions x = widen(perturbed(distorted_patch(), 0.15, 7), 3);
+    const WidePositions x = widen(perturbed(flat_stencil(), 0.15, 7), 3);
     const auto J = shared_gradient_forms_jet<2>(x, bc, W);
     const auto G = shared_gradient_forms_jet<1>(x, bc, W);
     const FundamentalForms F = shared_gradient_forms(x, bc, W);
@@ -422,22 +395,7 @@ TEST(FemSharedGradient, ExactForAQuadraticDeflectionOnAnAlternatingGrid) {
   // every interior face of a skewed alternating grid lifted by z = (A x^2 + 2 B x y + C y^2) / 2
   // carries the exact curvature change (the consistency the mid-edge average lacks there)
   const int n = 8;
-  ShellMesh m;
-  m.X.resize(3, (n + 1) * (n + 1));
-  auto id = [&](int i, int j) { return j * (n + 1) + i; };
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) m.X.col(id(i, j)) = Eigen::Vector3d(i, 0.8 * j + 0.1 * i, 0);
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      const int a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
-      if ((i + j) % 2 == 0) {
-        m.tris.push_back({a, b, c});
-        m.tris.push_back({a, c, d});
-      } else {
-        m.tris.push_back({a, b, d});
-        m.tris.push_back({b, c, d});
-      }
-    }
+  const ShellMesh m = skewed_grid(n, true);
   for (Bending bending : {Bending::SharedGradient, Bending::MidEdgeAverage}) {
     ShellParams p;
     p.bending = bending;
@@ -475,9 +433,9 @@ TEST(FemSharedGradient, ElementGradientAndHessianMatchFiniteDifferences) {
   WideWeights W;
   for (int r = 0; r < 3; ++r)
     for (int j = 0; j < kWideNodes; ++j) W(r, j) = 0.3 * u(rng);
-  std::array<EdgeBC, 3> bc = all_interior();
+  std::array<EdgeBC, 3> bc = interior_bc();
   bc[2] = EdgeBC{EdgeRule::Clamped, Eigen::Vector3d::UnitZ()};
-  const WidePositions X = widen(distorted_patch(), 2);
+  const WidePositions X = widen(flat_stencil(), 2);
   const FaceReference ref = make_wide_face_reference(X, bc, W);
   const ThicknessQuadrature q = thickness_quadrature(ThicknessRule::Simpson, 5, 0.1);
   for (double sy : {std::numeric_limits<double>::infinity(), 2e-3}) {

@@ -13,47 +13,12 @@
 #include "fem/material.hpp"
 #include "fem/shell_element.hpp"
 #include "fem/shell_geometry.hpp"
+#include "stencil_helpers.hpp"
 
 using namespace tearlab::fem;
+using namespace tearlab::fem::testing;
 
 namespace {
-
-// A flat patch: face (0,0,0),(1,0,0),(0.2,0.9,0) and three neighbours' apexes.
-StencilPositions flat_stencil() {
-  StencilPositions x;
-  x[0] = {0, 0, 0};
-  x[1] = {1, 0, 0};
-  x[2] = {0.2, 0.9, 0};
-  x[3] = {1.1, 0.95, 0};    // across edge 0 (v1 v2)
-  x[4] = {-0.7, 0.5, 0};    // across edge 1 (v2 v0)
-  x[5] = {0.55, -0.85, 0};  // across edge 2 (v0 v1)
-  return x;
-}
-
-std::array<EdgeBC, 3> interior_bc() {
-  std::array<EdgeBC, 3> bc;
-  for (auto& e : bc) e.rule = EdgeRule::Interior;
-  return bc;
-}
-
-StencilPositions perturbed(const StencilPositions& x, double amp, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-amp, amp);
-  StencilPositions y = x;
-  for (auto& p : y) p += Eigen::Vector3d(u(rng), u(rng), u(rng));
-  return y;
-}
-
-StencilVector flatten(const StencilPositions& x) {
-  StencilVector v;
-  for (int k = 0; k < 6; ++k) v.segment<3>(3 * k) = x[k];
-  return v;
-}
-StencilPositions unflatten(const StencilVector& v) {
-  StencilPositions x;
-  for (int k = 0; k < 6; ++k) x[k] = v.segment<3>(3 * k);
-  return x;
-}
 
 }  // namespace
 

@@ -273,7 +273,7 @@ void study(const char* name, Benchmark b, double ref, double lambda, const std::
   }
   // TEARLAB_STUDY_BENDINGS: a subset, e.g. "shared,midedge" (default: all three)
   const char* which = std::getenv("TEARLAB_STUDY_BENDINGS");
-  auto wanted = [&](const char* name) { return !which || std::strstr(which, name) != nullptr; };
+  auto wanted = [&](const char* tag) { return !which || std::strstr(which, tag) != nullptr; };
   for (Bending bend : {Bending::SharedGradient, Bending::QuadraticPatch, Bending::MidEdgeAverage})
   if (wanted(bend == Bending::SharedGradient ? "shared" : bend == Bending::QuadraticPatch ? "patch" : "midedge"))
   for (Pattern p : {Pattern::Regular, Pattern::Reversed, Pattern::Alternating, Pattern::CrissCross,
