@@ -1,7 +1,6 @@
 #!/usr/bin/env python3
 """Time to 1 % on the geometrically nonlinear shell benchmarks of Sze, Liu & Lo (Finite Elem. Anal.
-Des. 40 (2004) 1551), beside CalculiX 2.20's figures measured on this machine (issue tracker of the
-project; docs/fem.md).
+Des. 40 (2004) 1551), beside CalculiX 2.20's figures measured on this machine (docs/fem.md).
 
 For each benchmark the shipped scenario is run by `tearlab run` on a ladder of meshes, coarse to
 fine (gmsh's Frontal-Delaunay mesh: the rectangle's solver.fem.mesh_size, or the element size lc of
@@ -48,7 +47,7 @@ HEMI_A = [0.855, 1.499, 1.969, 2.321, 2.596, 2.819, 3.002, 3.158, 3.291, 3.406, 
 HEMI_B = [0.955, 1.840, 2.604, 3.261, 3.833, 4.339, 4.790, 5.196, 5.565, 5.902, 6.212, 6.497, 6.761, 7.006,
           7.234, 7.448, 7.647, 7.835, 8.011, 8.178]
 
-# CalculiX 2.20 on this machine, time to the accuracy given (issue 18's table)
+# CalculiX 2.20 on this machine, time to the accuracy given (measured with its S4, S8R and C3D20R elements)
 CALCULIX = {
     "cantilever": "1 % in 0.19 s (S4 10x1), 0.25 s (S8R 3x2)",
     "slit_plate": "0.16 % in 12.7 s (S8R 3x30)",
