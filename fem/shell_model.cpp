@@ -28,6 +28,7 @@ ShellModel::ShellModel(ShellMesh mesh, ShellParams params, std::vector<Support> 
   for (const auto& l : loads_)
     if (l.kind == LoadKind::PointForce || l.kind == LoadKind::EdgeForce || l.kind == LoadKind::EdgeMoment)
       (void)group_nodes(l.group);
+  X_ref_ = Eigen::Map<const Eigen::VectorXd>(mesh_.X.data(), dofs());
   build_topology();
   alive_.assign(static_cast<std::size_t>(faces()), 1);
   orphan_.assign(static_cast<std::size_t>(nodes()), 1);
@@ -272,7 +273,7 @@ void ShellModel::classify_edges() {
 }
 
 void ShellModel::rebuild_reference(int f) {
-  const Eigen::VectorXd X = reference_positions();
+  const Eigen::VectorXd& X = reference_positions();
   if (wide()) {
     build_wide_stencil(f);
     ref_[f] = make_wide_face_reference(gather_wide(f, X), bc_ref_[f], wide_W_[static_cast<std::size_t>(f)]);
@@ -435,9 +436,6 @@ void ShellModel::apply_dirichlet(double lambda, Eigen::VectorXd& x) const {
     if (orphan_[v]) x.segment<3>(3 * v) = frozen_.segment<3>(3 * v);
 }
 
-Eigen::VectorXd ShellModel::reference_positions() const {
-  return Eigen::Map<const Eigen::VectorXd>(mesh_.X.data(), dofs());
-}
 
 bool ShellModel::delete_face(int f, const Eigen::VectorXd& x) {
   if (!alive_[f]) return false;

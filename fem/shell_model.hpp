@@ -156,8 +156,9 @@ class ShellModel {
   /// `current` supplies the positions at which orphan nodes are frozen.
   std::vector<char> constrained_mask() const;
   void apply_dirichlet(double lambda, Eigen::VectorXd& x) const;
-  /// Reference positions as a DOF vector.
-  Eigen::VectorXd reference_positions() const;
+  /// Reference positions as a DOF vector (kept, not rebuilt per call: reference data of every face
+  /// and the load potential read it).
+  const Eigen::VectorXd& reference_positions() const { return X_ref_; }
 
   /// External dead load vector at lambda = 1 [force], size dofs().
   const Eigen::VectorXd& load_vector() const { return f_ext_; }
@@ -216,6 +217,7 @@ class ShellModel {
   std::vector<std::pair<int, int>> group_boundary_edges(const std::string& g) const;
 
   ShellMesh mesh_;
+  Eigen::VectorXd X_ref_;  // mesh_.X as a DOF vector
   ShellParams params_;
   ThicknessQuadrature quad_;
   std::vector<Support> supports_;
