@@ -145,6 +145,47 @@ FundamentalFormsJetOf<O, N> shared_gradient_forms_jet(const WidePositions& x, co
   return f;
 }
 
+SharedGradientFormsHessian shared_gradient_forms_hessian(const WidePositions& x, const std::array<EdgeBC, 3>& bc,
+                                                         const WideWeights& W) {
+  const std::array<VecJet<F, 2>, 3> X = {node_jet<F, 2>(x[0], 0), node_jet<F, 2>(x[1], 1), node_jet<F, 2>(x[2], 2)};
+  const VecJet<F, 2> e[2] = {X[1] - X[0], X[2] - X[0]};
+  const VecJet<F, 2> t = normalise(cross(e[0], e[1]));
+  SharedGradientFormsHessian f;
+  const ScalarJet<F, 2> a[3] = {dot(e[0], e[0]), dot(e[0], e[1]), dot(e[1], e[1])};
+  for (int k = 0; k < 3; ++k) {
+    f.a[k] = a[k].v;
+    f.ga[k] = a[k].g;
+    f.Ha[k] = a[k].H;
+  }
+  f.Jt = t.J;
+  for (int r = 0; r < 3; ++r) {
+    Eigen::Vector3d y = Eigen::Vector3d::Zero();
+    for (int j = 0; j < kWideNodes; ++j) y += W(r, j) * x[static_cast<std::size_t>(j)];
+    f.b[r] = t.v.dot(y);
+    for (int j = 0; j < kWideNodes; ++j) f.gb[r].segment<3>(3 * j) = W(r, j) * t.v;
+    f.gb[r].head<F>() += t.J.transpose() * y;
+    f.Hb[r] = y[0] * t.H[0] + y[1] * t.H[1] + y[2] * t.H[2];
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (bc[i].rule != EdgeRule::Clamped && bc[i].rule != EdgeRule::Symmetry) continue;
+    const VecJet<F, 2> n = bc[i].rule == EdgeRule::Clamped
+                               ? constant_jet<F, 2>(bc[i].vec)
+                               : normalise(cross(X[(i + 2) % 3] - X[(i + 1) % 3], constant_jet<F, 2>(bc[i].vec)));
+    const ScalarJet<F, 2> nt = dot(n, t);
+    for (int a2 = 0; a2 < 2; ++a2) {
+      const ScalarJet<F, 2> s = -1.0 * (dot(e[a2], n) * nt);
+      for (int r = 0; r < 3; ++r) {
+        const double k = shared_gradient_coefficient(r, i, a2);
+        if (k == 0.0) continue;
+        f.b[r] += k * s.v;
+        f.gb[r].head<F>() += k * s.g;
+        f.Hb[r] += k * s.H;
+      }
+    }
+  }
+  return f;
+}
+
 template FundamentalFormsJetOf<1, N> shared_gradient_forms_jet<1>(const WidePositions&, const std::array<EdgeBC, 3>&,
                                                                  const WideWeights&);
 template FundamentalFormsJetOf<2, N> shared_gradient_forms_jet<2>(const WidePositions&, const std::array<EdgeBC, 3>&,

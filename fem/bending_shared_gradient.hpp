@@ -67,4 +67,20 @@ FundamentalFormsJetOf<Order, kWideDofs> shared_gradient_forms_jet(const WidePosi
                                                                  const std::array<EdgeBC, 3>& bc,
                                                                  const WideWeights& W);
 
+/// The forms' second derivatives in the sparsity they have (the Hessian path of the element):
+/// a and t read the face's 9 DOFs only, and b_r = t . y_r + (closed forms) with y_r linear in all
+/// 36, so
+///   d2 a_k = Ha[k] on face x face,
+///   d2 b_r = Hb[r] on face x face  +  W(r, j) J_t on (slot j) x face and its transpose,
+/// J_t = dt/dx_face (3 x 9). Gradients over the 36 DOFs as in shared_gradient_forms_jet<1>.
+struct SharedGradientFormsHessian {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+  std::array<Eigen::Matrix<double, 9, 1>, 3> ga;  ///< da_k/dx over the face's DOFs
+  std::array<WideVector, 3> gb;                   ///< db_r/dx over the 36 DOFs
+  std::array<Eigen::Matrix<double, 9, 9>, 3> Ha, Hb;
+  Eigen::Matrix<double, 3, 9> Jt;  ///< dt/dx_face
+};
+SharedGradientFormsHessian shared_gradient_forms_hessian(const WidePositions& x, const std::array<EdgeBC, 3>& bc,
+                                                         const WideWeights& W);
+
 }  // namespace tearlab::fem

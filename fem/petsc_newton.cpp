@@ -2,6 +2,7 @@
 
 #include <petscsnes.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -35,6 +36,34 @@ struct PetscNewton::Impl {
   Eigen::VectorXd xe, ge, x_target;
   std::vector<PetscInt> all_idx;
   NewtonReport* report = nullptr;
+  // Serial runs: the matrix's CSR pattern, fixed at the first solve from the node adjacency (the
+  // row of a free DOF of node v holds the columns 3w..3w+2 of every w in adj(v), sorted; the row of
+  // a DOF constrained then only its diagonal: the pattern MatSetValues left after the first
+  // assembly, so the factorisation is the same), so that the Hessian's blocks are added straight
+  // into the value array at known offsets instead of through MatSetValues' search of each entry's
+  // column (a third of the run time of a shell problem, profiled).
+  std::vector<PetscInt> row_ptr;
+  std::vector<int> node_ptr, node_nbr;
+  std::vector<char> full_row;  // the row holds the node adjacency's columns (else its diagonal only)
+
+  void build_pattern(const std::vector<char>& mask) {
+    std::vector<PetscInt> cols;
+    row_ptr.assign(static_cast<std::size_t>(n) + 1, 0);
+    full_row.assign(static_cast<std::size_t>(n), 0);
+    for (int r = 0; r < n; ++r) {
+      const int v = r / 3;
+      if (mask[r]) {
+        cols.push_back(r);
+      } else {
+        full_row[r] = 1;
+        for (int k = node_ptr[v]; k < node_ptr[v + 1]; ++k)
+          for (int b = 0; b < 3; ++b) cols.push_back(3 * node_nbr[k] + b);
+      }
+      row_ptr[r + 1] = static_cast<PetscInt>(cols.size());
+    }
+    check(MatSeqAIJSetPreallocationCSR(J, row_ptr.data(), cols.data(), nullptr), "MatSeqAIJSetPreallocationCSR");
+    check(MatSetOption(J, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE), "MatSetOption");
+  }
 
   // x (PETSc) -> xe (full, every rank)
   void gather(Vec X) {
@@ -113,6 +142,82 @@ struct PetscNewton::Impl {
     std::vector<PetscInt> rows_, cols_;
   };
 
+  // The serial sink: the same sums as MatSink (each entry added in the same order, so the matrix is
+  // bitwise the same), written into the CSR value array of the pattern fixed at construction. A
+  // block made of whole nodes (DOFs 3w, 3w+1, 3w+2 or -1 in each slot of three, as every form
+  // writes) costs one search per node pair; any other block one per entry.
+  class CsrSink : public HessianSink {
+   public:
+    CsrSink(const Impl& m, double* val, const std::vector<char>& mask) : m_(m), val_(val), mask_(mask) {}
+    void add(const int* dofs, int n, const double* block) override {
+      if (n % 3 == 0 && whole_nodes(dofs, n)) {
+        for (int i = 0; i < n; i += 3) {
+          if (dofs[i] < 0) continue;
+          const int v = dofs[i] / 3;
+          for (int j = 0; j < n; j += 3) {
+            if (dofs[j] < 0) continue;
+            const PetscInt p = 3 * slot(v, dofs[j] / 3);
+            for (int a = 0; a < 3; ++a) {
+              const int r = dofs[i] + a;
+              if (mask_[r]) continue;
+              if (!m_.full_row[r]) throw_unconstrained(r);
+              double* dst = val_ + m_.row_ptr[r] + p;
+              const double* src = block + static_cast<std::ptrdiff_t>(i + a) * n + j;
+              dst[0] += src[0];
+              dst[1] += src[1];
+              dst[2] += src[2];
+            }
+          }
+        }
+        return;
+      }
+      for (int i = 0; i < n; ++i) {
+        const int r = dofs[i];
+        if (r < 0 || mask_[r]) continue;
+        if (!m_.full_row[r]) throw_unconstrained(r);
+        for (int j = 0; j < n; ++j) {
+          const int c = dofs[j];
+          if (c < 0) continue;
+          val_[m_.row_ptr[r] + 3 * slot(r / 3, c / 3) + c % 3] += block[static_cast<std::ptrdiff_t>(i) * n + j];
+        }
+      }
+    }
+    /// the diagonal entry of DOF i
+    double& diagonal(int i) {
+      return m_.full_row[i] ? val_[m_.row_ptr[i] + 3 * slot(i / 3, i / 3) + i % 3] : val_[m_.row_ptr[i]];
+    }
+
+   private:
+    [[noreturn]] static void throw_unconstrained(int r) {
+      throw std::runtime_error("DOF " + std::to_string(r) +
+                               " was constrained at the first solve and is free now: its matrix row holds the "
+                               "diagonal only");
+    }
+    static bool whole_nodes(const int* dofs, int n) {
+      for (int i = 0; i < n; i += 3) {
+        if (dofs[i] < 0) {
+          if (dofs[i + 1] >= 0 || dofs[i + 2] >= 0) return false;
+        } else if (dofs[i] % 3 != 0 || dofs[i + 1] != dofs[i] + 1 || dofs[i + 2] != dofs[i] + 2) {
+          return false;
+        }
+      }
+      return true;
+    }
+    // position of node w among the sorted neighbours of node v
+    PetscInt slot(int v, int w) const {
+      const int* b = m_.node_nbr.data() + m_.node_ptr[v];
+      const int* e = m_.node_nbr.data() + m_.node_ptr[v + 1];
+      const int* it = std::lower_bound(b, e, w);
+      if (it == e || *it != w)
+        throw std::runtime_error("Hessian entry couples nodes " + std::to_string(v) + " and " + std::to_string(w) +
+                                 ", outside the matrix's pattern (node adjacency)");
+      return static_cast<PetscInt>(it - b);
+    }
+    const Impl& m_;
+    double* val_;
+    const std::vector<char>& mask_;
+  };
+
   static PetscErrorCode jacobian(SNES snes, Vec X, Mat, Mat P, void* ctx) {
     auto* self = static_cast<Impl*>(ctx);
     const double t0 = now_s();
@@ -133,17 +238,35 @@ struct PetscNewton::Impl {
       self->problem->before_hessian(pr);
     }
     PetscCall(MatZeroEntries(P));
-    try {
-      self->gather(X);
-      const auto& mask = self->problem->constrained();
-      MatSink sink(P, mask);
-      self->problem->hessian(self->xe, sink);
-      PetscInt lo = 0, hi = 0;
-      PetscCall(MatGetOwnershipRange(P, &lo, &hi));
-      for (PetscInt i = lo; i < hi; ++i)
-        if (mask[i]) PetscCall(MatSetValue(P, i, i, 1.0, ADD_VALUES));
-    } catch (const std::exception& e) {
-      SETERRQ(PETSC_COMM_SELF, PETSC_ERR_LIB, "%s", e.what());
+    if (!self->row_ptr.empty()) {
+      PetscScalar* val = nullptr;
+      PetscCall(MatSeqAIJGetArray(P, &val));
+      std::string err;
+      try {
+        self->gather(X);
+        const auto& mask = self->problem->constrained();
+        CsrSink sink(*self, val, mask);
+        self->problem->hessian(self->xe, sink);
+        for (int i = 0; i < self->n; ++i)
+          if (mask[i]) sink.diagonal(i) += 1.0;
+      } catch (const std::exception& e) {
+        err = e.what();
+      }
+      PetscCall(MatSeqAIJRestoreArray(P, &val));
+      if (!err.empty()) SETERRQ(PETSC_COMM_SELF, PETSC_ERR_LIB, "%s", err.c_str());
+    } else {
+      try {
+        self->gather(X);
+        const auto& mask = self->problem->constrained();
+        MatSink sink(P, mask);
+        self->problem->hessian(self->xe, sink);
+        PetscInt lo = 0, hi = 0;
+        PetscCall(MatGetOwnershipRange(P, &lo, &hi));
+        for (PetscInt i = lo; i < hi; ++i)
+          if (mask[i]) PetscCall(MatSetValue(P, i, i, 1.0, ADD_VALUES));
+      } catch (const std::exception& e) {
+        SETERRQ(PETSC_COMM_SELF, PETSC_ERR_LIB, "%s", e.what());
+      }
     }
     PetscCall(MatAssemblyBegin(P, MAT_FINAL_ASSEMBLY));
     PetscCall(MatAssemblyEnd(P, MAT_FINAL_ASSEMBLY));
@@ -181,11 +304,22 @@ PetscNewton::PetscNewton(bool distributed, int nodes, const std::vector<std::vec
   check(VecCreateMPI(m.comm, nloc, m.n, &m.x), "VecCreateMPI");
   check(VecDuplicate(m.x, &m.r), "VecDuplicate");
   check(VecScatterCreateToAll(m.x, &m.scatter, &m.xall), "VecScatterCreateToAll");
-  if (m.size == 1)
-    check(MatCreateSeqAIJ(m.comm, m.n, m.n, 0, d_nnz.data(), &m.J), "MatCreateSeqAIJ");
-  else
+  if (m.size == 1) {
+    m.node_ptr.assign(static_cast<std::size_t>(nodes) + 1, 0);
+    for (int v = 0; v < nodes; ++v) {
+      if (!std::is_sorted(adj[v].begin(), adj[v].end()) ||
+          std::adjacent_find(adj[v].begin(), adj[v].end()) != adj[v].end() ||
+          !std::binary_search(adj[v].begin(), adj[v].end(), v))
+        throw std::invalid_argument("PetscNewton: node adjacency must be sorted, unique and hold the node itself");
+      m.node_ptr[v + 1] = m.node_ptr[v] + static_cast<int>(adj[v].size());
+      m.node_nbr.insert(m.node_nbr.end(), adj[v].begin(), adj[v].end());
+    }
+    check(MatCreate(m.comm, &m.J), "MatCreate");
+    check(MatSetSizes(m.J, m.n, m.n, m.n, m.n), "MatSetSizes");
+    check(MatSetType(m.J, MATSEQAIJ), "MatSetType");  // pattern at the first solve (build_pattern)
+  } else
     check(MatCreateAIJ(m.comm, nloc, nloc, m.n, m.n, 0, d_nnz.data(), 0, o_nnz.data(), &m.J), "MatCreateAIJ");
-  check(MatSetOption(m.J, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE), "MatSetOption");
+  if (m.size > 1) check(MatSetOption(m.J, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE), "MatSetOption");
   m.xe = Eigen::VectorXd::Zero(m.n);
   m.ge = Eigen::VectorXd::Zero(m.n);
   m.all_idx.resize(static_cast<std::size_t>(m.n));
@@ -227,6 +361,7 @@ int PetscNewton::size() const { return impl_->size; }
 NewtonReport PetscNewton::solve(NonlinearProblem& p, Eigen::VectorXd& x) {
   Impl& m = *impl_;
   if (p.dofs() != m.n || x.size() != m.n) throw std::invalid_argument("PetscNewton::solve: size mismatch");
+  if (m.size == 1 && m.row_ptr.empty()) m.build_pattern(p.constrained());
   NewtonReport rep;
   m.problem = &p;
   m.report = &rep;
