@@ -328,10 +328,12 @@ void ShellSolver::commit(double lambda) {
 
 StepReport ShellSolver::advance(double lambda, double first_increment) {
   StepReport rep;
+  // inc: the increment the stepping wants; a substep takes it, or the remainder of the step when
+  // that is smaller, and the clipped substep does not shrink the increment carried to the next one
   double inc = first_increment > 0 ? first_increment : (last_inc_ > 0 ? last_inc_ : lambda - lambda_);
   while (lambda_ < lambda - 1e-15 * std::max(1.0, std::abs(lambda))) {
-    inc = std::min(inc, lambda - lambda_);
-    const double target = (lambda - lambda_ - inc) < 1e-12 * std::max(1.0, std::abs(lambda)) ? lambda : lambda_ + inc;
+    const double dl = std::min(inc, lambda - lambda_);
+    const double target = (lambda - lambda_ - dl) < 1e-12 * std::max(1.0, std::abs(lambda)) ? lambda : lambda_ + dl;
     StepReport sub;
     // exact Newton first, the hybrid (projected, then exact) after it failed
     mode_ = HessianMode::Exact;
@@ -347,14 +349,14 @@ StepReport ShellSolver::advance(double lambda, double first_increment) {
       rep.assembly_s += sub.assembly_s;
       rep.solve_s += sub.solve_s;
       ++rep.substeps;
-      if (sub.newton_iterations < opt_.easy_iterations) inc *= opt_.growth;
+      if (sub.newton_iterations < opt_.easy_iterations) inc = std::max(inc, opt_.growth * dl);
       last_inc_ = inc;  // the increment to try next (grown after an easy step)
     } else {
       rep.newton_iterations += sub.newton_iterations;
       rep.assembly_s += sub.assembly_s;
       rep.solve_s += sub.solve_s;
       ++rep.cutbacks;
-      inc *= 0.5;
+      inc = 0.5 * dl;
       if (opt_.on_cutback) opt_.on_cutback(sub.message + fmt::format("; increment halved to {:.4g}", inc));
       if (inc < opt_.min_increment) {
         rep.converged = false;
