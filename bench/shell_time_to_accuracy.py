@@ -141,7 +141,7 @@ def run_case(tearlab, scenario, how, size, bending, scratch):
     out = os.path.join(scratch, "out")
     shutil.rmtree(out, ignore_errors=True)
     t0 = time.monotonic()
-    p = subprocess.run([tearlab, "run", path, "--out", out, "--quiet"] + sets, capture_output=True, text=True)
+    p = subprocess.run([tearlab, "run", path, "--out", out, "--quiet", "--threads", "1"] + sets, capture_output=True, text=True)
     wall = time.monotonic() - t0
     hist = read_history(os.path.join(out, "history.csv")) if os.path.exists(os.path.join(out, "history.csv")) else []
     return p.returncode, wall, hist, p.stderr.strip().splitlines()[-1:] if p.stderr.strip() else []
