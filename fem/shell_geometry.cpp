@@ -1,6 +1,8 @@
 #include "fem/shell_geometry.hpp"
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 
 namespace tearlab::fem {
 
@@ -31,37 +33,22 @@ Eigen::Vector3d midedge_normal(const StencilPositions& x, const Eigen::Vector3d&
   return nf;
 }
 
-template <int O>
-VecJet<N, O> midedge_normal_jet(const std::array<VecJet<N, O>, 6>& X, const VecJet<N, O>& nf, int i,
-                                const EdgeBC& bc) {
-  switch (bc.rule) {
-    case EdgeRule::Interior: {
-      const VecJet<N, O>& xa = X[edge_a(i)];
-      const VecJet<N, O>& xb = X[edge_b(i)];
-      const VecJet<N, O> ng = normalise(cross(xa - xb, X[3 + i] - xb));
-      return normalise(nf + ng);
+// The symmetry rule's mid-edge normal: n_f - (n_f . p) p normalised; linear in n_f, so
+// J = (I - p p^T) J_nf, H likewise.
+template <int M, int O>
+VecJet<M, O> symmetry_normal_jet(const VecJet<M, O>& nf, const Eigen::Vector3d& p) {
+  const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - p * p.transpose();
+  VecJet<M, O> s;
+  s.v = P * nf.v;
+  s.J = P * nf.J;
+  s.linear = false;
+  if constexpr (O == 2)
+    for (int r = 0; r < 3; ++r) {
+      s.H[r].setZero();
+      if (!nf.linear)
+        for (int c = 0; c < 3; ++c) s.H[r] += P(r, c) * nf.H[c];
     }
-    case EdgeRule::Free:
-      return nf;
-    case EdgeRule::Clamped:
-      return constant_jet<N, O>(bc.vec);
-    case EdgeRule::Symmetry: {
-      // n_f - (n_f.p) p: linear in n_f, so J = (I - p p^T) J_nf, H likewise
-      const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - bc.vec * bc.vec.transpose();
-      VecJet<N, O> s;
-      s.v = P * nf.v;
-      s.J = P * nf.J;
-      s.linear = false;
-      if constexpr (O == 2)
-        for (int r = 0; r < 3; ++r) {
-          s.H[r].setZero();
-          if (!nf.linear)
-            for (int c = 0; c < 3; ++c) s.H[r] += P(r, c) * nf.H[c];
-        }
-      return normalise(s);
-    }
-  }
-  return nf;
+  return normalise(s);
 }
 
 }  // namespace
@@ -98,18 +85,82 @@ FundamentalForms fundamental_forms(const StencilPositions& x, const std::array<E
 
 namespace {
 
+// A jet over NS DOFs as one over NB >= NS DOFs: small DOF k is big DOF map[k].
+template <int NB, int NS, int O, std::size_t K>
+VecJet<NB, O> widen(const VecJet<NS, O>& a, const std::array<int, K>& map) {
+  static_assert(K == NS, "one big DOF per small DOF");
+  VecJet<NB, O> r{JetNoInit{}};
+  r.v = a.v;
+  r.J.setZero();
+  for (int k = 0; k < NS; ++k) r.J.col(map[k]) = a.J.col(k);
+  r.linear = a.linear;
+  if constexpr (O == 2) {
+    if (!a.linear)
+      for (int c = 0; c < 3; ++c) {
+        r.H[c].setZero();
+        for (int j = 0; j < NS; ++j)
+          for (int i = 0; i < NS; ++i) r.H[c](map[i], map[j]) = a.H[c](i, j);
+      }
+  }
+  return r;
+}
+
+template <int NB, int NS, int O, std::size_t K>
+ScalarJet<NB, O> widen(const ScalarJet<NS, O>& a, const std::array<int, K>& map) {
+  static_assert(K == NS, "one big DOF per small DOF");
+  ScalarJet<NB, O> r;
+  r.v = a.v;
+  for (int k = 0; k < NS; ++k) r.g[map[k]] = a.g[k];
+  if constexpr (O == 2)
+    for (int j = 0; j < NS; ++j)
+      for (int i = 0; i < NS; ++i) r.H(map[i], map[j]) = a.H(i, j);
+  return r;
+}
+
+template <std::size_t K>
+std::array<int, K> first_dofs() {
+  std::array<int, K> m{};
+  for (int k = 0; k < K; ++k) m[k] = k;
+  return m;
+}
+
+// The forms through the sparsity of their parts (profiled on a tearing run: the jets over all 18
+// DOFs, zeroed, multiplied and copied, were about half of its time): the metric and the face
+// normal read the face's 9 DOFs, the mid-edge normal of edge i those 9 and the 3 of the node
+// across the edge (DOFs 9-11 of its 12-DOF jet, 9 + 3i.. of the stencil's), and only b's dot
+// products are taken over all 18.
 template <int O>
 FundamentalFormsJetOf<O> forms_jet(const StencilPositions& x, const std::array<EdgeBC, 3>& bc) {
-  const std::array<VecJet<N, O>, 6> X = {node_jet<N, O>(x[0], 0), node_jet<N, O>(x[1], 1), node_jet<N, O>(x[2], 2),
-                                         node_jet<N, O>(x[3], 3), node_jet<N, O>(x[4], 4), node_jet<N, O>(x[5], 5)};
-  const VecJet<N, O> e1 = X[1] - X[0], e2 = X[2] - X[0];
-  const VecJet<N, O> nf = normalise(cross(e1, e2));
-  const VecJet<N, O> n0 = midedge_normal_jet(X, nf, 0, bc[0]);
-  const VecJet<N, O> n1 = midedge_normal_jet(X, nf, 1, bc[1]);
-  const VecJet<N, O> n2 = midedge_normal_jet(X, nf, 2, bc[2]);
-  const VecJet<N, O> d1 = n0 - n1, d2 = n0 - n2;
-  return FundamentalFormsJetOf<O>{{dot(e1, e1), dot(e1, e2), dot(e2, e2)},
-                                  {2.0 * dot(d1, e1), dot(d1, e2) + dot(d2, e1), 2.0 * dot(d2, e2)}};
+  constexpr int F = 9, E = 12;
+  const std::array<VecJet<F, O>, 3> X = {node_jet<F, O>(x[0], 0), node_jet<F, O>(x[1], 1), node_jet<F, O>(x[2], 2)};
+  const VecJet<F, O> e1 = X[1] - X[0], e2 = X[2] - X[0];
+  const VecJet<F, O> nf = normalise(cross(e1, e2));
+  const std::array<int, F> face = first_dofs<F>();
+  const VecJet<E, O> nf12 = widen<E>(nf, face);
+  std::array<VecJet<N, O>, 3> n;
+  for (int i = 0; i < 3; ++i) {
+    std::array<int, E> to_stencil = first_dofs<E>();
+    for (int c = 0; c < 3; ++c) to_stencil[F + c] = 9 + 3 * i + c;
+    VecJet<E, O> m;
+    switch (bc[i].rule) {
+      case EdgeRule::Interior: {
+        const VecJet<E, O> xa = node_jet<E, O>(x[edge_a(i)], edge_a(i));
+        const VecJet<E, O> xb = node_jet<E, O>(x[edge_b(i)], edge_b(i));
+        const VecJet<E, O> xo = node_jet<E, O>(x[3 + i], 3);
+        m = normalise(nf12 + normalise(cross(xa - xb, xo - xb)));
+        break;
+      }
+      case EdgeRule::Free: m = nf12; break;
+      case EdgeRule::Clamped: m = constant_jet<E, O>(bc[i].vec); break;
+      case EdgeRule::Symmetry: m = symmetry_normal_jet(nf12, bc[i].vec); break;
+    }
+    n[i] = widen<N>(m, to_stencil);
+  }
+  const VecJet<N, O> E1 = widen<N>(e1, face), E2 = widen<N>(e2, face);
+  const VecJet<N, O> d1 = n[0] - n[1], d2 = n[0] - n[2];
+  return FundamentalFormsJetOf<O>{{widen<N>(dot(e1, e1), face), widen<N>(dot(e1, e2), face),
+                                   widen<N>(dot(e2, e2), face)},
+                                  {2.0 * dot(d1, E1), dot(d1, E2) + dot(d2, E1), 2.0 * dot(d2, E2)}};
 }
 
 }  // namespace
