@@ -13,15 +13,21 @@
 
 namespace tearlab::fem::detail {
 
-/// R: a result with U, elastic, dissipation, eps_m, kappa, updated, grad (N) and hess (N x N).
-template <int Order, int N, class R, class Ref>
-void chain_rule(const Ref& ref, const J2Material& m, const ThicknessQuadrature& q,
-                const FundamentalFormsJetOf<Order, N>& f, const std::vector<PointState>& states, bool need_states,
-                R& r) {
-  const Eigen::Vector3d a(f.a[0].v, f.a[1].v, f.a[2].v), b(f.b[0].v, f.b[1].v, f.b[2].v);
+/// The derivatives of a face's energy with respect to its forms q = (a, b).
+struct FormDerivatives {
+  Eigen::Matrix<double, 6, 1> dUdq;
+  Eigen::Matrix<double, 6, 6> Hq;  ///< with `tangent` only
+};
+
+/// The section law at the forms (a, b): fills r's U, elastic, dissipation, eps_m, kappa (and updated
+/// with need_states) and returns dU/dq (and d2U/dq2 with `tangent`).
+template <class R, class Ref>
+FormDerivatives section_at_forms(const Ref& ref, const J2Material& m, const ThicknessQuadrature& q,
+                                 const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                 const std::vector<PointState>& states, bool tangent, bool need_states, R& r) {
   r.eps_m = ref.T * (0.5 * (a - ref.abar));
   r.kappa = ref.T * (b - ref.bbar);
-  const SectionResponse s = section_response(m, q, r.eps_m, r.kappa, states, Order == 2, need_states);
+  const SectionResponse s = section_response(m, q, r.eps_m, r.kappa, states, tangent, need_states);
   r.U = ref.area * s.W;
   r.elastic = ref.area * s.elastic;
   r.dissipation = ref.area * s.dissipation;
@@ -30,7 +36,20 @@ void chain_rule(const Ref& ref, const J2Material& m, const ThicknessQuadrature& 
   Eigen::Matrix<double, 6, 6> D = Eigen::Matrix<double, 6, 6>::Zero();
   D.block<3, 3>(0, 0) = 0.5 * ref.T;
   D.block<3, 3>(3, 3) = ref.T;
-  const Eigen::Matrix<double, 6, 1> dUdq = ref.area * (D.transpose() * s.grad);
+  FormDerivatives d;
+  d.dUdq = ref.area * (D.transpose() * s.grad);
+  if (tangent) d.Hq = ref.area * (D.transpose() * s.tangent * D);
+  return d;
+}
+
+/// R: a result with U, elastic, dissipation, eps_m, kappa, updated, grad (N) and hess (N x N).
+template <int Order, int N, class R, class Ref>
+void chain_rule(const Ref& ref, const J2Material& m, const ThicknessQuadrature& q,
+                const FundamentalFormsJetOf<Order, N>& f, const std::vector<PointState>& states, bool need_states,
+                R& r) {
+  const Eigen::Vector3d a(f.a[0].v, f.a[1].v, f.a[2].v), b(f.b[0].v, f.b[1].v, f.b[2].v);
+  const FormDerivatives d = section_at_forms(ref, m, q, a, b, states, Order == 2, need_states, r);
+  const Eigen::Matrix<double, 6, 1>& dUdq = d.dUdq;
   Eigen::Matrix<double, 6, N> Jq;
   for (int k = 0; k < 3; ++k) {
     Jq.row(k) = f.a[k].g.transpose();
@@ -38,8 +57,7 @@ void chain_rule(const Ref& ref, const J2Material& m, const ThicknessQuadrature& 
   }
   r.grad = Jq.transpose() * dUdq;
   if constexpr (Order == 2) {
-    const Eigen::Matrix<double, 6, 6> Hq = ref.area * (D.transpose() * s.tangent * D);
-    r.hess = Jq.transpose() * Hq * Jq;
+    r.hess = Jq.transpose() * d.Hq * Jq;
     for (int k = 0; k < 3; ++k) {
       r.hess += dUdq[k] * f.a[k].H;
       r.hess += dUdq[3 + k] * f.b[k].H;

@@ -64,18 +64,8 @@ void wide_hessian(const FaceReference& ref, const WideWeights& W, const J2Materi
                   const SharedGradientFormsHessian& f, const std::vector<PointState>& states, bool need_states,
                   WideElementResult& r) {
   constexpr int F = 9;
-  r.eps_m = ref.T * (0.5 * (f.a - ref.abar));
-  r.kappa = ref.T * (f.b - ref.bbar);
-  const SectionResponse s = section_response(m, q, r.eps_m, r.kappa, states, true, need_states);
-  r.U = ref.area * s.W;
-  r.elastic = ref.area * s.elastic;
-  r.dissipation = ref.area * s.dissipation;
-  if (need_states) r.updated = s.updated;
-  // d(eps_m, kappa)/dq = blockdiag(T/2, T)
-  Eigen::Matrix<double, 6, 6> D = Eigen::Matrix<double, 6, 6>::Zero();
-  D.block<3, 3>(0, 0) = 0.5 * ref.T;
-  D.block<3, 3>(3, 3) = ref.T;
-  const Eigen::Matrix<double, 6, 1> dUdq = ref.area * (D.transpose() * s.grad);
+  const detail::FormDerivatives d = detail::section_at_forms(ref, m, q, f.a, f.b, states, true, need_states, r);
+  const Eigen::Matrix<double, 6, 1>& dUdq = d.dUdq;
   Eigen::Matrix<double, 6, kWideDofs> Jq;
   for (int k = 0; k < 3; ++k) {
     Jq.row(k).setZero();
@@ -83,8 +73,7 @@ void wide_hessian(const FaceReference& ref, const WideWeights& W, const J2Materi
     Jq.row(3 + k) = f.gb[k].transpose();
   }
   r.grad = Jq.transpose() * dUdq;
-  const Eigen::Matrix<double, 6, 6> Hq = ref.area * (D.transpose() * s.tangent * D);
-  const Eigen::Matrix<double, 6, kWideDofs> HJ = Hq * Jq;
+  const Eigen::Matrix<double, 6, kWideDofs> HJ = d.Hq * Jq;
   r.hess.noalias() = Jq.transpose() * HJ;
   Eigen::Matrix<double, F, F> hff = Eigen::Matrix<double, F, F>::Zero();
   for (int k = 0; k < 3; ++k) hff += dUdq[k] * f.Ha[k] + dUdq[3 + k] * f.Hb[k];
@@ -109,13 +98,7 @@ WideElementResult wide_shell_element(const FaceReference& ref, const WideWeights
   WideElementResult r;
   if (level == EvalLevel::Value) {
     const FundamentalForms f = shared_gradient_forms(x, bc, W);
-    r.eps_m = ref.T * (0.5 * (f.a - ref.abar));
-    r.kappa = ref.T * (f.b - ref.bbar);
-    const SectionResponse s = section_response(m, q, r.eps_m, r.kappa, states, false, need_states);
-    r.U = ref.area * s.W;
-    r.elastic = ref.area * s.elastic;
-    r.dissipation = ref.area * s.dissipation;
-    if (need_states) r.updated = s.updated;
+    detail::section_at_forms(ref, m, q, f.a, f.b, states, false, need_states, r);
     return r;
   }
   if (level == EvalLevel::Gradient)
