@@ -50,16 +50,16 @@ struct PetscNewton::Impl {
     std::vector<PetscInt> cols;
     row_ptr.assign(static_cast<std::size_t>(n) + 1, 0);
     full_row.assign(static_cast<std::size_t>(n), 0);
-    for (int r = 0; r < n; ++r) {
-      const int v = r / 3;
-      if (mask[r]) {
-        cols.push_back(r);
+    for (int row = 0; row < n; ++row) {
+      const int v = row / 3;
+      if (mask[row]) {
+        cols.push_back(row);
       } else {
-        full_row[r] = 1;
+        full_row[row] = 1;
         for (int k = node_ptr[v]; k < node_ptr[v + 1]; ++k)
           for (int b = 0; b < 3; ++b) cols.push_back(3 * node_nbr[k] + b);
       }
-      row_ptr[r + 1] = static_cast<PetscInt>(cols.size());
+      row_ptr[row + 1] = static_cast<PetscInt>(cols.size());
     }
     check(MatSeqAIJSetPreallocationCSR(J, row_ptr.data(), cols.data(), nullptr), "MatSeqAIJSetPreallocationCSR");
     check(MatSetOption(J, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE), "MatSetOption");
@@ -143,7 +143,7 @@ struct PetscNewton::Impl {
   };
 
   // The serial sink: the same sums as MatSink (each entry added in the same order, so the matrix is
-  // bitwise the same), written into the CSR value array of the pattern fixed at construction. A
+  // bitwise the same), written into the CSR value array of the pattern fixed at the first solve. A
   // block made of whole nodes (DOFs 3w, 3w+1, 3w+2 or -1 in each slot of three, as every form
   // writes) costs one search per node pair; any other block one per entry.
   class CsrSink : public HessianSink {

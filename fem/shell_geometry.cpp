@@ -120,7 +120,7 @@ ScalarJet<NB, O> widen(const ScalarJet<NS, O>& a, const std::array<int, K>& map)
 template <std::size_t K>
 std::array<int, K> first_dofs() {
   std::array<int, K> m{};
-  for (int k = 0; k < K; ++k) m[k] = k;
+  for (std::size_t k = 0; k < K; ++k) m[k] = static_cast<int>(k);
   return m;
 }
 
