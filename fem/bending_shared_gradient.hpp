@@ -61,22 +61,26 @@ bool edge_gradient_weights(const std::vector<Eigen::Vector3d>& P, const Eigen::V
 /// a (metric) and b (shared-gradient second fundamental form), Voigt (11, 12, 22), at the 12 wide
 /// stencil positions x (slots 0-2 the face's vertices; unused slots carry zero weight).
 FundamentalForms shared_gradient_forms(const WidePositions& x, const std::array<EdgeBC, 3>& bc, const WideWeights& W);
-/// The forms' derivatives over the 36 DOFs, in the sparsity they have: a and the face normal t
-/// read the face's 9 DOFs only, and b_r = t . y_r + (closed forms of the boundary edges) with y_r
-/// linear in all 36, so
+/// The same with exact gradients (Order 1) or gradients and Hessians (Order 2) over the 36 DOFs.
+template <int Order>
+FundamentalFormsJetOf<Order, kWideDofs> shared_gradient_forms_jet(const WidePositions& x,
+                                                                 const std::array<EdgeBC, 3>& bc,
+                                                                 const WideWeights& W);
+
+/// The forms' second derivatives in the sparsity they have (the Hessian path of the element):
+/// a and t read the face's 9 DOFs only, and b_r = t . y_r + (closed forms) with y_r linear in all
+/// 36, so
 ///   d2 a_k = Ha[k] on face x face,
 ///   d2 b_r = Hb[r] on face x face  +  W(r, j) J_t on (slot j) x face and its transpose,
-/// J_t = dt/dx_face (3 x 9).
-struct SharedGradientFormDerivatives {
+/// J_t = dt/dx_face (3 x 9). Gradients over the 36 DOFs as in shared_gradient_forms_jet<1>.
+struct SharedGradientFormsHessian {
   Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
   std::array<Eigen::Matrix<double, 9, 1>, 3> ga;  ///< da_k/dx over the face's DOFs
   std::array<WideVector, 3> gb;                   ///< db_r/dx over the 36 DOFs
-  std::array<Eigen::Matrix<double, 9, 9>, 3> Ha, Hb;  ///< Order 2 only
-  Eigen::Matrix<double, 3, 9> Jt;                     ///< Order 2 only
+  std::array<Eigen::Matrix<double, 9, 9>, 3> Ha, Hb;
+  Eigen::Matrix<double, 3, 9> Jt;  ///< dt/dx_face
 };
-/// Values and gradients (Order 1), and the second derivatives above (Order 2).
-template <int Order>
-SharedGradientFormDerivatives shared_gradient_form_derivatives(const WidePositions& x,
-                                                               const std::array<EdgeBC, 3>& bc, const WideWeights& W);
+SharedGradientFormsHessian shared_gradient_forms_hessian(const WidePositions& x, const std::array<EdgeBC, 3>& bc,
+                                                         const WideWeights& W);
 
 }  // namespace tearlab::fem

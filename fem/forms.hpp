@@ -48,8 +48,7 @@ struct Partition {
 class HessianSink {
  public:
   virtual ~HessianSink() = default;
-  /// block: n x n, column-major (Eigen's default), symmetric. dofs: n / 3 node slots, each the
-  /// three DOFs 3v, 3v + 1, 3v + 2 of a node v or three -1 (an unused slot).
+  /// block: n x n, column-major (Eigen's default), symmetric.
   virtual void add(const int* dofs, int n, const double* block) = 0;
 };
 

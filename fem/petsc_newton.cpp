@@ -143,30 +143,42 @@ struct PetscNewton::Impl {
   };
 
   // The serial sink: the same sums as MatSink (each entry added in the same order, so the matrix is
-  // bitwise the same), written into the CSR value array of the pattern fixed at the first solve,
-  // one search per node pair of a block (blocks are made of whole nodes: HessianSink).
+  // bitwise the same), written into the CSR value array of the pattern fixed at the first solve. A
+  // block made of whole nodes (DOFs 3w, 3w+1, 3w+2 or -1 in each slot of three, as every form
+  // writes) costs one search per node pair; any other block one per entry.
   class CsrSink : public HessianSink {
    public:
     CsrSink(const Impl& m, double* val, const std::vector<char>& mask) : m_(m), val_(val), mask_(mask) {}
     void add(const int* dofs, int n, const double* block) override {
-      if (n % 3 != 0 || !whole_nodes(dofs, n))
-        throw std::logic_error("HessianSink::add: a block whose DOFs are not whole nodes");
-      for (int i = 0; i < n; i += 3) {
-        if (dofs[i] < 0) continue;
-        const int v = dofs[i] / 3;
-        for (int j = 0; j < n; j += 3) {
-          if (dofs[j] < 0) continue;
-          const PetscInt p = 3 * slot(v, dofs[j] / 3);
-          for (int a = 0; a < 3; ++a) {
-            const int r = dofs[i] + a;
-            if (mask_[r]) continue;
-            if (!m_.full_row[r]) throw_unconstrained(r);
-            double* dst = val_ + m_.row_ptr[r] + p;
-            const double* src = block + static_cast<std::ptrdiff_t>(i + a) * n + j;  // symmetric block
-            dst[0] += src[0];
-            dst[1] += src[1];
-            dst[2] += src[2];
+      if (n % 3 == 0 && whole_nodes(dofs, n)) {
+        for (int i = 0; i < n; i += 3) {
+          if (dofs[i] < 0) continue;
+          const int v = dofs[i] / 3;
+          for (int j = 0; j < n; j += 3) {
+            if (dofs[j] < 0) continue;
+            const PetscInt p = 3 * slot(v, dofs[j] / 3);
+            for (int a = 0; a < 3; ++a) {
+              const int r = dofs[i] + a;
+              if (mask_[r]) continue;
+              if (!m_.full_row[r]) throw_unconstrained(r);
+              double* dst = val_ + m_.row_ptr[r] + p;
+              const double* src = block + static_cast<std::ptrdiff_t>(i + a) * n + j;
+              dst[0] += src[0];
+              dst[1] += src[1];
+              dst[2] += src[2];
+            }
           }
+        }
+        return;
+      }
+      for (int i = 0; i < n; ++i) {
+        const int r = dofs[i];
+        if (r < 0 || mask_[r]) continue;
+        if (!m_.full_row[r]) throw_unconstrained(r);
+        for (int j = 0; j < n; ++j) {
+          const int c = dofs[j];
+          if (c < 0) continue;
+          val_[m_.row_ptr[r] + 3 * slot(r / 3, c / 3) + c % 3] += block[static_cast<std::ptrdiff_t>(i) * n + j];
         }
       }
     }

@@ -55,18 +55,16 @@ FaceReference make_wide_face_reference(const WidePositions& X, const std::array<
 namespace {
 
 // The chain rule of fem/element_chain_rule.hpp for a shared-gradient face, through the sparsity of
-// the forms' derivatives (fem/bending_shared_gradient.hpp, SharedGradientFormDerivatives):
-//   g = J_q^T dU/dq,
+// the forms' Hessians (fem/bending_shared_gradient.hpp, SharedGradientFormsHessian):
 //   H = J_q^T H_q J_q  +  [face x face]  sum_k (dU/da_k Ha_k + dU/db_k Hb_k)
 //                      +  [slot j x face and its transpose]  c_j J_t,   c_j = sum_r dU/db_r W(r, j).
 // Profiled on the pinched hemisphere: the dense 36 x 36 Hessians of the six forms, zeroed, summed
 // and copied, took more time than the arithmetic.
-template <int Order>
-void wide_derivatives(const FaceReference& ref, const WideWeights& W, const J2Material& m,
-                      const ThicknessQuadrature& q, const SharedGradientFormDerivatives& f,
-                      const std::vector<PointState>& states, bool need_states, WideElementResult& r) {
+void wide_hessian(const FaceReference& ref, const WideWeights& W, const J2Material& m, const ThicknessQuadrature& q,
+                  const SharedGradientFormsHessian& f, const std::vector<PointState>& states, bool need_states,
+                  WideElementResult& r) {
   constexpr int F = 9;
-  const detail::FormDerivatives d = detail::section_at_forms(ref, m, q, f.a, f.b, states, Order == 2, need_states, r);
+  const detail::FormDerivatives d = detail::section_at_forms(ref, m, q, f.a, f.b, states, true, need_states, r);
   const Eigen::Matrix<double, 6, 1>& dUdq = d.dUdq;
   Eigen::Matrix<double, 6, kWideDofs> Jq;
   for (int k = 0; k < 3; ++k) {
@@ -75,22 +73,20 @@ void wide_derivatives(const FaceReference& ref, const WideWeights& W, const J2Ma
     Jq.row(3 + k) = f.gb[k].transpose();
   }
   r.grad = Jq.transpose() * dUdq;
-  if constexpr (Order == 2) {
-    const Eigen::Matrix<double, 6, kWideDofs> HJ = d.Hq * Jq;
-    r.hess.noalias() = Jq.transpose() * HJ;
-    Eigen::Matrix<double, F, F> hff = Eigen::Matrix<double, F, F>::Zero();
-    for (int k = 0; k < 3; ++k) hff += dUdq[k] * f.Ha[k] + dUdq[3 + k] * f.Hb[k];
-    r.hess.topLeftCorner<F, F>() += hff;
-    for (int j = 0; j < kWideNodes; ++j) {
-      const double c = dUdq[3] * W(0, j) + dUdq[4] * W(1, j) + dUdq[5] * W(2, j);
-      if (c == 0.0) continue;
-      const Eigen::Matrix<double, 3, F> blk = c * f.Jt;
-      r.hess.block<3, F>(3 * j, 0) += blk;
-      r.hess.block<F, 3>(0, 3 * j) += blk.transpose();
-    }
-    for (int i = 0; i < kWideDofs; ++i)
-      for (int j = i + 1; j < kWideDofs; ++j) r.hess(i, j) = r.hess(j, i) = 0.5 * (r.hess(i, j) + r.hess(j, i));
+  const Eigen::Matrix<double, 6, kWideDofs> HJ = d.Hq * Jq;
+  r.hess.noalias() = Jq.transpose() * HJ;
+  Eigen::Matrix<double, F, F> hff = Eigen::Matrix<double, F, F>::Zero();
+  for (int k = 0; k < 3; ++k) hff += dUdq[k] * f.Ha[k] + dUdq[3 + k] * f.Hb[k];
+  r.hess.topLeftCorner<F, F>() += hff;
+  for (int j = 0; j < kWideNodes; ++j) {
+    const double c = dUdq[3] * W(0, j) + dUdq[4] * W(1, j) + dUdq[5] * W(2, j);
+    if (c == 0.0) continue;
+    const Eigen::Matrix<double, 3, F> blk = c * f.Jt;
+    r.hess.block<3, F>(3 * j, 0) += blk;
+    r.hess.block<F, 3>(0, 3 * j) += blk.transpose();
   }
+  for (int i = 0; i < kWideDofs; ++i)
+    for (int j = i + 1; j < kWideDofs; ++j) r.hess(i, j) = r.hess(j, i) = 0.5 * (r.hess(i, j) + r.hess(j, i));
 }
 
 }  // namespace
@@ -106,9 +102,9 @@ WideElementResult wide_shell_element(const FaceReference& ref, const WideWeights
     return r;
   }
   if (level == EvalLevel::Gradient)
-    wide_derivatives<1>(ref, W, m, q, shared_gradient_form_derivatives<1>(x, bc, W), states, need_states, r);
+    detail::chain_rule<1, kWideDofs>(ref, m, q, shared_gradient_forms_jet<1>(x, bc, W), states, need_states, r);
   else
-    wide_derivatives<2>(ref, W, m, q, shared_gradient_form_derivatives<2>(x, bc, W), states, need_states, r);
+    wide_hessian(ref, W, m, q, shared_gradient_forms_hessian(x, bc, W), states, need_states, r);
   return r;
 }
 

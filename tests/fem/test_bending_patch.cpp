@@ -326,37 +326,7 @@ WidePositions unflatten_wide(const WideVector& v) {
 
 }  // namespace
 
-namespace {
-
-// Form q (a_11, a_12, a_22, b_11, b_12, b_22) of SharedGradientFormDerivatives: its value, and its
-// gradient and (Order 2) Hessian as dense ones over the 36 DOFs, from the sparse blocks of its header.
-double form_value(const SharedGradientFormDerivatives& f, int q) { return q < 3 ? f.a[q] : f.b[q - 3]; }
-
-WideVector dense_gradient(const SharedGradientFormDerivatives& f, int q) {
-  if (q >= 3) return f.gb[q - 3];
-  WideVector g = WideVector::Zero();
-  g.head<9>() = f.ga[q];
-  return g;
-}
-
-WideMatrix dense_hessian(const SharedGradientFormDerivatives& f, const WideWeights& W, int q) {
-  WideMatrix H = WideMatrix::Zero();
-  if (q < 3) {
-    H.topLeftCorner<9, 9>() = f.Ha[q];
-    return H;
-  }
-  const int r = q - 3;
-  H.topLeftCorner<9, 9>() = f.Hb[r];
-  for (int j = 0; j < kWideNodes; ++j) {
-    H.block<3, 9>(3 * j, 0) += W(r, j) * f.Jt;
-    H.block<9, 3>(0, 3 * j) += (W(r, j) * f.Jt).transpose();
-  }
-  return H;
-}
-
-}  // namespace
-
-TEST(FemSharedGradient, FormDerivativesMatchFiniteDifferencesForEveryEdgeRule) {
+TEST(FemSharedGradient, JetsMatchFiniteDifferencesForEveryEdgeRule) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
   WideWeights W;
@@ -368,27 +338,27 @@ TEST(FemSharedGradient, FormDerivativesMatchFiniteDifferencesForEveryEdgeRule) {
     bc[1].vec = rule == EdgeRule::Symmetry ? Eigen::Vector3d(1, 0.3, 0).normalized()
                                            : Eigen::Vector3d(0.1, -0.2, 1).normalized();
     const WidePositions x = widen(perturbed(flat_stencil(), 0.15, 7), 3);
-    const SharedGradientFormDerivatives J = shared_gradient_form_derivatives<2>(x, bc, W);
-    const SharedGradientFormDerivatives G = shared_gradient_form_derivatives<1>(x, bc, W);
+    const auto J = shared_gradient_forms_jet<2>(x, bc, W);
+    const auto G = shared_gradient_forms_jet<1>(x, bc, W);
     const FundamentalForms F = shared_gradient_forms(x, bc, W);
     const WideVector x0 = flatten_wide(x);
     const double h = 1e-6;
     for (int q = 0; q < 6; ++q) {
-      const WideVector g = dense_gradient(J, q);
-      const WideMatrix H = dense_hessian(J, W, q);
-      EXPECT_NEAR(form_value(J, q), q < 3 ? F.a[q] : F.b[q - 3], 1e-13);
-      EXPECT_NEAR(form_value(G, q), q < 3 ? F.a[q] : F.b[q - 3], 1e-13);
-      EXPECT_LT((dense_gradient(G, q) - g).norm(), 1e-13 * (1 + g.norm())) << "rule " << int(rule) << " q " << q;
+      const auto& j = q < 3 ? J.a[q] : J.b[q - 3];
+      EXPECT_NEAR(j.v, q < 3 ? F.a[q] : F.b[q - 3], 1e-13);
+      const auto& g1 = q < 3 ? G.a[q] : G.b[q - 3];
+      EXPECT_LT((g1.g - j.g).norm(), 1e-13 * (1 + j.g.norm())) << "rule " << int(rule) << " q " << q;
       for (int d = 0; d < kWideDofs; ++d) {
         WideVector xp = x0, xm = x0;
         xp[d] += h;
         xm[d] -= h;
-        const SharedGradientFormDerivatives jp = shared_gradient_form_derivatives<1>(unflatten_wide(xp), bc, W);
-        const SharedGradientFormDerivatives jm = shared_gradient_form_derivatives<1>(unflatten_wide(xm), bc, W);
-        EXPECT_NEAR(g[d], (form_value(jp, q) - form_value(jm, q)) / (2 * h), 1e-6 * (1 + g.norm()))
-            << "rule " << int(rule) << " q " << q << " d " << d;
-        const WideVector hd = (dense_gradient(jp, q) - dense_gradient(jm, q)) / (2 * h);
-        EXPECT_LT((H.col(d) - hd).norm(), 1e-6 * (1 + hd.norm())) << "rule " << int(rule) << " q " << q;
+        const auto jp = shared_gradient_forms_jet<2>(unflatten_wide(xp), bc, W);
+        const auto jm = shared_gradient_forms_jet<2>(unflatten_wide(xm), bc, W);
+        const auto& a = q < 3 ? jp.a[q] : jp.b[q - 3];
+        const auto& b = q < 3 ? jm.a[q] : jm.b[q - 3];
+        EXPECT_NEAR(j.g[d], (a.v - b.v) / (2 * h), 1e-6 * (1 + j.g.norm())) << "rule " << int(rule) << " q " << q << " d " << d;
+        const WideVector hd = (a.g - b.g) / (2 * h);
+        EXPECT_LT((j.H.col(d) - hd).norm(), 1e-6 * (1 + hd.norm())) << "rule " << int(rule) << " q " << q;
       }
     }
   }
