@@ -78,7 +78,10 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
 #pragma omp single
     team = omp_get_num_threads();
     const int t = omp_get_thread_num();
-    ForceSummary& s = part[static_cast<std::size_t>(t)];
+    // the thread's sums on its own stack, copied out at the end: part[t] of neighbouring threads
+    // share cache lines (88-byte records), and the per-bond updates of those sums made the two
+    // threads' cores pass the line back and forth (false sharing)
+    ForceSummary s;
     std::vector<Remote>& remote = ws.remote[static_cast<std::size_t>(t)];
     remote.clear();
     std::vector<ForceWorkspace::JournalEntry>& journal = ws.journal[static_cast<std::size_t>(t)];
@@ -223,6 +226,7 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
           F.col(x.site) += x.f;
           T.col(x.site) += x.tau;
         }
+    part[static_cast<std::size_t>(t)] = std::move(s);
   }
 
   // directors that left the reference this evaluation get their BondFrame (serial: appends)
