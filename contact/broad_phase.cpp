@@ -85,8 +85,6 @@ std::vector<IndexPair> ExclusionList::to_pairs() const {
 
 namespace {
 
-constexpr std::uint64_t kEmpty = std::numeric_limits<std::uint64_t>::max();
-
 /// The 13 neighbour offsets (dx, dy, dz) with (dz, dy, dx) lexicographically > (0, 0, 0).
 std::array<std::array<int, 3>, 13> forward_offsets() {
   std::array<std::array<int, 3>, 13> out{};
@@ -96,10 +94,6 @@ std::array<std::array<int, 3>, 13> forward_offsets() {
       for (int dx = -1; dx <= 1; ++dx)
         if (dz > 0 || (dz == 0 && (dy > 0 || (dy == 0 && dx > 0)))) out[k++] = {dx, dy, dz};
   return out;
-}
-
-inline std::size_t hash_slot(std::uint64_t key, int bits) {
-  return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ULL) >> (64 - bits));
 }
 
 /// Stable LSD radix sort of (keys, order) by keys, 11-bit digits, only as many passes as the
@@ -186,32 +180,21 @@ std::vector<IndexPair> PairFinder::find(const Eigen::Matrix3Xd& X, double cutoff
   const auto ncells = m_run_start.size();
   m_run_start.push_back(static_cast<int>(un));
 
-  // 3. Hash table key -> run.
-  int bits = 4;
-  while ((std::size_t{1} << bits) < 2 * ncells) ++bits;
-  const std::size_t cap = std::size_t{1} << bits;
-  m_table_keys.assign(cap, kEmpty);
-  m_table_runs.assign(cap, -1);
-  for (std::size_t c = 0; c < ncells; ++c) {
-    const std::uint64_t key = m_keys[static_cast<std::size_t>(m_run_start[c])];
-    std::size_t s = hash_slot(key, bits);
-    while (m_table_keys[s] != kEmpty) s = (s + 1) & (cap - 1);
-    m_table_keys[s] = key;
-    m_table_runs[s] = static_cast<int>(c);
-  }
-  const auto lookup = [&](std::uint64_t key) -> int {
-    std::size_t s = hash_slot(key, bits);
-    while (true) {
-      const std::uint64_t k = m_table_keys[s];
-      if (k == key) return m_table_runs[s];
-      if (k == kEmpty) return -1;
-      s = (s + 1) & (cap - 1);
-    }
-  };
+  // The coordinates in sorted order: the pair loop reads them contiguously.
+  m_sorted_x.resize(3 * un);
+  for (std::size_t k = 0; k < un; ++k)
+    for (int a = 0; a < 3; ++a) m_sorted_x[3 * k + static_cast<std::size_t>(a)] = X(a, m_order[k]);
 
+  // 3. The key of each run (ascending).
+  m_cell_keys.resize(ncells);
+  for (std::size_t c = 0; c < ncells; ++c) m_cell_keys[c] = m_keys[static_cast<std::size_t>(m_run_start[c])];
   // 4. Candidate pairs, cell by cell, in fixed blocks of cells.
   const double cut2 = cutoff * cutoff;
   const auto offsets = forward_offsets();
+  std::array<std::uint64_t, 13> delta{};  // key(neighbour) - key(cell), > 0 for forward offsets
+  for (std::size_t o = 0; o < offsets.size(); ++o)
+    delta[o] = static_cast<std::uint64_t>(offsets[o][0] + static_cast<std::int64_t>(nx) *
+                                                             (offsets[o][1] + static_cast<std::int64_t>(ny) * offsets[o][2]));
   constexpr std::size_t kCellsPerBlock = 2048;
   const std::size_t nblocks = (ncells + kCellsPerBlock - 1) / kCellsPerBlock;
   std::vector<std::vector<IndexPair>> block_pairs(nblocks);
@@ -220,49 +203,64 @@ std::vector<IndexPair> PairFinder::find(const Eigen::Matrix3Xd& X, double cutoff
 #pragma omp parallel for schedule(dynamic, 1) if (nblocks > 1)
   for (std::size_t b = 0; b < nblocks; ++b) {
     std::vector<IndexPair>& out = block_pairs[b];
+    // p, q: positions in the sorted order (coordinates read from the sorted copy)
     const auto accept = [&](int p, int q) {
-      const int i = std::min(p, q), j = std::max(p, q);
-      if ((X.col(i) - X.col(j)).squaredNorm() >= cut2) return;
+      const double* xp = &m_sorted_x[3 * static_cast<std::size_t>(p)];
+      const double* xq = &m_sorted_x[3 * static_cast<std::size_t>(q)];
+      const double dx = xp[0] - xq[0], dy = xp[1] - xq[1], dz = xp[2] - xq[2];
+      if (dx * dx + dy * dy + dz * dz >= cut2) return;
+      const int u = m_order[static_cast<std::size_t>(p)], v = m_order[static_cast<std::size_t>(q)];
+      const int i = std::min(u, v), j = std::max(u, v);
       if (exclusion && exclusion->excluded(i, j)) return;
       if (has_pred && excluded(i, j)) return;
       out.push_back({i, j});
     };
-    const std::size_t c1 = std::min(ncells, (b + 1) * kCellsPerBlock);
-    for (std::size_t c = b * kCellsPerBlock; c < c1; ++c) {
+    const std::size_t c0 = b * kCellsPerBlock, c1 = std::min(ncells, (b + 1) * kCellsPerBlock);
+    // One cursor per forward offset o into the sorted run keys: the neighbour of cell key k in
+    // direction o has key k + delta[o] > k (when inside the grid), so over the cells of the
+    // block, visited in ascending key order, each cursor only moves forward (a merge, no lookups).
+    std::array<std::size_t, 13> cursor{};
+    for (std::size_t o = 0; o < offsets.size(); ++o)
+      cursor[o] = static_cast<std::size_t>(
+          std::lower_bound(m_cell_keys.begin(), m_cell_keys.end(), m_cell_keys[c0] + delta[o]) - m_cell_keys.begin());
+    for (std::size_t c = c0; c < c1; ++c) {
       const int s0 = m_run_start[c], e0 = m_run_start[c + 1];
       for (int p = s0; p < e0; ++p)
         for (int q = p + 1; q < e0; ++q)
-          accept(m_order[static_cast<std::size_t>(p)], m_order[static_cast<std::size_t>(q)]);
-      const std::uint64_t key = m_keys[static_cast<std::size_t>(s0)];
+          accept(p, q);
+      const std::uint64_t key = m_cell_keys[c];
       const std::uint64_t ix = key % nx, iy = (key / nx) % ny, iz = key / (nx * ny);
-      for (const auto& o : offsets) {
-        const std::int64_t jx = static_cast<std::int64_t>(ix) + o[0];
-        const std::int64_t jy = static_cast<std::int64_t>(iy) + o[1];
-        const std::int64_t jz = static_cast<std::int64_t>(iz) + o[2];
-        if (jx < 0 || jy < 0 || jz < 0 || jx >= static_cast<std::int64_t>(nx) ||
-            jy >= static_cast<std::int64_t>(ny) || jz >= static_cast<std::int64_t>(nz))
+      for (std::size_t o = 0; o < offsets.size(); ++o) {
+        const std::uint64_t target = key + delta[o];
+        std::size_t& run = cursor[o];
+        while (run < ncells && m_cell_keys[run] < target) ++run;
+        if (run == ncells || m_cell_keys[run] != target) continue;
+        // inside the grid: the same key is also reached by wrapping past an edge
+        const std::int64_t jx = static_cast<std::int64_t>(ix) + offsets[o][0];
+        const std::int64_t jy = static_cast<std::int64_t>(iy) + offsets[o][1];
+        const std::int64_t jz = static_cast<std::int64_t>(iz) + offsets[o][2];
+        if (jx < 0 || jy < 0 || jx >= static_cast<std::int64_t>(nx) || jy >= static_cast<std::int64_t>(ny) ||
+            jz >= static_cast<std::int64_t>(nz))
           continue;
-        const int run = lookup(static_cast<std::uint64_t>(jx) +
-                               nx * (static_cast<std::uint64_t>(jy) +
-                                     ny * static_cast<std::uint64_t>(jz)));
-        if (run < 0) continue;
-        const int s1 = m_run_start[static_cast<std::size_t>(run)];
-        const int e1 = m_run_start[static_cast<std::size_t>(run) + 1];
+        const int s1 = m_run_start[run];
+        const int e1 = m_run_start[run + 1];
         for (int p = s0; p < e0; ++p)
           for (int q = s1; q < e1; ++q)
-            accept(m_order[static_cast<std::size_t>(p)], m_order[static_cast<std::size_t>(q)]);
+            accept(p, q);
       }
     }
   }
 
   // 5. Bucket by i (counting sort, block order), then sort each bucket by j.
-  std::vector<std::int64_t> start(un + 1, 0);
+  std::vector<std::int64_t>& start = m_start;  // scratch kept between calls (no page faults)
+  start.assign(un + 1, 0);
   for (const auto& v : block_pairs)
     for (const IndexPair& p : v) ++start[static_cast<std::size_t>(p.i) + 1];
   for (std::size_t k = 0; k < un; ++k) start[k + 1] += start[k];
   result.resize(static_cast<std::size_t>(start[un]));
   {
-    std::vector<std::int64_t> fill(start.begin(), start.end() - 1);
+    std::vector<std::int64_t>& fill = m_fill;
+    fill.assign(start.begin(), start.end() - 1);
     for (const auto& v : block_pairs)
       for (const IndexPair& p : v)
         result[static_cast<std::size_t>(fill[static_cast<std::size_t>(p.i)]++)] = p;
@@ -319,6 +317,13 @@ bool VerletList::needs_rebuild(const Eigen::Matrix3Xd& X) const {
 bool VerletList::update(const Eigen::Matrix3Xd& X, const ExclusionList* exclusion,
                         const PairPredicate& excluded) {
   if (!needs_rebuild(X)) return false;
+  rebuild(X, exclusion, excluded);
+  return true;
+}
+
+bool VerletList::update_measured(double max_displacement2, const Eigen::Matrix3Xd& X,
+                                 const ExclusionList* exclusion, const PairPredicate& excluded) {
+  if (built_for(X.cols()) && !(std::sqrt(max_displacement2) > 0.5 * m_skin)) return false;
   rebuild(X, exclusion, excluded);
   return true;
 }

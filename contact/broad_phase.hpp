@@ -10,9 +10,11 @@
 // Algorithm (find_close_pairs / PairFinder): a sparse cell grid with cell edge = cutoff over
 // the bounding box. Each point gets the linear key of its cell, ix + nx (iy + ny iz); points
 // are sorted by key with a stable LSD radix sort (ties keep index order), runs of equal keys
-// are the occupied cells, and an open-addressing hash table maps keys to runs. Each occupied
-// cell is paired with itself and its 13 "forward" neighbours (half of the 26), so every
-// candidate pair is visited once. Accepted pairs are bucketed by i (counting sort) and each
+// are the occupied cells, in ascending key order. Each occupied cell is paired with itself and
+// its 13 "forward" neighbours (half of the 26, each at a fixed key offset > 0), so every
+// candidate pair is visited once; the neighbour runs are found by 13 cursors that move forward
+// through the sorted keys as the cells are visited in key order (a merge: no hashing, no random
+// lookups). Accepted pairs are bucketed by i (counting sort) and each
 // bucket sorted by j. Cost O(N + candidates); memory O(N + pairs). Only occupied cells are
 // stored, so a crumpled or perforated sheet with a large bounding box costs no more.
 //
@@ -95,8 +97,9 @@ class PairFinder {
   std::vector<std::uint64_t> m_keys, m_keys_tmp;
   std::vector<int> m_order, m_order_tmp;
   std::vector<int> m_run_start;              // size cells + 1, into m_order
-  std::vector<std::uint64_t> m_table_keys;   // hash table: key -> run
-  std::vector<int> m_table_runs;
+  std::vector<std::uint64_t> m_cell_keys;    // key of each run, ascending
+  std::vector<double> m_sorted_x;            // 3 N coordinates in sorted order
+  std::vector<std::int64_t> m_start, m_fill; // bucketing of the pairs by i
 };
 
 /// Convenience wrapper: PairFinder().find(...).
@@ -121,6 +124,16 @@ class VerletList {
   bool needs_rebuild(const Eigen::Matrix3Xd& X) const;
   /// max_j |x_j - x_j(at last build)| (0 if never built or sizes differ).
   double max_displacement(const Eigen::Matrix3Xd& X) const;
+  /// update() for a caller that has measured max_j |x_j - reference_j|^2 itself, over every point
+  /// of X, in a pass of its own (the lattice's drift pass): the same decision as update(X) without
+  /// another pass over X. Rebuilds if never built, invalidated, the number of points changed, or
+  /// sqrt(max_displacement2) > skin / 2.
+  bool update_measured(double max_displacement2, const Eigen::Matrix3Xd& X, const ExclusionList* exclusion = nullptr,
+                       const PairPredicate& excluded = {});
+  /// True when built (and not invalidated) for n points: reference() is then the positions of the
+  /// last build.
+  bool built_for(Eigen::Index n) const { return m_valid && m_reference.cols() == n; }
+  const Eigen::Matrix3Xd& reference() const { return m_reference; }
   /// Forces the next update() to rebuild (e.g. after the exclusions changed wholesale).
   void invalidate() { m_valid = false; }
   /// Adds pairs that are no longer excluded (bonds broke) without a rebuild, merged into the

@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 #include <stdexcept>
@@ -78,8 +79,13 @@ std::size_t Dynamics::journaled_bonds() const {
   return n;
 }
 
-void Dynamics::evaluate_forces() {
-  verlet_.update(m_.X, &excl_);
+void Dynamics::evaluate_forces(double max_displacement2) {
+  // the drift pass measured the sites' largest displacement since the list was built (< 0: not
+  // measured, the list measures it)
+  if (max_displacement2 >= 0)
+    verlet_.update_measured(max_displacement2, m_.X, &excl_);
+  else
+    verlet_.update(m_.X, &excl_);
   last_ = compute_forces(m_, t_, verlet_.pairs(), p_.k_rep, ws_, F_, T_);
   plastic_ += last_.plastic_work;
   fracture_ += last_.fracture_energy;
@@ -106,9 +112,17 @@ void Dynamics::evaluate_forces() {
 void Dynamics::step() {
   const double dt = p_.dt;
   const int n = m_.n;
-#pragma omp parallel for schedule(static)
+  // the largest squared displacement since the neighbour list was built, in the same pass (every
+  // site, the clamped ones too; a max is exact in any order)
+  const bool measure = verlet_.built_for(n);
+  const Eigen::Matrix3Xd& ref = verlet_.reference();
+  double max2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : max2)
   for (int k = 0; k < n; ++k) {
-    if (m_.fixed[static_cast<std::size_t>(k)]) continue;
+    if (m_.fixed[static_cast<std::size_t>(k)]) {
+      if (measure) max2 = std::max(max2, (m_.X.col(k) - ref.col(k)).squaredNorm());
+      continue;
+    }
     m_.V.col(k) += (0.5 * dt / m_.mass[k]) * F_.col(k);
     m_.W.col(k) += (0.5 * dt / m_.inertia[k]) * T_.col(k);
     m_.X.col(k) += dt * m_.V.col(k);
@@ -124,10 +138,11 @@ void Dynamics::step() {
       m_.Q.col(k) = q / q.norm();
       update_rotation_cache(m_, k);  // in the same pass (R is Q's rotation between steps)
     }
+    if (measure) max2 = std::max(max2, (m_.X.col(k) - ref.col(k)).squaredNorm());
   }
   t_ += dt;
   ++steps_;
-  evaluate_forces();
+  evaluate_forces(measure ? max2 : -1.0);
   const double decay = std::exp(-p_.damping * dt);
   // per-thread partial sums over fixed chunks, added in thread order: the damping loss is
   // bitwise reproducible for a given thread count (an OpenMP reduction is not)

@@ -130,7 +130,7 @@ class Dynamics {
   void restore(DynamicsState s);
 
  private:
-  void evaluate_forces();
+  void evaluate_forces(double max_displacement2 = -1.0);
 
   Model& m_;
   DynamicsParams p_;

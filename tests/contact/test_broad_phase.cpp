@@ -185,6 +185,35 @@ TEST(VerletList, RebuildCriterionIsHalfTheSkin) {
   EXPECT_THROW(VerletList(1.0, -0.1), std::invalid_argument);
 }
 
+TEST(VerletList, MeasuredUpdateTakesTheSameDecisionsAsUpdate) {
+  // a random walk followed by two lists: one measures the displacement itself (update), the other
+  // is told the caller's measurement (update_measured); they rebuild at the same steps
+  Eigen::Matrix3Xd X = random_box(600, {6, 6, 6}, 29);
+  VerletList a(1.0, 0.3), b(1.0, 0.3);
+  EXPECT_FALSE(b.built_for(X.cols()));
+  EXPECT_TRUE(b.update_measured(0.0, X));  // never built: rebuilds whatever it is told
+  EXPECT_TRUE(a.update(X));
+  std::mt19937 rng(31);
+  std::normal_distribution<double> g(0.0, 0.03);
+  int rebuilds = 0;
+  for (int step = 0; step < 80; ++step) {
+    for (Eigen::Index k = 0; k < X.cols(); ++k)
+      for (int c = 0; c < 3; ++c) X(c, k) += g(rng);
+    ASSERT_TRUE(b.built_for(X.cols()));
+    const double max2 = (X - b.reference()).colwise().squaredNorm().maxCoeff();
+    const bool ra = a.update(X);
+    ASSERT_EQ(ra, b.update_measured(max2, X)) << "step " << step;
+    ASSERT_TRUE(a.pairs() == b.pairs());
+    rebuilds += ra ? 1 : 0;
+  }
+  EXPECT_GT(rebuilds, 3);  // the walk crossed the criterion several times
+  EXPECT_LT(rebuilds, 80);
+  b.invalidate();
+  EXPECT_FALSE(b.built_for(X.cols()));
+  EXPECT_TRUE(b.update_measured(0.0, X));
+  EXPECT_TRUE(b.update_measured(0.0, X.leftCols(500)));  // another number of points
+}
+
 TEST(VerletList, NeverMissesAPairBetweenRebuilds) {
   // Random walk of all points; at every step each true pair within the cutoff is listed.
   Eigen::Matrix3Xd X = random_box(800, {7, 7, 7}, 19);
