@@ -8,14 +8,17 @@
 //                             bond_updates_per_second. vector:0 the scalar kernel (bond_update()
 //                             for every bond, the reference), vector:1 the vector kernel of
 //                             lattice/bond_block.hpp (the default of the runs), in the same run.
-// BM_Step/threads:T           one full time step (kicks, drift, rotations, bonds, self-contact,
-//                             tool contact); counters bond_updates_per_second, steps_per_second,
-//                             seconds_per_h_of_tool_travel (tool at 0.01 c).
+// BM_Step/threads:T/rebuild_every:K  one full time step (kicks, drift, rotations, bonds,
+//                             self-contact, tool contact); counters bond_updates_per_second,
+//                             steps_per_second, seconds_per_h_of_tool_travel (tool at 0.01 c).
+//                             K = 11: plus a neighbour-list rebuild every 11 steps, the rate of a
+//                             tearing run (the full step with the rebuilds amortised).
 // BM_BroadPhaseRebuild        the self-contact neighbour list rebuild (cutoff h + skin).
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
 #include <cmath>
+#include <vector>
 
 #include "contact/broad_phase.hpp"
 #include "lattice/dynamics.hpp"
@@ -51,7 +54,6 @@ Model deformed_model() {
     m.X(2, k) += 0.5 * std::sin(x / 40) * std::cos(y / 30);
     m.X(0, k) *= 1.002;
   }
-  update_rotation_cache(m);
   return m;
 }
 
@@ -91,7 +93,25 @@ void BM_Step(benchmark::State& st) {
   p.tool_contact.mu = 0.25;
   p.dt = 0.5 * critical_time_step(m, 6 + 1);
   Dynamics d(m, p);
-  for (auto _ : st) d.step();
+  // rebuild_every:K > 0 adds one neighbour-list rebuild of this sheet (the same work as the
+  // step's own: cutoff h + skin, the intact bonds excluded) every K steps. The bench's sheet barely
+  // moves, so its own list is rarely rebuilt; a tearing run rebuilds every ~11 steps
+  // (brittle_cylinder_small: 6 071 rebuilds in 67 413 steps at skin 0.3 h), so that K = 11 is the
+  // full step with the rebuilds amortised.
+  const int every = static_cast<int>(st.range(1));
+  std::vector<contact::IndexPair> bonds;
+  for (const BondRecord& b : m.bonds) bonds.push_back({b.i, b.j});
+  const auto excl = contact::ExclusionList::from_pairs(m.n, bonds);
+  contact::VerletList v(m.material.h, p.skin);
+  int k = 0;
+  for (auto _ : st) {
+    d.step();
+    if (every > 0 && ++k % every == 0) {
+      v.rebuild(m.X, &excl);
+      benchmark::DoNotOptimize(v.pairs().data());
+    }
+  }
+  st.counters["rebuilds_of_its_own_list"] = static_cast<double>(d.neighbour_rebuilds());
   st.counters["bond_updates_per_second"] =
       benchmark::Counter(static_cast<double>(m.bonds.size()), benchmark::Counter::kIsIterationInvariantRate);
   st.counters["steps_per_second"] = benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
@@ -100,7 +120,7 @@ void BM_Step(benchmark::State& st) {
       0.01 * p.dt, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   st.counters["dt"] = p.dt;
 }
-BENCHMARK(BM_Step)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Step)->ArgsProduct({{1, 2}, {0, 11}})->ArgNames({"threads", "rebuild_every"})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_BroadPhaseRebuild(benchmark::State& st) {
   omp_set_num_threads(static_cast<int>(st.range(0)));

@@ -68,6 +68,20 @@ namespace tearlab::lattice {
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 
+/// The rotation matrix of the unit quaternion (w, x, y, z): r[c] is element c of the column-major
+/// 3 x 3 (row c % 3, column c / 3). The one formula for it: the scalar bond path (rotation_of,
+/// lattice/model.hpp) and the lanes of the vector kernel (bond_block.cpp) both call it, so that
+/// they see the same matrix. (Nine named members, not an array: GCC 12 leaves the vector kernel's
+/// lane loop scalar when the loop holds a local array.)
+struct QuatRotation {
+  double r0, r1, r2, r3, r4, r5, r6, r7, r8;
+};
+inline QuatRotation rotation_from_quaternion(double w, double x, double y, double z) {
+  return {1 - 2 * (y * y + z * z), 2 * (x * y + w * z),     2 * (x * z - w * y),
+          2 * (x * y - w * z),     1 - 2 * (x * x + z * z), 2 * (y * z + w * x),
+          2 * (x * z + w * y),     2 * (y * z - w * x),     1 - 2 * (x * x + y * y)};
+}
+
 /// Rest state and constants of one bond. Directors in the body frames of the ends. (The bond law's
 /// whole view of a bond; the model stores bonds more compactly: BondRecord, lattice/model.hpp.)
 struct Bond {

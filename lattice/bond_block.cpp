@@ -15,15 +15,18 @@ void bond_block(const BondBlockIn& in, const BondLimits& lim, double r_ratio, Bo
     const double L = std::sqrt(rx * rx + ry * ry + rz * rz);
     const double nx = rx / L, ny = ry / L, nz = rz / L;
     const double px = in.n0[0][l], py = in.n0[1][l], pz = in.n0[2][l];
+    // the ends' rotation matrices from their quaternions (the formula of rotation_of)
+    const QuatRotation Ri = rotation_from_quaternion(in.qi[0][l], in.qi[1][l], in.qi[2][l], in.qi[3][l]);
+    const QuatRotation Rj = rotation_from_quaternion(in.qj[0][l], in.qj[1][l], in.qj[2][l], in.qj[3][l]);
     // a = R n0 (column-major R), c = R z = third column
-    const double aix = in.Ri[0][l] * px + in.Ri[3][l] * py + in.Ri[6][l] * pz;
-    const double aiy = in.Ri[1][l] * px + in.Ri[4][l] * py + in.Ri[7][l] * pz;
-    const double aiz = in.Ri[2][l] * px + in.Ri[5][l] * py + in.Ri[8][l] * pz;
-    const double ajx = in.Rj[0][l] * px + in.Rj[3][l] * py + in.Rj[6][l] * pz;
-    const double ajy = in.Rj[1][l] * px + in.Rj[4][l] * py + in.Rj[7][l] * pz;
-    const double ajz = in.Rj[2][l] * px + in.Rj[5][l] * py + in.Rj[8][l] * pz;
-    const double cix = in.Ri[6][l], ciy = in.Ri[7][l], ciz = in.Ri[8][l];
-    const double cjx = in.Rj[6][l], cjy = in.Rj[7][l], cjz = in.Rj[8][l];
+    const double aix = Ri.r0 * px + Ri.r3 * py + Ri.r6 * pz;
+    const double aiy = Ri.r1 * px + Ri.r4 * py + Ri.r7 * pz;
+    const double aiz = Ri.r2 * px + Ri.r5 * py + Ri.r8 * pz;
+    const double ajx = Rj.r0 * px + Rj.r3 * py + Rj.r6 * pz;
+    const double ajy = Rj.r1 * px + Rj.r4 * py + Rj.r7 * pz;
+    const double ajz = Rj.r2 * px + Rj.r5 * py + Rj.r8 * pz;
+    const double cix = Ri.r6, ciy = Ri.r7, ciz = Ri.r8;
+    const double cjx = Rj.r6, cjy = Rj.r7, cjz = Rj.r8;
     const double mx = 0.5 * (aix + ajx), my = 0.5 * (aiy + ajy), mz = 0.5 * (aiz + ajz);
     // s = m x n, b = a_i x a_j, cc = c_i x c_j, t = cc . n
     const double sx = my * nz - mz * ny, sy = mz * nx - mx * nz, sz = mx * ny - my * nx;

@@ -7,7 +7,8 @@
 // rotated) and which neither breaks nor yields in this evaluation. Then
 //   r = x_j - x_i, L = |r|, n = r / L, a_i = R_i n0, a_j = R_j n0, c_i = R_i z, c_j = R_j z,
 //   m = (a_i + a_j)/2, s = m x n, b = a_i x a_j, cc = c_i x c_j, t = cc . n
-// and the energy and loads are those of beam_bond.hpp, term for term:
+// (R_i, R_j the ends' rotations, made in the lane from their quaternions) and the energy and
+// loads are those of beam_bond.hpp, term for term:
 //   U = 1/2 k_n (L - L0)^2 + 1/2 k_s L0^2 |s|^2 + 1/2 k_b |b|^2 + 1/2 k_t t^2,
 //   g = k_n (L - L0) n + (I - n n^T) [k_s L0^2 (s x m) + k_t t cc] / L,  f_i = g,  f_j = -g,
 //   tau_i = -[k_s L0^2/2 a_i x (n x s) + k_b a_i x (a_j x b) + k_t t c_i x (c_j x n)],
@@ -36,12 +37,13 @@ namespace tearlab::lattice {
 
 inline constexpr int kBondLanes = 8;
 
-/// Inputs of one block, one entry per lane. R: column-major 3 x 3 (R[c][l] is element c of the
-/// 9 of lane l's matrix, row c % 3, column c / 3). Unused lanes must hold a harmless bond (the
+/// Inputs of one block, one entry per lane. qi, qj: the ends' unit quaternions (w, x, y, z); the
+/// lane makes their rotation matrices (rotation_from_quaternion, 8 values read per end instead of
+/// the 9 of a matrix and no cache of matrices to keep). Unused lanes must hold a harmless bond (the
 /// caller repeats a valid one) and are ignored.
 struct alignas(64) BondBlockIn {
   double xi[3][kBondLanes], xj[3][kBondLanes];
-  double Ri[9][kBondLanes], Rj[9][kBondLanes];
+  double qi[4][kBondLanes], qj[4][kBondLanes];
   double n0[3][kBondLanes];
   double L0[kBondLanes], L0_ref[kBondLanes], k_n[kBondLanes], k_b[kBondLanes], M_p[kBondLanes];
 };

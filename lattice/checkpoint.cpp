@@ -593,7 +593,6 @@ CheckpointInfo load_checkpoint(const fs::path& path, std::uint64_t scenario_hash
   m.reduced_range.clear();
   m.reduced_range.reserve(md.reduced_range.size());
   for (const auto& [k, v] : md.reduced_range) m.reduced_range.emplace(k, v);
-  update_rotation_cache(m);
   loop = lp;
   return h;
 }

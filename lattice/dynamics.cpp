@@ -10,6 +10,22 @@
 
 namespace tearlab::lattice {
 
+// c = cos x and s = (dt/2) sin(x)/x for the half angle x = |w| dt / 2 of a site's rotation in one
+// step. Below x = 0.1 (every step of a quasi-static run: x ~ 1e-4) by their Taylor series to x^8,
+// whose first omitted terms, x^10/10! = 2.8e-17 and x^10/11! = 2.5e-18 at x = 0.1, are below half
+// an ulp of 1: the same values as std::cos and std::sin to rounding, without two libm calls per
+// site and step (3 % of the paper sheet's step on one thread).
+void half_angle_rotation(double x, double dt, double& c, double& s) {
+  if (x <= 0.1) {
+    const double u = x * x;
+    c = 1 + u * (-1.0 / 2 + u * (1.0 / 24 + u * (-1.0 / 720 + u * (1.0 / 40320))));
+    s = 0.5 * dt * (1 + u * (-1.0 / 6 + u * (1.0 / 120 + u * (-1.0 / 5040 + u * (1.0 / 362880)))));
+  } else {
+    c = std::cos(x);
+    s = 0.5 * dt * (std::sin(x) / x);
+  }
+}
+
 namespace {
 std::vector<contact::IndexPair> intact_bond_pairs(const Model& m) {
   std::vector<contact::IndexPair> p;
@@ -48,7 +64,6 @@ Dynamics::Dynamics(Model& m, DynamicsParams p)
   ws_.scalar_kernel = p_.scalar_kernel;
   if (!bonds_in_owner_order(m_.bonds))
     throw std::invalid_argument("the bonds must be sorted by their first site, with i < j (as build_model makes them)");
-  update_rotation_cache(m_);
   evaluate_forces();
   initial_ = budget().stored();
 }
@@ -130,13 +145,13 @@ void Dynamics::step() {
     const Vec3 w = m_.W.col(k);
     const double a = w.norm() * dt;
     if (a > 0) {
-      const double c = std::cos(0.5 * a), s = std::sin(0.5 * a) / (a / dt);
+      double c, s;  // cos(a/2) and sin(a/2) / |w|
+      half_angle_rotation(0.5 * a, dt, c, s);
       const double dw = c, dx = s * w.x(), dy = s * w.y(), dz = s * w.z();
       const double qw = m_.Q(0, k), qx = m_.Q(1, k), qy = m_.Q(2, k), qz = m_.Q(3, k);
       Eigen::Vector4d q(dw * qw - dx * qx - dy * qy - dz * qz, dw * qx + dx * qw + dy * qz - dz * qy,
                         dw * qy - dx * qz + dy * qw + dz * qx, dw * qz + dx * qy - dy * qx + dz * qw);
       m_.Q.col(k) = q / q.norm();
-      update_rotation_cache(m_, k);  // in the same pass (R is Q's rotation between steps)
     }
     if (measure) max2 = std::max(max2, (m_.X.col(k) - ref.col(k)).squaredNorm());
   }
@@ -257,7 +272,6 @@ void Dynamics::restore(DynamicsState s) {
   initial_ = s.initial;
   breaks_ = std::move(s.pending_breaks);
   broken_total_ = s.broken_total;
-  update_rotation_cache(m_);
 }
 
 std::vector<BreakEvent> Dynamics::take_breaks() {

@@ -35,6 +35,10 @@
 
 namespace tearlab::lattice {
 
+/// The half-angle terms of a site's rotation update q <- exp(dt w / 2) (x) q: c = cos x and
+/// s = (dt/2) sin(x)/x, for x = |w| dt / 2 >= 0 (series below x = 0.1, libm above: dynamics.cpp).
+void half_angle_rotation(double x, double dt, double& c, double& s);
+
 struct DynamicsParams {
   double dt = 0.1;
   double damping = 0.05;         ///< gamma [1/time]
@@ -123,8 +127,7 @@ class Dynamics {
   /// The state at the current step boundary (a copy; see DynamicsState).
   DynamicsState state() const;
   /// Continues from `s`. The Model's own state (X, V, W, Q, fixed, bonds, reduced_range) is not
-  /// part of it: restore that too (lattice/checkpoint.cpp), then call update_rotation_cache() if Q
-  /// changed after this call (restore() recomputes R from the current Q). Throws std::invalid_argument
+  /// part of it: restore that too (lattice/checkpoint.cpp), before or after this call. Throws std::invalid_argument
   /// or std::out_of_range (state unchanged) when `s` does not fit the model (3 x N matrices,
   /// pair and bond indices in range).
   void restore(DynamicsState s);

@@ -10,7 +10,6 @@
 namespace tearlab::lattice {
 
 namespace {
-inline Eigen::Map<const Mat3> rot_of(const Model& m, int k) { return Eigen::Map<const Mat3>(m.R.col(k).data()); }
 
 #if defined(__GNUC__)
 #define TEARLAB_COLD __attribute__((noinline, cold))
@@ -118,7 +117,7 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
       BondRecord& rec = m.bonds[bi];
       Bond b = m.bond(rec);
       bool changed = false;
-      const BondUpdate u = bond_update(b, m.limits, time, m.X.col(b.i), rot_of(m, b.i), m.X.col(b.j), rot_of(m, b.j),
+      const BondUpdate u = bond_update(b, m.limits, time, m.X.col(b.i), rotation_of(m, b.i), m.X.col(b.j), rotation_of(m, b.j),
                                        [&] {
                                          changed = true;
                                          if (mark != 0 && rec.journal_mark != mark)
@@ -154,8 +153,7 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
           __builtin_prefetch(&m.bonds[std::min(bi + 2 * kBondLanes, b1 - 1)]);
           const int ahead = m.bonds[std::min(bi + kBondLanes, b1 - 1)].j;
           __builtin_prefetch(m.X.col(ahead).data());
-          __builtin_prefetch(m.R.col(ahead).data());
-          __builtin_prefetch(m.R.col(ahead).data() + 8);
+          __builtin_prefetch(m.Q.col(ahead).data());
           __builtin_prefetch(F.col(ahead).data(), 1);  // its force and torque get the load
           __builtin_prefetch(T.col(ahead).data(), 1);
           if (!m.bonds[bi].broken()) idx[n++] = bi;
@@ -165,16 +163,16 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
           const BondRecord& r = m.bonds[idx[l < n ? l : 0]];  // unused lanes repeat the first bond
           const double* xi = m.X.col(r.i).data();
           const double* xj = m.X.col(r.j).data();
-          const double* Ri = m.R.col(r.i).data();
-          const double* Rj = m.R.col(r.j).data();
+          const double* Qi = m.Q.col(r.i).data();
+          const double* Qj = m.Q.col(r.j).data();
           for (int c = 0; c < 3; ++c) {
             in.xi[c][l] = xi[c];
             in.xj[c][l] = xj[c];
             in.n0[c][l] = r.n0[c];
           }
-          for (int c = 0; c < 9; ++c) {
-            in.Ri[c][l] = Ri[c];
-            in.Rj[c][l] = Rj[c];
+          for (int c = 0; c < 4; ++c) {
+            in.qi[c][l] = Qi[c];
+            in.qj[c][l] = Qj[c];
           }
           in.L0[l] = r.L0;
           in.L0_ref[l] = r.L0_ref;
@@ -257,7 +255,7 @@ BondEnergy total_bond_energy(const Model& m) {
   for (const BondRecord& r : m.bonds) {
     if (r.broken()) continue;
     const Bond b = m.bond(r);
-    const BondEnergy x = bond_energy(b, m.X.col(b.i), rot_of(m, b.i), m.X.col(b.j), rot_of(m, b.j));
+    const BondEnergy x = bond_energy(b, m.X.col(b.i), rotation_of(m, b.i), m.X.col(b.j), rotation_of(m, b.j));
     e.axial += x.axial;
     e.shear += x.shear;
     e.bending += x.bending;

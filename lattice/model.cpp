@@ -56,7 +56,6 @@ Model build_model(const meshing::Lattice& lat, const SheetMaterial& mat, std::ui
   m.W = Eigen::Matrix3Xd::Zero(3, m.n);
   m.Q = Eigen::Matrix4Xd::Zero(4, m.n);
   m.Q.row(0).setOnes();
-  m.R.resize(9, m.n);
   m.area.resize(m.n);
   for (int k = 0; k < m.n; ++k) m.area[k] = lat.site_area[static_cast<std::size_t>(k)];
   m.mass.resize(m.n);
@@ -94,7 +93,6 @@ Model build_model(const meshing::Lattice& lat, const SheetMaterial& mat, std::ui
     bd.k_b = cal.C_b * beta * mat.E * h * h * h * w;
     bd.M_p = std::isfinite(sigma_y) ? mp_coef * sigma_y * h * h * l : std::numeric_limits<double>::infinity();
   }
-  update_rotation_cache(m);
   return m;
 }
 
@@ -125,11 +123,6 @@ void apply_imperfection(Model& m, double amplitude, std::uint64_t seed) {
     }
     b.rotated = false;
   }
-}
-
-void update_rotation_cache(Model& m) {
-#pragma omp parallel for schedule(static)
-  for (int k = 0; k < m.n; ++k) update_rotation_cache(m, k);
 }
 
 double critical_time_step(const Model& m, double extra_stiffness) {

@@ -4,9 +4,11 @@
 //
 // State (structure of arrays; column k of each 3 x N / 4 x N matrix is site k):
 //   X  positions [h], V velocities [c], Q unit quaternions (w, x, y, z) body -> world,
-//   W  angular velocities in the world frame [c/h], R rotation matrices of Q (cache, 9 x N
-//   column-major 3 x 3 per site; whoever changes Q calls update_rotation_cache, and
-//   Dynamics::step updates a site's R in the pass that turns its Q).
+//   W  angular velocities in the world frame [c/h]. A site's rotation matrix is made from Q where
+//   it is needed (rotation_of; the vector bond kernel makes it in its lanes): no cache of it is
+//   kept. A cache (72 B per site) cost a write of every site's matrix in the drift pass and a read
+//   of 18 values per bond instead of 8 (paper sheet, 1 thread: bond kernel 38.6 -> 35.3 ms, full
+//   step 59.1 -> 49.6 ms without it).
 // Mass m_i = rho h^3 for every site (the mean area per site is h^2; a uniform mass keeps the
 // stable time step set by the stiffest bonds, not by the smallest boundary cells); rotational
 // inertia isotropic I_i = m_i h^2 / 6 (a cube of side h: isotropic, so dW/dt = tau / I has no
@@ -89,7 +91,6 @@ struct Model {
   int n = 0;
   Eigen::Matrix3Xd X, V, W, X_ref;
   Eigen::Matrix4Xd Q;
-  Eigen::Matrix<double, 9, Eigen::Dynamic> R;
   Eigen::VectorXd mass, inertia;
   Eigen::VectorXd area;  // dual (Voronoi) area of each site [h^2], for energy densities
   std::vector<std::uint8_t> fixed;  // 1: clamped (position and rotation held)
@@ -183,23 +184,13 @@ Model build_model(const meshing::Lattice& lat, const SheetMaterial& mat, std::ui
 /// imperfect sheet is stress-free.
 void apply_imperfection(Model& m, double amplitude, std::uint64_t seed);
 
-/// R column of site k from Q column k (column-major 3 x 3 of the unit quaternion (w, x, y, z)).
-inline void update_rotation_cache(Model& m, int k) {
-  const double w = m.Q(0, k), x = m.Q(1, k), y = m.Q(2, k), z = m.Q(3, k);
-  double* R = m.R.col(k).data();
-  R[0] = 1 - 2 * (y * y + z * z);
-  R[1] = 2 * (x * y + w * z);
-  R[2] = 2 * (x * z - w * y);
-  R[3] = 2 * (x * y - w * z);
-  R[4] = 1 - 2 * (x * x + z * z);
-  R[5] = 2 * (y * z + w * x);
-  R[6] = 2 * (x * z + w * y);
-  R[7] = 2 * (y * z - w * x);
-  R[8] = 1 - 2 * (x * x + y * y);
+/// Rotation matrix (body -> world) of site k, from its quaternion.
+inline Mat3 rotation_of(const Model& m, int k) {
+  const QuatRotation q = rotation_from_quaternion(m.Q(0, k), m.Q(1, k), m.Q(2, k), m.Q(3, k));
+  Mat3 R;
+  R << q.r0, q.r3, q.r6, q.r1, q.r4, q.r7, q.r2, q.r5, q.r8;  // (row-wise comma initialiser)
+  return R;
 }
-
-/// Every R column from its Q column.
-void update_rotation_cache(Model& m);
 
 /// Stable time step estimate (Gershgorin bound of the stiffest site, translations and
 /// rotations; `extra_stiffness` is added per site for contact/repulsion springs):

@@ -171,7 +171,7 @@ io::Frame make_frame(const io::Scenario& s, const Model& m, double time) {
     return [&m, stretching](const BondRecord& r, double& si, double& sj) {
       if (r.broken()) return;
       const Bond b = m.bond(r);
-      const Eigen::Map<const Mat3> Ri(m.R.col(b.i).data()), Rj(m.R.col(b.j).data());
+      const Mat3 Ri = rotation_of(m, b.i), Rj = rotation_of(m, b.j);
       const BondEnergy e = bond_energy(b, m.X.col(b.i), Ri, m.X.col(b.j), Rj);
       const double half = 0.5 * (stretching ? e.axial + e.shear : e.bending + e.torsion);
       si += half;
@@ -199,7 +199,7 @@ io::Frame make_frame(const io::Scenario& s, const Model& m, double time) {
     f.add_cell_fill("bond_strain", 1, [&m](std::size_t first, std::size_t n, double* out) {
       for (std::size_t k = 0; k < n; ++k) {
         const Bond b = m.bond(m.bonds[first + k]);
-        const Eigen::Map<const Mat3> Ri(m.R.col(b.i).data()), Rj(m.R.col(b.j).data());
+        const Mat3 Ri = rotation_of(m, b.i), Rj = rotation_of(m, b.j);
         out[k] = bond_strain(b, m.X.col(b.i), Ri, m.X.col(b.j), Rj).eps_total;
       }
     });
@@ -265,7 +265,6 @@ struct LastGoodState {
     m.X = X;
     m.V = V;
     m.Q = Q;
-    update_rotation_cache(m);
     dyn.undo_bonds();
   }
 };

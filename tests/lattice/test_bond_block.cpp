@@ -45,7 +45,6 @@ void deform(Model& m, std::uint64_t seed, double a, double dx, double dphi) {
     const Eigen::Quaterniond q(Eigen::AngleAxisd(phi.norm(), phi.norm() > 0 ? phi.normalized() : Vec3::UnitZ()));
     m.Q.col(k) << q.w(), q.x(), q.y(), q.z();
   }
-  update_rotation_cache(m);
 }
 
 double max_abs(const Eigen::Matrix3Xd& a) {

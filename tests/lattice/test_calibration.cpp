@@ -100,7 +100,6 @@ DynamicsParams relax_params(const Model& m, double damping) {
   return p;
 }
 
-inline Eigen::Map<const Mat3> rot_of(const Model& m, int k) { return Eigen::Map<const Mat3>(m.R.col(k).data()); }
 
 // Largest net force on a free site.
 double residual(const Dynamics& d) {
@@ -167,7 +166,6 @@ void advance_cylinder(Model& m, double k_old, double k_new, double xc) {
     m.V.col(k).setZero();
     m.W.col(k).setZero();
   }
-  update_rotation_cache(m);
 }
 
 // Bonds with both sites at least `margin` from every edge.
@@ -196,7 +194,7 @@ double bonds_energy(const Model& m, const std::vector<int>& bonds) {
   double e = 0;
   for (int bi : bonds) {
     const Bond b = m.bond(static_cast<std::size_t>(bi));
-    e += bond_energy(b, m.X.col(b.i), rot_of(m, b.i), m.X.col(b.j), rot_of(m, b.j)).total();
+    e += bond_energy(b, m.X.col(b.i), rotation_of(m, b.i), m.X.col(b.j), rotation_of(m, b.j)).total();
   }
   return e;
 }
@@ -218,7 +216,7 @@ double section_moment(const Model& m, double kappa, double xc, const std::vector
       const double xi = m.X_ref(0, b.i), xj = m.X_ref(0, b.j);
       if ((xi < x_s) == (xj < x_s)) continue;
       if (std::abs(m.X_ref(1, b.i)) >= ymax || std::abs(m.X_ref(1, b.j)) >= ymax) continue;
-      const BondLoad ld = bond_load(b, m.X.col(b.i), rot_of(m, b.i), m.X.col(b.j), rot_of(m, b.j));
+      const BondLoad ld = bond_load(b, m.X.col(b.i), rotation_of(m, b.i), m.X.col(b.j), rotation_of(m, b.j));
       const bool i_left = xi < x_s;
       const int kl = i_left ? b.i : b.j;
       const Vec3& f = i_left ? ld.f_i : ld.f_j;

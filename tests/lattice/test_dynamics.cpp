@@ -4,6 +4,8 @@
 
 #include <omp.h>
 
+#include <cmath>
+#include <limits>
 #include <random>
 
 #include "lattice/dynamics.hpp"
@@ -46,7 +48,6 @@ void scramble(Model& m, std::uint64_t seed, double dx, double dphi) {
     const Eigen::Quaterniond q(Eigen::AngleAxisd(phi.norm(), phi.normalized()));
     m.Q.col(k) << q.w(), q.x(), q.y(), q.z();
   }
-  update_rotation_cache(m);
 }
 
 // max |a_ij| with a plain loop (Eigen's vectorised maxCoeff trips a GCC 12 AVX-512
@@ -88,6 +89,18 @@ double max_energy_error(double dt_factor, int steps) {
   return worst;
 }
 
+TEST(Dynamics, HalfAngleSeriesEqualsLibmToRounding) {
+  // the series branch (x <= 0.1) against std::cos / std::sin: within two ulps of each value
+  const double dt = 0.37;
+  for (double x : {1e-12, 1e-6, 3e-4, 0.01, 0.05, 0.0999, 0.1, 0.1001, 0.5, 2.0}) {
+    double c = 0, s = 0;
+    half_angle_rotation(x, dt, c, s);
+    const double c_ref = std::cos(x), s_ref = 0.5 * dt * (std::sin(x) / x);
+    EXPECT_LE(std::abs(c - c_ref), 2 * std::numeric_limits<double>::epsilon() * std::abs(c_ref)) << "x = " << x;
+    EXPECT_LE(std::abs(s - s_ref), 2 * std::numeric_limits<double>::epsilon() * std::abs(s_ref)) << "x = " << x;
+  }
+}
+
 TEST(Dynamics, EnergyIsConservedWithoutDamping) {
   const double e = max_energy_error(0.04, 10000);
   RecordProperty("relative_energy_error", std::to_string(e));
@@ -112,7 +125,7 @@ TEST(Dynamics, BulkKernelEqualsSingleBondEvaluation) {
   Eigen::Matrix3Xd F1 = Eigen::Matrix3Xd::Zero(3, m.n), T1 = Eigen::Matrix3Xd::Zero(3, m.n);
   for (std::size_t k = 0; k < copy.bonds.size(); ++k) {
     Bond b = copy.bond(k);
-    const Eigen::Map<const Mat3> Ri(copy.R.col(b.i).data()), Rj(copy.R.col(b.j).data());
+    const Mat3 Ri = rotation_of(copy, b.i), Rj = rotation_of(copy, b.j);
     const BondUpdate u = bond_update(b, copy.limits, 0, copy.X.col(b.i), Ri, copy.X.col(b.j), Rj);
     F1.col(b.i) += u.load.f_i;
     F1.col(b.j) += u.load.f_j;
