@@ -126,6 +126,30 @@ void radix_sort(std::vector<std::uint64_t>& keys, std::vector<int>& order,
   }
 }
 
+/// Stable counting sort of (keys, order) by keys in [0, max_key] (max_key + 1 counters): the
+/// same result as radix_sort in one scatter pass, for a key range of the order of the count.
+void counting_sort(std::vector<std::uint64_t>& keys, std::vector<int>& order, std::vector<std::uint64_t>& keys_tmp,
+                   std::vector<int>& order_tmp, std::vector<std::size_t>& count, std::uint64_t max_key) {
+  const std::size_t n = keys.size();
+  keys_tmp.resize(n);
+  order_tmp.resize(n);
+  count.assign(static_cast<std::size_t>(max_key) + 1, 0);
+  for (std::size_t k = 0; k < n; ++k) ++count[static_cast<std::size_t>(keys[k])];
+  std::size_t sum = 0;
+  for (std::size_t& c : count) {
+    const std::size_t x = c;
+    c = sum;
+    sum += x;
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t pos = count[static_cast<std::size_t>(keys[k])]++;
+    keys_tmp[pos] = keys[k];
+    order_tmp[pos] = order[k];
+  }
+  keys.swap(keys_tmp);
+  order.swap(order_tmp);
+}
+
 }  // namespace
 
 std::vector<IndexPair> PairFinder::find(const Eigen::Matrix3Xd& X, double cutoff,
@@ -158,22 +182,30 @@ std::vector<IndexPair> PairFinder::find(const Eigen::Matrix3Xd& X, double cutoff
   const auto un = static_cast<std::size_t>(n);
   m_keys.resize(un);
   m_order.resize(un);
-  std::uint64_t max_key = 0;
-  for (std::size_t k = 0; k < un; ++k) {
-    const Eigen::Index j = static_cast<Eigen::Index>(k);
-    std::array<std::uint64_t, 3> c{};
+  // the cell of a point (the same function of its coordinates wherever it is called)
+  const auto cell_of = [&](const double* x, std::array<std::uint64_t, 3>& c) {
     for (int a = 0; a < 3; ++a) {
       const auto ua = static_cast<std::size_t>(a);
-      const auto ca = static_cast<std::uint64_t>((X(a, j) - lo(a)) * inv);
+      const auto ca = static_cast<std::uint64_t>((x[a] - lo(a)) * inv);
       c[ua] = std::min(ca, dims[ua] - 1);
     }
+  };
+  const bool parallel = n > 65536;
+  std::uint64_t max_key = 0;
+#pragma omp parallel for schedule(static) reduction(max : max_key) if (parallel)
+  for (std::size_t k = 0; k < un; ++k) {
+    std::array<std::uint64_t, 3> c{};
+    cell_of(X.col(static_cast<Eigen::Index>(k)).data(), c);
     m_keys[k] = c[0] + nx * (c[1] + ny * c[2]);
     max_key = std::max(max_key, m_keys[k]);
     m_order[k] = static_cast<int>(k);
   }
 
   // 2. Sort points by cell (stable), find the runs (occupied cells).
-  radix_sort(m_keys, m_order, m_keys_tmp, m_order_tmp, max_key);
+  if (max_key < 4 * static_cast<std::uint64_t>(un))
+    counting_sort(m_keys, m_order, m_keys_tmp, m_order_tmp, m_count, max_key);  // one pass
+  else
+    radix_sort(m_keys, m_order, m_keys_tmp, m_order_tmp, max_key);
   m_run_start.clear();
   for (std::size_t k = 0; k < un; ++k)
     if (k == 0 || m_keys[k] != m_keys[k - 1]) m_run_start.push_back(static_cast<int>(k));
@@ -182,6 +214,7 @@ std::vector<IndexPair> PairFinder::find(const Eigen::Matrix3Xd& X, double cutoff
 
   // The coordinates in sorted order: the pair loop reads them contiguously.
   m_sorted_x.resize(3 * un);
+#pragma omp parallel for schedule(static) if (parallel)
   for (std::size_t k = 0; k < un; ++k)
     for (int a = 0; a < 3; ++a) m_sorted_x[3 * k + static_cast<std::size_t>(a)] = X(a, m_order[k]);
 
@@ -229,7 +262,10 @@ std::vector<IndexPair> PairFinder::find(const Eigen::Matrix3Xd& X, double cutoff
         for (int q = p + 1; q < e0; ++q)
           accept(p, q);
       const std::uint64_t key = m_cell_keys[c];
-      const std::uint64_t ix = key % nx, iy = (key / nx) % ny, iz = key / (nx * ny);
+      // the cell's coordinates from its first point (no 64-bit divisions of the key)
+      std::array<std::uint64_t, 3> cc{};
+      cell_of(&m_sorted_x[3 * static_cast<std::size_t>(s0)], cc);
+      const std::uint64_t ix = cc[0], iy = cc[1], iz = cc[2];
       for (std::size_t o = 0; o < offsets.size(); ++o) {
         const std::uint64_t target = key + delta[o];
         std::size_t& run = cursor[o];

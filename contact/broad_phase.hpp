@@ -100,6 +100,7 @@ class PairFinder {
   std::vector<std::uint64_t> m_cell_keys;    // key of each run, ascending
   std::vector<double> m_sorted_x;            // 3 N coordinates in sorted order
   std::vector<std::int64_t> m_start, m_fill; // bucketing of the pairs by i
+  std::vector<std::size_t> m_count;          // counting sort of the keys
 };
 
 /// Convenience wrapper: PairFinder().find(...).
