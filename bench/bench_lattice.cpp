@@ -8,12 +8,14 @@
 //                             bond_updates_per_second. vector:0 the scalar kernel (bond_update()
 //                             for every bond, the reference), vector:1 the vector kernel of
 //                             lattice/bond_block.hpp (the default of the runs), in the same run.
-// BM_Step/threads:T/rebuild_every:K  one full time step (kicks, drift, rotations, bonds,
-//                             self-contact, tool contact); counters bond_updates_per_second,
-//                             steps_per_second, seconds_per_h_of_tool_travel (tool at 0.01 c).
-//                             K = 11: plus a neighbour-list rebuild every 11 steps, the rate of a
-//                             tearing run (the full step with the rebuilds amortised).
-// BM_BroadPhaseRebuild        the self-contact neighbour list rebuild (cutoff h + skin).
+// BM_Step/threads:T/skin10:S/rebuilds:R  one full time step (kicks, drift, rotations, bonds,
+//                             self-contact, tool contact) with a Verlet skin of S/10 h; counters
+//                             bond_updates_per_second, steps_per_second,
+//                             seconds_per_h_of_tool_travel (tool at 0.01 c). R = 1: plus the
+//                             neighbour-list rebuilds of a tearing run at that skin, amortised (the
+//                             full step).
+// BM_BroadPhaseRebuild/threads:T/skin10:S  the self-contact neighbour list rebuild (cutoff h +
+//                             S/10 h).
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
@@ -92,13 +94,15 @@ void BM_Step(benchmark::State& st) {
   p.tool_contact.kt = 0.5;
   p.tool_contact.mu = 0.25;
   p.dt = 0.5 * critical_time_step(m, 6 + 1);
+  p.skin = 0.1 * static_cast<double>(st.range(1));
   Dynamics d(m, p);
-  // rebuild_every:K > 0 adds one neighbour-list rebuild of this sheet (the same work as the
-  // step's own: cutoff h + skin, the intact bonds excluded) every K steps. The bench's sheet barely
-  // moves, so its own list is rarely rebuilt; a tearing run rebuilds every ~11 steps
-  // (brittle_cylinder_small: 6 071 rebuilds in 67 413 steps at skin 0.3 h), so that K = 11 is the
-  // full step with the rebuilds amortised.
-  const int every = static_cast<int>(st.range(1));
+  // rebuilds:1 adds one neighbour-list rebuild of this sheet (the same work as the step's own:
+  // cutoff h + skin, the intact bonds excluded) every K steps. The bench's sheet barely moves, so
+  // its own list is rarely rebuilt; a tearing run rebuilds every K steps, K measured on
+  // brittle_cylinder_small to the end (67 413 steps, 1 thread): 6 071 rebuilds at skin 0.3 h
+  // (K = 11.1), 3 956 at 0.45 h (17.0), 2 846 at 0.6 h (23.7).
+  const int skin10 = static_cast<int>(st.range(1));
+  const int every = st.range(2) == 0 ? 0 : skin10 <= 3 ? 11 : skin10 <= 5 ? 17 : 24;
   std::vector<contact::IndexPair> bonds;
   for (const BondRecord& b : m.bonds) bonds.push_back({b.i, b.j});
   const auto excl = contact::ExclusionList::from_pairs(m.n, bonds);
@@ -120,7 +124,10 @@ void BM_Step(benchmark::State& st) {
       0.01 * p.dt, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   st.counters["dt"] = p.dt;
 }
-BENCHMARK(BM_Step)->ArgsProduct({{1, 2}, {0, 11}})->ArgNames({"threads", "rebuild_every"})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Step)
+    ->ArgsProduct({{1, 2}, {3, 6}, {0, 1}})
+    ->ArgNames({"threads", "skin10", "rebuilds"})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_BroadPhaseRebuild(benchmark::State& st) {
   omp_set_num_threads(static_cast<int>(st.range(0)));
@@ -128,7 +135,7 @@ void BM_BroadPhaseRebuild(benchmark::State& st) {
   std::vector<contact::IndexPair> bonds;
   for (const BondRecord& b : m.bonds) bonds.push_back({b.i, b.j});
   const auto excl = contact::ExclusionList::from_pairs(m.n, bonds);
-  contact::VerletList v(1.0, 0.3);
+  contact::VerletList v(1.0, 0.1 * static_cast<double>(st.range(1)));
   for (auto _ : st) {
     v.rebuild(m.X, &excl);
     benchmark::DoNotOptimize(v.pairs().data());
@@ -136,7 +143,7 @@ void BM_BroadPhaseRebuild(benchmark::State& st) {
   st.counters["pairs"] = static_cast<double>(v.pairs().size());
   st.counters["sites"] = m.n;
 }
-BENCHMARK(BM_BroadPhaseRebuild)->Arg(1)->Arg(2)->ArgName("threads")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BroadPhaseRebuild)->ArgsProduct({{1, 2}, {3, 6}})->ArgNames({"threads", "skin10"})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -43,7 +43,7 @@ struct DynamicsParams {
   double dt = 0.1;
   double damping = 0.05;         ///< gamma [1/time]
   double k_rep = 1.0;            ///< repulsion stiffness [force/length]
-  double skin = 0.3;             ///< Verlet skin [length]
+  double skin = 0.6;             ///< Verlet skin [length] (the scenario default, solver.lattice.skin)
   double contact_radius = 0.5;   ///< site radius against tools [length]
   std::optional<contact::Tool> tool;
   contact::DemContactParams tool_contact;
