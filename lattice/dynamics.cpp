@@ -94,13 +94,14 @@ std::size_t Dynamics::journaled_bonds() const {
   return n;
 }
 
-void Dynamics::evaluate_forces(double max_displacement2) {
+void Dynamics::evaluate_forces(double max_displacement2, bool forces_zeroed) {
   // the drift pass measured the sites' largest displacement since the list was built (< 0: not
   // measured, the list measures it)
   if (max_displacement2 >= 0)
     verlet_.update_measured(max_displacement2, m_.X, &excl_);
   else
     verlet_.update(m_.X, &excl_);
+  ws_.forces_zeroed = forces_zeroed;  // the drift pass zeroed F and T (compute_forces clears it)
   last_ = compute_forces(m_, t_, verlet_.pairs(), p_.k_rep, ws_, F_, T_);
   plastic_ += last_.plastic_work;
   fracture_ += last_.fracture_energy;
@@ -136,10 +137,16 @@ void Dynamics::step() {
   for (int k = 0; k < n; ++k) {
     if (m_.fixed[static_cast<std::size_t>(k)]) {
       if (measure) max2 = std::max(max2, (m_.X.col(k) - ref.col(k)).squaredNorm());
+      F_.col(k).setZero();
+      T_.col(k).setZero();
       continue;
     }
     m_.V.col(k) += (0.5 * dt / m_.mass[k]) * F_.col(k);
     m_.W.col(k) += (0.5 * dt / m_.inertia[k]) * T_.col(k);
+    // the loads have been used: zeroed here, in lines this pass holds, for the force evaluation
+    // below (ForceWorkspace::forces_zeroed) instead of in a pass of its own
+    F_.col(k).setZero();
+    T_.col(k).setZero();
     m_.X.col(k) += dt * m_.V.col(k);
     // Q <- exp(dt W / 2) (x) Q  (world-frame angular velocity: left multiplication)
     const Vec3 w = m_.W.col(k);
@@ -157,7 +164,7 @@ void Dynamics::step() {
   }
   t_ += dt;
   ++steps_;
-  evaluate_forces(measure ? max2 : -1.0);
+  evaluate_forces(measure ? max2 : -1.0, true);
   const double decay = std::exp(-p_.damping * dt);
   // per-thread partial sums over fixed chunks, added in thread order: the damping loss is
   // bitwise reproducible for a given thread count (an OpenMP reduction is not)

@@ -133,7 +133,9 @@ class Dynamics {
   void restore(DynamicsState s);
 
  private:
-  void evaluate_forces(double max_displacement2 = -1.0);
+  /// max_displacement2: the drift pass's measurement for the neighbour list (< 0: none);
+  /// forces_zeroed: that pass has zeroed F_ and T_.
+  void evaluate_forces(double max_displacement2 = -1.0, bool forces_zeroed = false);
 
   Model& m_;
   DynamicsParams p_;

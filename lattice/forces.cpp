@@ -63,6 +63,8 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
   if (static_cast<int>(ws.journal.size()) < nt) ws.journal.resize(static_cast<std::size_t>(nt));
   if (static_cast<int>(ws.new_frames.size()) < nt) ws.new_frames.resize(static_cast<std::size_t>(nt));
   const std::uint32_t mark = ws.journal_on ? ws.journal_mark : 0;  // 0: no journal
+  const bool zeroed = ws.forces_zeroed && F.cols() == m.n && T.cols() == m.n;
+  ws.forces_zeroed = false;
   F.resize(3, m.n);  // no-ops at the right size
   T.resize(3, m.n);
   std::vector<ForceSummary> part(static_cast<std::size_t>(nt));
@@ -89,8 +91,10 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
     std::size_t s0, s1;
     chunk(static_cast<std::size_t>(m.n), t, team, s0, s1);
     const int own_end = static_cast<int>(s1);
-    F.middleCols(static_cast<Eigen::Index>(s0), static_cast<Eigen::Index>(s1 - s0)).setZero();
-    T.middleCols(static_cast<Eigen::Index>(s0), static_cast<Eigen::Index>(s1 - s0)).setZero();
+    if (!zeroed) {
+      F.middleCols(static_cast<Eigen::Index>(s0), static_cast<Eigen::Index>(s1 - s0)).setZero();
+      T.middleCols(static_cast<Eigen::Index>(s0), static_cast<Eigen::Index>(s1 - s0)).setZero();
+    }
 
     const std::size_t b0 = first_of_site(m.bonds, s0), b1 = first_of_site(m.bonds, s1);
     // the loads of one bond on its ends, added in bond order (the same order for both kernels)

@@ -71,6 +71,10 @@ struct ForceWorkspace {
   /// elastic bonds with reference directors and the scalar bond_update() for the rest; true the
   /// scalar bond_update() for every bond (the reference the vector kernel is tested against).
   bool scalar_kernel = false;
+  /// Set by a caller that has zeroed F and T itself in a pass of its own that read them (the
+  /// drift pass of Dynamics::step): the next compute_forces() then does not zero them again, and
+  /// clears the flag.
+  bool forces_zeroed = false;
 };
 
 /// True when `bonds` is sorted by its first site (as build_model() makes it) with i < j for every
