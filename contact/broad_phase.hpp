@@ -9,7 +9,8 @@
 //
 // Algorithm (find_close_pairs / PairFinder): a sparse cell grid with cell edge = cutoff over
 // the bounding box. Each point gets the linear key of its cell, ix + nx (iy + ny iz); points
-// are sorted by key with a stable LSD radix sort (ties keep index order), runs of equal keys
+// are sorted by key with a stable sort (ties keep index order: one counting pass when the keys
+// span fewer than 4 N cells, else an LSD radix sort), runs of equal keys
 // are the occupied cells, in ascending key order. Each occupied cell is paired with itself and
 // its 13 "forward" neighbours (half of the 26, each at a fixed key offset > 0), so every
 // candidate pair is visited once; the neighbour runs are found by 13 cursors that move forward
