@@ -102,7 +102,11 @@ void BM_Step(benchmark::State& st) {
   // brittle_cylinder_small to the end (67 413 steps, 1 thread): 6 071 rebuilds at skin 0.3 h
   // (K = 11.1), 3 956 at 0.45 h (17.0), 2 846 at 0.6 h (23.7).
   const int skin10 = static_cast<int>(st.range(1));
-  const int every = st.range(2) == 0 ? 0 : skin10 <= 3 ? 11 : skin10 <= 5 ? 17 : 24;
+  if (st.range(2) != 0 && skin10 != 3 && skin10 != 6) {
+    st.SkipWithError("rebuilds:1 needs a skin whose rebuild interval was measured (skin10 3 or 6)");
+    return;
+  }
+  const int every = st.range(2) == 0 ? 0 : skin10 == 3 ? 11 : 24;
   std::vector<contact::IndexPair> bonds;
   for (const BondRecord& b : m.bonds) bonds.push_back({b.i, b.j});
   const auto excl = contact::ExclusionList::from_pairs(m.n, bonds);

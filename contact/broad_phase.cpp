@@ -96,58 +96,37 @@ std::array<std::array<int, 3>, 13> forward_offsets() {
   return out;
 }
 
-/// Stable LSD radix sort of (keys, order) by keys, 11-bit digits, only as many passes as the
-/// largest key needs.
-void radix_sort(std::vector<std::uint64_t>& keys, std::vector<int>& order,
-                std::vector<std::uint64_t>& keys_tmp, std::vector<int>& order_tmp,
-                std::uint64_t max_key) {
-  constexpr int kBits = 11;
-  constexpr std::size_t kBuckets = std::size_t{1} << kBits;
+/// Stable LSD radix sort of (keys, order) by keys, only as many passes as the largest key needs.
+/// Digits of 11 bits, or a single pass over all the key's bits when the keys span fewer than 4 n
+/// values (a counting sort: one scatter instead of two for the cell keys of a sheet).
+void radix_sort(std::vector<std::uint64_t>& keys, std::vector<int>& order, std::vector<std::uint64_t>& keys_tmp,
+                std::vector<int>& order_tmp, std::vector<std::uint32_t>& count, std::uint64_t max_key) {
   const std::size_t n = keys.size();
+  int bits = 11;
+  if (max_key < 4 * static_cast<std::uint64_t>(n)) {
+    bits = 1;
+    while ((max_key >> bits) != 0) ++bits;
+  }
+  const std::size_t buckets = std::size_t{1} << bits;
   keys_tmp.resize(n);
   order_tmp.resize(n);
-  std::vector<std::size_t> count(kBuckets);
-  for (int shift = 0; shift < 64 && (max_key >> shift) != 0; shift += kBits) {
-    std::fill(count.begin(), count.end(), 0);
-    for (std::size_t k = 0; k < n; ++k) ++count[(keys[k] >> shift) & (kBuckets - 1)];
-    std::size_t sum = 0;
-    for (std::size_t b = 0; b < kBuckets; ++b) {
-      const std::size_t c = count[b];
-      count[b] = sum;
-      sum += c;
+  for (int shift = 0; shift < 64 && (max_key >> shift) != 0; shift += bits) {
+    count.assign(buckets, 0);
+    for (std::size_t k = 0; k < n; ++k) ++count[(keys[k] >> shift) & (buckets - 1)];
+    std::uint32_t sum = 0;  // n < 2^31 (PairFinder::find checks)
+    for (std::uint32_t& c : count) {
+      const std::uint32_t x = c;
+      c = sum;
+      sum += x;
     }
     for (std::size_t k = 0; k < n; ++k) {
-      const std::size_t pos = count[(keys[k] >> shift) & (kBuckets - 1)]++;
+      const std::uint32_t pos = count[(keys[k] >> shift) & (buckets - 1)]++;
       keys_tmp[pos] = keys[k];
       order_tmp[pos] = order[k];
     }
     keys.swap(keys_tmp);
     order.swap(order_tmp);
   }
-}
-
-/// Stable counting sort of (keys, order) by keys in [0, max_key] (max_key + 1 counters): the
-/// same result as radix_sort in one scatter pass, for a key range of the order of the count.
-void counting_sort(std::vector<std::uint64_t>& keys, std::vector<int>& order, std::vector<std::uint64_t>& keys_tmp,
-                   std::vector<int>& order_tmp, std::vector<std::size_t>& count, std::uint64_t max_key) {
-  const std::size_t n = keys.size();
-  keys_tmp.resize(n);
-  order_tmp.resize(n);
-  count.assign(static_cast<std::size_t>(max_key) + 1, 0);
-  for (std::size_t k = 0; k < n; ++k) ++count[static_cast<std::size_t>(keys[k])];
-  std::size_t sum = 0;
-  for (std::size_t& c : count) {
-    const std::size_t x = c;
-    c = sum;
-    sum += x;
-  }
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::size_t pos = count[static_cast<std::size_t>(keys[k])]++;
-    keys_tmp[pos] = keys[k];
-    order_tmp[pos] = order[k];
-  }
-  keys.swap(keys_tmp);
-  order.swap(order_tmp);
 }
 
 }  // namespace
@@ -202,10 +181,7 @@ std::vector<IndexPair> PairFinder::find(const Eigen::Matrix3Xd& X, double cutoff
   }
 
   // 2. Sort points by cell (stable), find the runs (occupied cells).
-  if (max_key < 4 * static_cast<std::uint64_t>(un))
-    counting_sort(m_keys, m_order, m_keys_tmp, m_order_tmp, m_count, max_key);  // one pass
-  else
-    radix_sort(m_keys, m_order, m_keys_tmp, m_order_tmp, max_key);
+  radix_sort(m_keys, m_order, m_keys_tmp, m_order_tmp, m_count, max_key);
   m_run_start.clear();
   for (std::size_t k = 0; k < un; ++k)
     if (k == 0 || m_keys[k] != m_keys[k - 1]) m_run_start.push_back(static_cast<int>(k));
@@ -271,7 +247,8 @@ std::vector<IndexPair> PairFinder::find(const Eigen::Matrix3Xd& X, double cutoff
         std::size_t& run = cursor[o];
         while (run < ncells && m_cell_keys[run] < target) ++run;
         if (run == ncells || m_cell_keys[run] != target) continue;
-        // inside the grid: the same key is also reached by wrapping past an edge
+        // a key at delta[o] is also reached by wrapping past an edge of the grid: keep it only
+        // when the neighbour is inside the grid
         const std::int64_t jx = static_cast<std::int64_t>(ix) + offsets[o][0];
         const std::int64_t jy = static_cast<std::int64_t>(iy) + offsets[o][1];
         const std::int64_t jz = static_cast<std::int64_t>(iz) + offsets[o][2];
@@ -345,9 +322,10 @@ double VerletList::max_displacement(const Eigen::Matrix3Xd& X) const {
   return std::sqrt(max2);
 }
 
+bool VerletList::beyond_half_skin(double max_displacement) const { return max_displacement > 0.5 * m_skin; }
+
 bool VerletList::needs_rebuild(const Eigen::Matrix3Xd& X) const {
-  if (!m_valid || X.cols() != m_reference.cols()) return true;
-  return max_displacement(X) > 0.5 * m_skin;
+  return !built_for(X.cols()) || beyond_half_skin(max_displacement(X));
 }
 
 bool VerletList::update(const Eigen::Matrix3Xd& X, const ExclusionList* exclusion,
@@ -359,7 +337,7 @@ bool VerletList::update(const Eigen::Matrix3Xd& X, const ExclusionList* exclusio
 
 bool VerletList::update_measured(double max_displacement2, const Eigen::Matrix3Xd& X,
                                  const ExclusionList* exclusion, const PairPredicate& excluded) {
-  if (built_for(X.cols()) && !(std::sqrt(max_displacement2) > 0.5 * m_skin)) return false;
+  if (built_for(X.cols()) && !beyond_half_skin(std::sqrt(max_displacement2))) return false;
   rebuild(X, exclusion, excluded);
   return true;
 }

@@ -9,8 +9,8 @@
 //
 // Algorithm (find_close_pairs / PairFinder): a sparse cell grid with cell edge = cutoff over
 // the bounding box. Each point gets the linear key of its cell, ix + nx (iy + ny iz); points
-// are sorted by key with a stable sort (ties keep index order: one counting pass when the keys
-// span fewer than 4 N cells, else an LSD radix sort), runs of equal keys
+// are sorted by key with a stable LSD radix sort (ties keep index order; a single counting pass
+// when the keys span fewer than 4 N cells), runs of equal keys
 // are the occupied cells, in ascending key order. Each occupied cell is paired with itself and
 // its 13 "forward" neighbours (half of the 26, each at a fixed key offset > 0), so every
 // candidate pair is visited once; the neighbour runs are found by 13 cursors that move forward
@@ -101,7 +101,7 @@ class PairFinder {
   std::vector<std::uint64_t> m_cell_keys;    // key of each run, ascending
   std::vector<double> m_sorted_x;            // 3 N coordinates in sorted order
   std::vector<std::int64_t> m_start, m_fill; // bucketing of the pairs by i
-  std::vector<std::size_t> m_count;          // counting sort of the keys
+  std::vector<std::uint32_t> m_count;        // radix sort buckets
 };
 
 /// Convenience wrapper: PairFinder().find(...).
@@ -168,6 +168,9 @@ class VerletList {
   void restore(State s);
 
  private:
+  /// The rebuild criterion of a built list: a point has moved more than skin / 2.
+  bool beyond_half_skin(double max_displacement) const;
+
   double m_cutoff, m_skin;
   bool m_valid = false;
   std::int64_t m_rebuilds = 0;

@@ -101,8 +101,7 @@ void Dynamics::evaluate_forces(double max_displacement2, bool forces_zeroed) {
     verlet_.update_measured(max_displacement2, m_.X, &excl_);
   else
     verlet_.update(m_.X, &excl_);
-  ws_.forces_zeroed = forces_zeroed;  // the drift pass zeroed F and T (compute_forces clears it)
-  last_ = compute_forces(m_, t_, verlet_.pairs(), p_.k_rep, ws_, F_, T_);
+  last_ = compute_forces(m_, t_, verlet_.pairs(), p_.k_rep, ws_, F_, T_, forces_zeroed);
   plastic_ += last_.plastic_work;
   fracture_ += last_.fracture_energy;
   std::vector<contact::IndexPair> freed;  // the two sites of a broken bond now repel
@@ -144,7 +143,7 @@ void Dynamics::step() {
     m_.V.col(k) += (0.5 * dt / m_.mass[k]) * F_.col(k);
     m_.W.col(k) += (0.5 * dt / m_.inertia[k]) * T_.col(k);
     // the loads have been used: zeroed here, in lines this pass holds, for the force evaluation
-    // below (ForceWorkspace::forces_zeroed) instead of in a pass of its own
+    // below (compute_forces(..., zeroed)) instead of in a pass of its own
     F_.col(k).setZero();
     T_.col(k).setZero();
     m_.X.col(k) += dt * m_.V.col(k);

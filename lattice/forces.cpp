@@ -57,14 +57,14 @@ bool bonds_in_owner_order(const std::vector<BondRecord>& bonds) {
 }
 
 ForceSummary compute_forces(Model& m, double time, const std::vector<contact::IndexPair>& pairs,
-                            double k_rep, ForceWorkspace& ws, Eigen::Matrix3Xd& F, Eigen::Matrix3Xd& T) {
+                            double k_rep, ForceWorkspace& ws, Eigen::Matrix3Xd& F, Eigen::Matrix3Xd& T,
+                            bool zeroed) {
   const int nt = omp_get_max_threads();
   if (static_cast<int>(ws.remote.size()) < nt) ws.remote.resize(static_cast<std::size_t>(nt));
   if (static_cast<int>(ws.journal.size()) < nt) ws.journal.resize(static_cast<std::size_t>(nt));
   if (static_cast<int>(ws.new_frames.size()) < nt) ws.new_frames.resize(static_cast<std::size_t>(nt));
   const std::uint32_t mark = ws.journal_on ? ws.journal_mark : 0;  // 0: no journal
-  const bool zeroed = ws.forces_zeroed && F.cols() == m.n && T.cols() == m.n;
-  ws.forces_zeroed = false;
+  zeroed = zeroed && F.cols() == m.n && T.cols() == m.n;
   F.resize(3, m.n);  // no-ops at the right size
   T.resize(3, m.n);
   std::vector<ForceSummary> part(static_cast<std::size_t>(nt));

@@ -71,10 +71,6 @@ struct ForceWorkspace {
   /// elastic bonds with reference directors and the scalar bond_update() for the rest; true the
   /// scalar bond_update() for every bond (the reference the vector kernel is tested against).
   bool scalar_kernel = false;
-  /// Set by a caller that has zeroed F and T itself in a pass of its own that read them (the
-  /// drift pass of Dynamics::step): the next compute_forces() then does not zero them again, and
-  /// clears the flag.
-  bool forces_zeroed = false;
 };
 
 /// True when `bonds` is sorted by its first site (as build_model() makes it) with i < j for every
@@ -83,9 +79,12 @@ bool bonds_in_owner_order(const std::vector<BondRecord>& bonds);
 
 /// Computes forces F and torques T (3 x N, overwritten) of all intact bonds at `time`,
 /// applying plasticity and fracture to the bonds (Model::bonds is updated), plus the repulsion
-/// of the listed `pairs` with stiffness k_rep and range h.
+/// of the listed `pairs` with stiffness k_rep and range h. `zeroed`: the caller has already set
+/// F and T (3 x N) to zero in a pass of its own that read them (the drift pass of
+/// Dynamics::step), so they are not zeroed again.
 ForceSummary compute_forces(Model& m, double time, const std::vector<contact::IndexPair>& pairs,
-                            double k_rep, ForceWorkspace& ws, Eigen::Matrix3Xd& F, Eigen::Matrix3Xd& T);
+                            double k_rep, ForceWorkspace& ws, Eigen::Matrix3Xd& F, Eigen::Matrix3Xd& T,
+                            bool zeroed = false);
 
 /// Elastic energy by mode of all intact bonds (no state change).
 BondEnergy total_bond_energy(const Model& m);

@@ -6,9 +6,8 @@
 //   X  positions [h], V velocities [c], Q unit quaternions (w, x, y, z) body -> world,
 //   W  angular velocities in the world frame [c/h]. A site's rotation matrix is made from Q where
 //   it is needed (rotation_of; the vector bond kernel makes it in its lanes): no cache of it is
-//   kept. A cache (72 B per site) cost a write of every site's matrix in the drift pass and a read
-//   of 18 values per bond instead of 8 (paper sheet, 1 thread: bond kernel 38.6 -> 35.3 ms, full
-//   step 59.1 -> 49.6 ms without it).
+//   kept: a cache (72 B per site) cost a write of every site's matrix in the drift pass and a read
+//   of 18 values per bond instead of 8 (figures in docs/results.md).
 // Mass m_i = rho h^3 for every site (the mean area per site is h^2; a uniform mass keeps the
 // stable time step set by the stiffest bonds, not by the smallest boundary cells); rotational
 // inertia isotropic I_i = m_i h^2 / 6 (a cube of side h: isotropic, so dW/dt = tau / I has no

@@ -2,7 +2,9 @@
 // under rigid motion, plasticity and fracture follow the stated rules.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
+#include <random>
 
 #include "bond_fixture.hpp"
 
@@ -62,6 +64,20 @@ BondCase rotated(const BondCase& c, const Mat3& Q) {
 }
 
 }  // namespace
+
+TEST(BeamBond, RotationFromQuaternionIsEigensMatrix) {
+  // the one quaternion -> matrix formula of both kernels, against Eigen's, on random unit
+  // quaternions: element c of the column-major matrix is r<c>
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::Quaterniond q = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized();
+    const QuatRotation r = rotation_from_quaternion(q.w(), q.x(), q.y(), q.z());
+    const double mine[9] = {r.r0, r.r1, r.r2, r.r3, r.r4, r.r5, r.r6, r.r7, r.r8};
+    const Mat3 R = q.toRotationMatrix();
+    for (int c = 0; c < 9; ++c) EXPECT_NEAR(mine[c], R(c % 3, c / 3), 1e-15) << "element " << c;
+  }
+}
 
 TEST(BeamBond, LoadsAreMinusTheGradientOfTheEnergy) {
   std::mt19937_64 g(11);

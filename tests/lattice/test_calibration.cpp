@@ -100,7 +100,6 @@ DynamicsParams relax_params(const Model& m, double damping) {
   return p;
 }
 
-
 // Largest net force on a free site.
 double residual(const Dynamics& d) {
   const Model& m = d.model();
