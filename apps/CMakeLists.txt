@@ -9,6 +9,7 @@ add_executable(tearlab
   compare.cpp
   validate.cpp
   render.cpp
+  toughness.cpp
 )
 target_include_directories(tearlab PRIVATE ${PROJECT_SOURCE_DIR})
 # compare / validate find validation/cases, validation/reference and scripts/ here (or $TEARLAB_SOURCE_DIR)

@@ -6,6 +6,7 @@
 //   tearlab compare SCENARIO | DIR_A DIR_B   lattice vs FEM comparison (apps/compare.hpp)
 //   tearlab validate [--quick]      the paper's experiments and a report (apps/validate.hpp)
 //   tearlab render OUTDIR [...]     PNG pictures of a run's frames, without a display (apps/render.hpp)
+//   tearlab toughness SCENARIO    Gamma of its material, a trouser tear with each solver (apps/toughness.hpp)
 //   tearlab mesh SCENARIO [...]     write the lattice and the FEM mesh to VTK, print statistics
 //   tearlab check SCENARIO [...]    validate a scenario and print it resolved
 //   tearlab spec [--markdown]       every scenario key with type, default, unit, range, doc
@@ -26,6 +27,7 @@
 #include "apps/commands.hpp"
 #include "apps/compare.hpp"
 #include "apps/render.hpp"
+#include "apps/toughness.hpp"
 #include "apps/validate.hpp"
 #include "io/scenario.hpp"
 
@@ -85,6 +87,8 @@ int main(int argc, char** argv) {
   CLI::App* validate = tearlab::app::add_validate_command(app, validate_o);
   tearlab::app::RenderOptions render_o;
   CLI::App* render = tearlab::app::add_render_command(app, render_o);
+  tearlab::app::ToughnessOptions toughness_o;
+  CLI::App* toughness = tearlab::app::add_toughness_command(app, toughness_o);
 
   try {
     app.parse(argc, argv);
@@ -116,6 +120,7 @@ int main(int argc, char** argv) {
     if (compare->parsed()) return tearlab::app::cmd_compare(compare_o, argv[0]);
     if (validate->parsed()) return tearlab::app::cmd_validate(validate_o, argv[0]);
     if (render->parsed()) return tearlab::app::cmd_render(render_o, argv);
+    if (toughness->parsed()) return tearlab::app::cmd_toughness(toughness_o);
     Common& o = run->parsed() ? run_o : mesh_o;
     if (o.threads > 0) omp_set_num_threads(o.threads);
     const auto s = tearlab::io::load_scenario(o.scenario, o.sets);

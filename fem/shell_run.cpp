@@ -161,7 +161,7 @@ void check_shell_groups(const io::Scenario& s, const meshing::TriMesh& mesh) {
 }
 
 ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, const std::filesystem::path& out_dir,
-                         io::RunLog& log) {
+                         io::RunLog& log, const ShellRunOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   ShellRunResult res;
   const double h = s.sheet.thickness, E = s.material.E;
@@ -290,8 +290,16 @@ ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, co
                                                                            : "midedge_average",
                        so.newton.atol,
                        detail::u_force(s), floor));
-  const std::vector<double> gamma =
-      failure_strains(model, s.material.fracture_strain, s.fem.failure_regularisation == "crack_band");
+  std::vector<double> gamma =
+      failure_strains(model, s.material.fracture_strain * s.fem.failure_strain_scale,
+                      s.fem.failure_regularisation == "crack_band");
+  if (!opt.breakable.empty()) {
+    if (opt.breakable.size() != gamma.size())
+      throw std::invalid_argument(fmt::format("run_shell: {} breakable flags for {} triangles", opt.breakable.size(),
+                                              gamma.size()));
+    for (std::size_t f = 0; f < gamma.size(); ++f)
+      if (!opt.breakable[f]) gamma[f] = std::numeric_limits<double>::infinity();
+  }
   guard_check();
   write_history(0);
   write_frame();

@@ -61,10 +61,18 @@ struct ShellRunResult {
 /// directory is made: bad input leaves nothing behind.)
 void check_shell_groups(const io::Scenario& s, const meshing::TriMesh& mesh);
 
+/// What a caller may restrict beyond the scenario (apps/toughness.cpp: a crack path prescribed by
+/// the specimen).
+struct ShellRunOptions {
+  /// Per triangle of the mesh: 0 never fails (its failure strain is infinite). Empty: every
+  /// triangle may fail (the scenario's rule).
+  std::vector<char> breakable;
+};
+
 /// Runs the shell problem to lambda = 1. Throws io::SpecError naming the key for a node group that
 /// the mesh does not have, std::runtime_error when the load stepping gives up (outputs so far
 /// written), FemBlowUpError (fem/scenario_run.hpp) on a blow-up.
 ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, const std::filesystem::path& out_dir,
-                         io::RunLog& log);
+                         io::RunLog& log, const ShellRunOptions& opt = {});
 
 }  // namespace tearlab::fem

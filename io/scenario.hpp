@@ -98,6 +98,7 @@ struct FemSolverParams {
   std::string quadrature = "simpson", failure_regularisation = "crack_band";
   std::string bending = "auto";  ///< auto | shared_gradient | midedge_average | quadratic_patch
   double step = 0.5, min_step = 1e-4, regularisation = 1e-6, contact_scale = 10;
+  double failure_strain_scale = 1;  ///< factor on the failure strain after the crack band rule
   std::int64_t max_deletion_passes = 30, deletions_per_pass = 8;
   bool dynamic = true;
   double damping = 0.01;                       // [c/h], dynamic only

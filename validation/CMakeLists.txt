@@ -14,6 +14,7 @@ add_library(tearlab_validation
   reference.cpp
   plan.cpp
   report.cpp
+  toughness.cpp
 )
 add_library(tearlab::validation ALIAS tearlab_validation)
 target_include_directories(tearlab_validation PUBLIC ${PROJECT_SOURCE_DIR})

@@ -52,3 +52,13 @@ add_test(NAME paraview_view
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paraview_check.sh
                  ${CMAKE_CURRENT_BINARY_DIR}/paraview_run $<TARGET_FILE:tearlab>)
 set_tests_properties(paraview_view PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "app;render")
+
+# `tearlab toughness`: the trouser tear of validation/toughness.hpp (lattice, seconds; the FEM
+# pair is a disabled test of a known defect).
+tearlab_add_test(test_app_toughness
+  SOURCES test_toughness.cpp
+  LIBS tearlab::io
+  LABELS app)
+target_compile_definitions(test_app_toughness PRIVATE TEARLAB_BIN="$<TARGET_FILE:tearlab>"
+                                                      TEARLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_app_toughness tearlab)

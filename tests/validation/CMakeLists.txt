@@ -1,5 +1,5 @@
 tearlab_add_test(test_validation
-  SOURCES test_crack_fronts.cpp test_metrics.cpp test_analysis.cpp test_comparison.cpp
+  SOURCES test_crack_fronts.cpp test_metrics.cpp test_analysis.cpp test_comparison.cpp test_toughness_fit.cpp
   LIBS tearlab::validation tearlab::io
   LABELS validation)
 

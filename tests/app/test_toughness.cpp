@@ -1,0 +1,89 @@
+// `tearlab toughness` (apps/toughness.hpp) as a user runs it: the trouser tear of
+// validation/toughness.hpp on the material of scenarios/brittle_cylinder_small.toml.
+//   * Lattice: the leg ends held along z only, so the legs peel off without stretching: a steady
+//     180-degree trouser tear, whose energy balance is Gamma_work = 2 F / h and whose tip runs half
+//     as fast as the legs open (da / d delta = 1/2). Both are asserted (within 15 %), with the
+//     energy book's balance (pull work included) within 2 %. Measured (seeds 1, 2, 3):
+//     Gamma_work = 1.06, 1.20, 1.15 E h against 2 F / h = 1.02, 1.10, 1.08; da / d delta = 0.48,
+//     0.46, 0.47; balance 0.50-0.53 %; Gamma_book (broken bonds) 0.33, 0.35, 0.36 E h.
+//   * Bad input: a window outside the strip is one error naming the option, exit code 2, and no
+//     output directory.
+//   * FEM against lattice (disabled: a known defect, docs/validation.md "tearlab toughness"):
+//     the same tear with the FEM (element 2 h, path prescribed along the slit's line)
+//     should dissipate what the lattice does per crack area, within 15 %, its tip running at half
+//     the opening rate. Measured: its tip runs at 0.19 of the opening rate, from 15 to 23 h by an
+//     opening of 76 h, where Newton gives up; with the ends held it crosses the window, at 0.28
+//     against the lattice's 0.68 E h and 50 times the lattice's force. The Kirchhoff shell's
+//     failure rule sees membrane strain, where the lattice's bonds break in transverse shear
+//     (179 of 199 bonds) at the tip of an out-of-plane tear.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "cli_harness.hpp"
+#include "io/csv_writer.hpp"
+
+namespace fs = std::filesystem;
+using tearlab::test::run_cli;
+using tearlab::test::scratch_dir;
+
+namespace {
+
+const std::string kScenario = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/brittle_cylinder_small.toml";
+
+struct Row {
+  double gamma_dissipated, gamma_work, gamma_book, force, tip_from, tip_to, opening_from, opening_to, balance, ok;
+};
+
+Row row_of(const fs::path& csv, double solver) {
+  const tearlab::io::CsvTable t = tearlab::io::read_csv(csv);
+  for (Eigen::Index k = 0; k < t.data.rows(); ++k) {
+    if (t.data(k, static_cast<Eigen::Index>(t.index_of("solver"))) != solver) continue;
+    auto v = [&](const char* c) { return t.data(k, static_cast<Eigen::Index>(t.index_of(c))); };
+    return {v("Gamma_dissipated"), v("Gamma_work"), v("Gamma_book"), v("force_mean"), v("tip_from"), v("tip_to"),
+            v("opening_from"), v("opening_to"), v("balance_error_relative"), v("ok")};
+  }
+  ADD_FAILURE() << "no row for solver " << solver << " in " << csv;
+  return {};
+}
+
+}  // namespace
+
+TEST(ToughnessCli, LatticeTrouserTearIsASteadyPeel) {
+  const fs::path d = scratch_dir("toughness", "lattice");
+  const auto r = run_cli("toughness " + kScenario + " --solvers lattice -t 1 -q -o " + (d / "out").string(), d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Row x = row_of(d / "out" / "toughness.csv", 0);
+  ASSERT_EQ(x.ok, 1);
+  const double rate = (x.tip_to - x.tip_from) / (x.opening_to - x.opening_from);
+  std::printf("lattice: Gamma_work %.4f, 2F/h %.4f, Gamma_dissipated %.4f, Gamma_book %.4f E h; da/ddelta %.3f; "
+              "balance %.2f %%\n",
+              x.gamma_work, 2 * x.force, x.gamma_dissipated, x.gamma_book, rate, 100 * x.balance);
+  EXPECT_NEAR(x.gamma_work / (2 * x.force), 1.0, 0.15) << "not a steady 180-degree peel";
+  EXPECT_NEAR(rate, 0.5, 0.075) << "the legs stretch (a peel of inextensible legs runs at half the opening rate)";
+  EXPECT_LT(x.balance, 0.02) << "the energy book, with the pull's work, does not close";
+  // the broken bonds' energy is a part of what is dissipated, the tool-felt work bounds it
+  EXPECT_GT(x.gamma_book, 0.0);
+  EXPECT_LT(x.gamma_book, x.gamma_dissipated);
+  EXPECT_TRUE(fs::exists(d / "out" / "lattice" / "tear.csv"));
+}
+
+TEST(ToughnessCli, AWindowOutsideTheStripIsOneErrorAndNoDirectory) {
+  const fs::path d = scratch_dir("toughness", "bad_window");
+  const auto r = run_cli("toughness " + kScenario + " --solvers lattice --window 40 90 -q -o " + (d / "out").string(), d);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--window"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
+// Known defect (docs/validation.md, "tearlab toughness"): see the file comment.
+TEST(ToughnessCli, DISABLED_FemDissipatesWhatTheLatticeDoesPerCrackArea) {
+  const fs::path d = scratch_dir("toughness", "pair");
+  const auto r = run_cli("toughness " + kScenario + " --solvers lattice,fem -t 2 -q -o " + (d / "out").string(), d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Row lat = row_of(d / "out" / "toughness.csv", 0), fem = row_of(d / "out" / "toughness.csv", 1);
+  ASSERT_EQ(fem.ok, 1);
+  EXPECT_NEAR(fem.gamma_dissipated / lat.gamma_dissipated, 1.0, 0.15);
+  EXPECT_NEAR((fem.tip_to - fem.tip_from) / (fem.opening_to - fem.opening_from), 0.5, 0.075);
+}
