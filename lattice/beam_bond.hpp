@@ -142,12 +142,20 @@ struct BondUpdate {
   BondEnergy energy;       ///< after the plastic update
   double plastic_work = 0; ///< energy released by the return mapping this call
   double fracture_energy = 0;  ///< elastic energy at the moment of breaking
+  /// What the step's closing half-kick adds to `load` (Dynamics::step), so that velocity Verlet
+  /// integrates the force that acted along the step: for a bond that broke, the whole load it
+  /// carried at the break (rest state and kinematics of the break); for a bond that flowed, its
+  /// elastic predictor's load minus the returned one. Without it every break costs
+  /// -F_b . dx / 2 of energy and every plastic update (F_trial - F) . dx / 2, dx the last step's
+  /// motion of the bond's ends.
+  BondLoad last_load{};
   bool broke = false;
+  bool flowed = false;  ///< the return mapping changed the rest state
 };
 
 /// The bond law as used by the solver, for one bond (LAMMPS-style `single`): fracture check,
 /// return mapping (updates the rest state of `b`), then loads and energy. A bond that breaks
-/// is marked (mode, break_time) and carries no load.
+/// is marked (mode, break_time) and carries no load; its load at the break is `last_load`.
 inline BondUpdate bond_update(Bond& b, const BondLimits& lim, double time, const Vec3& x_i, const Mat3& R_i,
                        const Vec3& x_j, const Mat3& R_j);
 

@@ -114,6 +114,7 @@ TEARLAB_HOT_INLINE BondUpdate bond_update(Bond& b, const BondLimits& lim, double
   if (eps_total > lim.fracture_strain || shear_total > lim.fracture_strain) {
     before_change();
     u.fracture_energy = detail::energy_of(b, k).total();
+    u.last_load = detail::load_of(b, k);
     b.mode = eps_total > lim.fracture_strain ? 1 : 2;
     b.break_time = time;
     u.broke = true;
@@ -145,6 +146,7 @@ TEARLAB_HOT_INLINE BondUpdate bond_update(Bond& b, const BondLimits& lim, double
   if (yields) {
     before_change();
     const double e_before = detail::energy_of(b, k).total();
+    const BondLoad trial = detail::load_of(b, k);  // the elastic predictor's, before the return
     bool flowed = false;
     const double eps = (k.L - b.L0) / b.L0;
     if (eps > ey) { b.L0 = k.L / (1 + ey); flowed = true; }
@@ -198,10 +200,20 @@ TEARLAB_HOT_INLINE BondUpdate bond_update(Bond& b, const BondLimits& lim, double
       k = detail::kinematics(b, xi, Ri, xj, Rj);
       flowed = true;
     }
-    if (flowed) u.plastic_work = e_before - detail::energy_of(b, k).total();
+    if (flowed) {
+      u.plastic_work = e_before - detail::energy_of(b, k).total();
+      u.flowed = true;
+      u.last_load = trial;  // less the returned load, below
+    }
   }
   u.energy = detail::energy_of(b, k);
   u.load = detail::load_of(b, k);
+  if (u.flowed) {
+    u.last_load.f_i -= u.load.f_i;
+    u.last_load.f_j -= u.load.f_j;
+    u.last_load.tau_i -= u.load.tau_i;
+    u.last_load.tau_j -= u.load.tau_j;
+  }
   return u;
 }
 

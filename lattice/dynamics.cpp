@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <vector>
 #include <stdexcept>
 #include <string>
@@ -164,6 +165,17 @@ void Dynamics::step() {
   t_ += dt;
   ++steps_;
   evaluate_forces(measure ? max2 : -1.0, true);
+  // A bond that broke at the new positions still acts in the half-kick that closes this step:
+  // its force entered the opening half-kick, so without its closing one the kinetic energy
+  // misses F_b . dx / 2 (velocity Verlet's energy identity across a force that switches off).
+  // Serial, in the order of the breaks: few per step, and the same for any thread count.
+  for (const ForceSummary::LastLoad& l : last_.last_loads) {
+    for (const auto& [k, f, tau] : {std::tuple{l.i, l.load.f_i, l.load.tau_i}, std::tuple{l.j, l.load.f_j, l.load.tau_j}}) {
+      if (m_.fixed[static_cast<std::size_t>(k)]) continue;
+      m_.V.col(k) += (0.5 * dt / m_.mass[k]) * f;
+      m_.W.col(k) += (0.5 * dt / m_.inertia[k]) * tau;
+    }
+  }
   const double decay = std::exp(-p_.damping * dt);
   // per-thread partial sums over fixed chunks, added in thread order: the damping loss is
   // bitwise reproducible for a given thread count (an OpenMP reduction is not)

@@ -132,9 +132,11 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
       if (u.broke) {
         s.fracture_energy += u.fracture_energy;
         s.broken.push_back(static_cast<int>(bi));
+        s.last_loads.push_back({b.i, b.j, u.last_load});
         return;
       }
       s.plastic_work += u.plastic_work;
+      if (u.flowed) s.last_loads.push_back({b.i, b.j, u.last_load});
       book(u.energy);
       add_loads(b.i, b.j, u.load.f_i, u.load.tau_i, u.load.f_j, u.load.tau_j);
     };
@@ -250,6 +252,7 @@ ForceSummary compute_forces(Model& m, double time, const std::vector<contact::In
     out.fracture_energy += s.fracture_energy;
     out.vector_bonds += s.vector_bonds;
     out.broken.insert(out.broken.end(), s.broken.begin(), s.broken.end());
+    out.last_loads.insert(out.last_loads.end(), s.last_loads.begin(), s.last_loads.end());
   }
   return out;
 }

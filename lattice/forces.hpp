@@ -37,6 +37,14 @@ struct ForceSummary {
   double plastic_work = 0;    ///< released by return mappings in this evaluation
   double fracture_energy = 0; ///< elastic energy of the bonds that broke in this evaluation
   std::vector<int> broken;    ///< bonds that broke in this evaluation, ascending
+  /// BondUpdate::last_load of every bond that broke or flowed in this evaluation, in bond order
+  /// within each thread, threads in order; not in F, T (Dynamics::step adds it to the step's
+  /// closing half-kick).
+  struct LastLoad {
+    int i = 0, j = 0;
+    BondLoad load;
+  };
+  std::vector<LastLoad> last_loads;
   std::size_t vector_bonds = 0;  ///< bonds the vector kernel evaluated (the rest: bond_update())
 };
 
