@@ -270,3 +270,37 @@ TEST(Dynamics, SameInputSameTrajectory) {
   const Eigen::Matrix3Xd a = run(), b = run();
   EXPECT_EQ(max_abs(a - b), 0.0);
 }
+
+// The energy book across plastic flow and fracture, without damping or external work: a strip
+// whose halves fly apart (v = -+0.1 c along x) yields, necks and breaks; stored + dissipated must
+// stay equal to the initial kinetic energy. Velocity Verlet holds that only when a bond that
+// breaks or flows acts along the whole step in which it does (BondUpdate::last_load in the
+// closing half-kick). Measured at the run default dt = 0.5 x the Gershgorin bound: relative
+// balance error 1.4e-3 with it, 6.5e-2 without (the closing kick of the broken or returned
+// load left out).
+TEST(Dynamics, EnergyBookClosesThroughPlasticFlowAndFracture) {
+  meshing::SheetGeometry g;
+  g.length = 30;
+  g.width = 8;
+  const meshing::Lattice lat = meshing::make_random_lattice(g, 1.0, 5);
+  SheetMaterial mat;
+  mat.yield_strain = 0.01;
+  mat.fracture_strain = 0.4;
+  Model m = build_model(lat, mat, 0);
+  for (int k = 0; k < m.n; ++k) m.V(0, k) = m.X(0, k) < 15 ? -0.1 : 0.1;
+  DynamicsParams p;
+  p.damping = 0;
+  p.k_rep = 1;
+  p.dt = 0.5 * critical_time_step(m, 6 * p.k_rep);
+  Dynamics d(m, p);
+  const double E0 = d.budget().initial;
+  for (int s = 0; s < 4000; ++s) d.step();
+  const EnergyBudget b = d.budget();
+  RecordProperty("relative_balance_error", std::to_string(b.balance_error() / E0));
+  std::printf("broken %lld, plastic %.4g, fracture %.4g of %.4g; balance error %.3g (%.3g relative)\n",
+              static_cast<long long>(d.broken_count()), b.plastic, b.fracture, E0, b.balance_error(),
+              b.balance_error() / E0);
+  ASSERT_GT(d.broken_count(), 10) << "the strip did not break";
+  ASSERT_GT(b.plastic, 0.1 * E0) << "the strip did not flow";
+  EXPECT_LT(std::abs(b.balance_error()), 5e-3 * E0);
+}
