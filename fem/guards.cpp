@@ -18,7 +18,49 @@ Eigen::Vector3d centroid(const ShellModel& m, const Eigen::VectorXd& x, int f) {
   return (x.segment<3>(3 * t[0]) + x.segment<3>(3 * t[1]) + x.segment<3>(3 * t[2])) / 3.0;
 }
 
+Eigen::Vector3d unit_normal(const ShellModel& m, const Eigen::VectorXd& x, int f) {
+  const auto& t = m.face(f);
+  const Eigen::Vector3d a = x.segment<3>(3 * t[0]);
+  return (x.segment<3>(3 * t[1]) - a).cross(x.segment<3>(3 * t[2]) - a).normalized();
+}
+
 }  // namespace
+
+FlatFold flattest_fold(const ShellModel& m, const Eigen::VectorXd& x) {
+  FlatFold best;
+  for (int f = 0; f < m.faces(); ++f) {
+    if (!m.alive(f)) continue;
+    const Eigen::Vector3d nf = unit_normal(m, x, f);
+    const auto& t = m.face(f);
+    for (int e = 0; e < 3; ++e) {
+      const int g = m.topology(f).nb[static_cast<std::size_t>(e)];
+      if (g <= f || !m.alive(g)) continue;  // each edge once
+      const double d = nf.dot(unit_normal(m, x, g));
+      if (d < best.dot) {
+        best = {f, g, d, Eigen::Vector3d::Zero()};
+        // the edge shared with g: the two nodes of f that g also has
+        Eigen::Vector3d mid = Eigen::Vector3d::Zero();
+        int k = 0;
+        for (int v : t)
+          for (int w : m.face(g))
+            if (v == w) {
+              mid += x.segment<3>(3 * v);
+              ++k;
+            }
+        best.where = k > 0 ? Eigen::Vector3d(mid / k) : centroid(m, x, f);
+      }
+    }
+  }
+  return best;
+}
+
+std::string flat_fold_note(const ShellModel& m, const Eigen::VectorXd& x, const std::string& length_unit) {
+  const FlatFold ff = flattest_fold(m, x);
+  if (ff.face_a < 0 || ff.dot > -0.99) return "";
+  return fmt::format("; faces {} and {} are folded flat onto each other (n_a.n_b = {:.6f}) at {} {}, where the "
+                     "bending energy is singular (docs/fem.md)",
+                     ff.face_a, ff.face_b, ff.dot, vec_text(ff.where), length_unit);
+}
 
 std::optional<FemBlowUp> FemGuard::check(const ShellModel& m, const ShellSolver& solver) {
   const Eigen::VectorXd& x = solver.x();
@@ -84,7 +126,8 @@ std::optional<FemBlowUp> FemGuard::check(const ShellModel& m, const ShellSolver&
       e.message = fmt::format(
           "energy jump: stored + dissipated energy rose by {:.4g} {} more than the work put in since the last check "
           "(limit {:.3g}); largest elastic energy {:.4g} {} in face {} at {} {}",
-          excess, lim_.energy_unit, tol, e_max, lim_.energy_unit, f_max, vec_text(e.where), lim_.length_unit);
+          excess, lim_.energy_unit, tol, e_max, lim_.energy_unit, f_max, vec_text(e.where), lim_.length_unit) +
+          flat_fold_note(m, x, lim_.length_unit);
       return e;
     }
     margin_ = std::max(margin_, excess / tol);

@@ -71,6 +71,22 @@ class FemGuard {
   double margin_ = 0;
 };
 
+/// The most nearly closed fold of a state: the two alive faces across an edge whose unit normals
+/// are most nearly opposite (n_a . n_b -> -1: the sheet folded flat onto itself). There the
+/// mid-edge normal (n_a + n_b)/|n_a + n_b| of the bending discretisations is undefined and the
+/// bending energy singular, so Newton and the energy book fail near it; the FEM has no
+/// self-contact to hold such a fold open (docs/fem.md, the blade with the FEM).
+struct FlatFold {
+  int face_a = -1, face_b = -1;
+  double dot = 1;                                   ///< n_a . n_b (1: no interior edge)
+  Eigen::Vector3d where = Eigen::Vector3d::Zero();  ///< midpoint of the shared edge
+};
+FlatFold flattest_fold(const ShellModel& m, const Eigen::VectorXd& x);
+/// For an error message: "" when every fold of x is open (n_a . n_b > -0.99, folds sharper than
+/// about 172 degrees), else "; faces A and B are folded flat onto each other (n_a.n_b = ...) at
+/// (x, y, z) UNIT, where the bending energy is singular (docs/fem.md)".
+std::string flat_fold_note(const ShellModel& m, const Eigen::VectorXd& x, const std::string& length_unit);
+
 /// Fault injection, for the tests of the guards only, from TEARLAB_TEST_FAULT (the lattice's
 /// syntax, N counted in load steps, applied at the check after step max(N, 1)): energy@N pulls the free node nearest the sheet's centre out
 /// of plane by (length + width) of the sheet after step N (a finite state with energy nobody put

@@ -307,7 +307,8 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
     res.assembly_s += r.assembly_s;
     res.solve_s += r.solve_s;
     if (!r.converged) {
-      res.message = fmt::format("fem: load stepping gave up at tool travel {:.6g} {}: {}", solver.lambda(), ul, r.message);
+      res.message = fmt::format("fem: load stepping gave up at tool travel {:.6g} {}: {}{}", solver.lambda(), ul,
+                                r.message, flat_fold_note(model, solver.x(), ul));
       write_history(r.newton_iterations);
       write_frame();
       break;

@@ -313,7 +313,8 @@ ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, co
     res.assembly_s += r.assembly_s;
     res.solve_s += r.solve_s;
     if (!r.converged) {
-      res.message = fmt::format("fem: load stepping gave up at load factor {:.6g}: {}", solver.lambda(), r.message);
+      res.message = fmt::format("fem: load stepping gave up at load factor {:.6g}: {}{}", solver.lambda(), r.message,
+                                flat_fold_note(model, solver.x(), detail::u_len(s)));
       write_history(r.newton_iterations);
       write_frame();
       break;

@@ -219,3 +219,32 @@ TEST(FemGuard, PassesACorrectRunAndNamesEnergyJumpNonFiniteAndRunaway) {
   EXPECT_THROW(parse_fem_fault("energy@x"), std::invalid_argument);
   EXPECT_THROW(parse_fem_fault("melt@3"), std::invalid_argument);
 }
+
+// flattest_fold / flat_fold_note (fem/guards.hpp): a strip of 2 x 1 cells, flat, then with its
+// last column of nodes folded back over the middle column's nodes (a 180-degree fold along
+// x = L/2), then folded by 90 degrees only.
+TEST(FemGuard, NamesAFoldClosedFlatAndNotAnOpenOne) {
+  const double L = 2, b = 1;
+  const ShellModel m(tearlab::fem::testing::strip_mesh(L, b, 2, 1), Strip::params(), {}, {});
+  Eigen::VectorXd x(m.dofs());
+  for (int v = 0; v < m.nodes(); ++v) x.segment<3>(3 * v) = m.mesh().X.col(v);
+  EXPECT_GT(flattest_fold(m, x).dot, 0.999);
+  EXPECT_EQ(flat_fold_note(m, x, "h"), "");
+  Eigen::VectorXd folded = x, right_angle = x;
+  for (int v = 0; v < m.nodes(); ++v)
+    if (m.mesh().X(0, v) > 1.5 * L / 2) {
+      folded(3 * v) = 0.0;            // x = L -> 0: folded back onto the first cell
+      folded(3 * v + 2) = 1e-9;       // just above it
+      right_angle(3 * v) = L / 2;     // straight up
+      right_angle(3 * v + 2) = L / 2;
+    }
+  const FlatFold ff = flattest_fold(m, folded);
+  EXPECT_LT(ff.dot, -0.999);
+  EXPECT_NEAR(ff.where.x(), L / 2, 1e-6);  // on the fold line
+  const std::string note = flat_fold_note(m, folded, "h");
+  EXPECT_NE(note.find("folded flat"), std::string::npos) << note;
+  EXPECT_NE(note.find("faces " + std::to_string(ff.face_a) + " and " + std::to_string(ff.face_b)), std::string::npos)
+      << note;
+  EXPECT_NEAR(flattest_fold(m, right_angle).dot, 0.0, 1e-9);
+  EXPECT_EQ(flat_fold_note(m, right_angle, "h"), "");
+}
