@@ -5,10 +5,8 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <map>
-#include <sstream>
 
 #include "apps/commands.hpp"
 #include "apps/run_dir.hpp"
@@ -19,7 +17,6 @@
 #include "io/scenario.hpp"
 #include "lattice/dynamics.hpp"
 #include "lattice/solver.hpp"
-#include "meshing/fem_mesh.hpp"
 
 namespace fs = std::filesystem;
 
@@ -163,14 +160,9 @@ SolverTear fem_tear(const io::Scenario& s0, const ToughnessOptions& o, const fs:
   s.shell.enabled = true;
   const double step = o.fem_step > 0 ? o.fem_step * h : 0.25 * le;
   s.shell.steps = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(o.tear.opening * h / step)));
-  meshing::FemMeshOptions mo;
-  mo.size = le;
-  meshing::TriMesh mesh;
-  {
-    const int threads = omp_get_max_threads();  // gmsh sets its own
-    mesh = meshing::make_fem_mesh(sheet_geometry(s), mo);
-    omp_set_num_threads(threads);
-  }
+  s.fem.mesh_size = le;  // uniform: no band finer than the rest
+  s.fem.band_size = le;
+  meshing::TriMesh mesh = make_scenario_fem_mesh(s);
   // groups: each leg's end (the side of a mouth node is that of its triangles: the slit's nodes
   // are duplicated), the lateral edges of the uncut part
   std::vector<int> side(static_cast<std::size_t>(mesh.num_nodes()), 0);

@@ -37,17 +37,9 @@ FlatFold flattest_fold(const ShellModel& m, const Eigen::VectorXd& x) {
       if (g <= f || !m.alive(g)) continue;  // each edge once
       const double d = nf.dot(unit_normal(m, x, g));
       if (d < best.dot) {
-        best = {f, g, d, Eigen::Vector3d::Zero()};
-        // the edge shared with g: the two nodes of f that g also has
-        Eigen::Vector3d mid = Eigen::Vector3d::Zero();
-        int k = 0;
-        for (int v : t)
-          for (int w : m.face(g))
-            if (v == w) {
-              mid += x.segment<3>(3 * v);
-              ++k;
-            }
-        best.where = k > 0 ? Eigen::Vector3d(mid / k) : centroid(m, x, f);
+        // edge e of f is the one opposite its node e (ShellModel's topology)
+        const int a = t[static_cast<std::size_t>((e + 1) % 3)], b = t[static_cast<std::size_t>((e + 2) % 3)];
+        best = {f, g, d, 0.5 * (x.segment<3>(3 * a) + x.segment<3>(3 * b))};
       }
     }
   }

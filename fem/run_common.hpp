@@ -62,6 +62,14 @@ inline ShellMesh shell_mesh(const io::Scenario& s, const meshing::TriMesh& mesh)
   return sm;
 }
 
+/// The failure strain of every face from the scenario: material.fracture_strain times
+/// solver.fem.failure_strain_scale, with the crack band rule when
+/// solver.fem.failure_regularisation = crack_band (fem/failure.hpp).
+inline std::vector<double> scenario_failure_strains(const io::Scenario& s, const ShellModel& model) {
+  return failure_strains(model, s.material.fracture_strain * s.fem.failure_strain_scale,
+                         s.fem.failure_regularisation == "crack_band");
+}
+
 /// The deletion passes of a converged step (solver.fem.max_deletion_passes, deletions_per_pass),
 /// one crack_path.csv row per deleted face when `crack` is given (rank 0): reference centroid,
 /// `time`, `travel`, mode. resolve = false: one pass, the next load steps carry the release

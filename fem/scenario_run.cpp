@@ -276,9 +276,7 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
 
   log.info(fmt::format("fem: {} nodes, {} triangles, {} thickness points ({}), {} rank(s); tool travel {} {}",
                        model.nodes(), model.faces(), par.points, s.fem.quadrature, ranks, s.tool.travel, ul));
-  const std::vector<double> gamma =
-      failure_strains(model, s.material.fracture_strain * s.fem.failure_strain_scale,
-                      s.fem.failure_regularisation == "crack_band");
+  const std::vector<double> gamma = detail::scenario_failure_strains(s, model);
 
   guard_check();
   if (!opt.resume) {

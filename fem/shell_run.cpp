@@ -290,9 +290,7 @@ ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, co
                                                                            : "midedge_average",
                        so.newton.atol,
                        detail::u_force(s), floor));
-  std::vector<double> gamma =
-      failure_strains(model, s.material.fracture_strain * s.fem.failure_strain_scale,
-                      s.fem.failure_regularisation == "crack_band");
+  std::vector<double> gamma = detail::scenario_failure_strains(s, model);
   if (!opt.breakable.empty()) {
     if (opt.breakable.size() != gamma.size())
       throw std::invalid_argument(fmt::format("run_shell: {} breakable flags for {} triangles", opt.breakable.size(),

@@ -165,10 +165,12 @@ void Dynamics::step() {
   t_ += dt;
   ++steps_;
   evaluate_forces(measure ? max2 : -1.0, true);
-  // A bond that broke at the new positions still acts in the half-kick that closes this step:
-  // its force entered the opening half-kick, so without its closing one the kinetic energy
-  // misses F_b . dx / 2 (velocity Verlet's energy identity across a force that switches off).
-  // Serial, in the order of the breaks: few per step, and the same for any thread count.
+  // A bond that broke or flowed at the new positions still acts with its load before the change
+  // in the half-kick that closes this step (BondUpdate::last_load: the whole load of a broken
+  // bond, the elastic predictor's load less the returned one): its force entered the opening
+  // half-kick, so without it the kinetic energy misses (F_trial - F) . dx / 2 (velocity Verlet's
+  // energy identity across a force that switches). Serial, in bond order, so the same for any
+  // thread count.
   for (const ForceSummary::LastLoad& l : last_.last_loads) {
     for (const auto& [k, f, tau] : {std::tuple{l.i, l.load.f_i, l.load.tau_i}, std::tuple{l.j, l.load.f_j, l.load.tau_j}}) {
       if (m_.fixed[static_cast<std::size_t>(k)]) continue;
