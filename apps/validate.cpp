@@ -58,7 +58,14 @@ CLI::App* add_validate_command(CLI::App& app, ValidateOptions& o) {
   c->add_option("--threads,-t", o.threads, "OpenMP threads of each run (default 1)")->check(CLI::Range(1, 1024));
   c->add_option("--out,-o", o.out, "output directory (default: out/validate_quick or out/validate)");
   c->add_option("--solvers", o.solvers, "solvers to run (default: lattice fem)")->delimiter(',');
-  c->add_option("--cases", o.cases, "only these case ids ('golden': the golden-reference cases); see --list")
+  c->add_option("--cases", o.cases,
+                "only these case ids and their seed copies ('golden': the golden-reference cases; 'phase': the "
+                "phase diagram's); see --list")
+      ->delimiter(',');
+  c->add_option("--seeds", o.seeds, "every cylinder case on sheet seeds 1..N (default 1)");
+  c->add_option("--phase-D", o.phase_D, "the phase diagram's tool diameters D/h (default: the plan's)")->delimiter(',');
+  c->add_option("--phase-ratio", o.phase_ratio,
+                "the phase diagram's yield ratios (σ_y/E)/γ_s, inf: brittle (default: the plan's)")
       ->delimiter(',');
   c->add_option("--set", o.sets, "an extra override for every case: section.key=value (repeatable)");
   c->add_option("--case-timeout", o.case_timeout_s, "wall-clock limit of each run in seconds (default: none)")
@@ -76,7 +83,31 @@ CLI::App* add_validate_command(CLI::App& app, ValidateOptions& o) {
 int cmd_validate(const ValidateOptions& o, const char* argv0) {
   const auto t0 = std::chrono::steady_clock::now();
   std::error_code ec;
-  v::Plan plan = v::validation_plan(o.quick);
+  auto numbers = [](const std::vector<std::string>& texts, const char* option) {
+    std::vector<double> v;
+    for (const auto& t : texts) {
+      std::size_t used = 0;
+      double x = 0.0;
+      try {
+        x = std::stod(t, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != t.size()) throw io::SpecError(option, 0, "", fmt::format("'{}' is not a number", t));
+      v.push_back(x);
+    }
+    return v;
+  };
+  v::PlanOptions po;
+  po.seeds = o.seeds;
+  po.phase_D = numbers(o.phase_D, "--phase-D");
+  po.phase_ratio = numbers(o.phase_ratio, "--phase-ratio");
+  if (o.seeds > 1)
+    for (const auto& s : o.sets)
+      if (s.rfind("sheet.seed=", 0) == 0)
+        throw io::SpecError("--set", 0, "sheet.seed",
+                            "--seeds sets each run's sheet.seed; give one of --seeds and --set sheet.seed");
+  v::Plan plan = v::validation_plan(o.quick, po);
   for (const auto& s : o.solvers)
     if (s != "lattice" && s != "fem")
       throw io::SpecError("--solvers", 0, "", fmt::format("unknown solver '{}' (lattice, fem)", s));
@@ -86,7 +117,7 @@ int cmd_validate(const ValidateOptions& o, const char* argv0) {
     for (const auto& id : o.cases) {
       bool any = false;
       for (const auto& c : plan.cases)
-        if (c.id == id || (id == "golden" && c.golden)) {
+        if (v::case_matches(c, id) || (id == "golden" && c.golden) || (id == "phase" && c.phase_cell)) {
           any = true;
           if (std::none_of(kept.begin(), kept.end(), [&](const v::CaseSpec& k) { return k.id == c.id; }))
             kept.push_back(c);
@@ -95,7 +126,7 @@ int cmd_validate(const ValidateOptions& o, const char* argv0) {
         std::vector<std::string> ids;
         for (const auto& c : plan.cases) ids.push_back(c.id);
         throw io::SpecError("--cases", 0, "",
-                            fmt::format("no case '{}' in the {} plan (cases: golden, {})", id,
+                            fmt::format("no case '{}' in the {} plan (cases: golden, phase, {})", id,
                                         o.quick ? "quick" : "full", join(ids, ", ")));
       }
     }
@@ -270,9 +301,13 @@ int cmd_validate(const ValidateOptions& o, const char* argv0) {
   const std::time_t now = std::time(nullptr);
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M", std::localtime(&now));
   std::vector<std::string> header = {
-      fmt::format("Command: `tearlab validate{} --jobs {} --threads {} --solvers {}{}`, {}.", o.quick ? " --quick" : "",
-                  o.jobs, o.threads, join(o.solvers, ","), o.sets.empty() ? "" : " --set " + join(o.sets, " --set "),
-                  date),
+      fmt::format("Command: `tearlab validate{} --jobs {} --threads {} --solvers {}{}{}{}{}{}`, {}.",
+                  o.quick ? " --quick" : "", o.jobs, o.threads, join(o.solvers, ","),
+                  o.cases.empty() ? "" : " --cases " + join(o.cases, ","),
+                  o.seeds > 1 ? fmt::format(" --seeds {}", o.seeds) : std::string(),
+                  o.phase_D.empty() ? "" : " --phase-D " + join(o.phase_D, ","),
+                  o.phase_ratio.empty() ? "" : " --phase-ratio " + join(o.phase_ratio, ","),
+                  o.sets.empty() ? "" : " --set " + join(o.sets, " --set "), date),
       fmt::format("{} cases × {} solvers; wall time of this validate {:.0f} s; sum of the run times {:.0f} s.",
                   plan.cases.size(), o.solvers.size(), wall, run_total)};
   if (!plot_note.empty()) header.push_back(plot_note);

@@ -11,6 +11,10 @@
 // reruns everything). A solver other than the lattice that refuses or fails a case is reported
 // ("not run: <reason>") without failing the command.
 // --set k=v adds an override to every case (e.g. sheet.seed=2: an independent measurement).
+// --seeds N runs every cylinder case on sheet seeds 1..N (case ids <id>_seed<k>); the phase
+// diagram and the transition rows then count every seed. --phase-D and --phase-ratio replace the
+// phase diagram's columns (D/h) and rows ((σ_y/E)/γ_s, "inf": brittle); --cases phase selects the
+// grid's cases, and a case id selects its seed copies too.
 // Golden references (quick plan): validation/reference/<case>.<solver>.ref. --check-reference
 // compares each golden case to its file (exit code 1 on a mismatch or a missing lattice file);
 // --update-reference rewrites the files of the runs that finished.
@@ -30,7 +34,9 @@ struct ValidateOptions {
   int threads = 1;
   std::string out;
   std::vector<std::string> solvers{"lattice", "fem"};
-  std::vector<std::string> cases;   ///< ids; "golden" selects the golden cases; empty: all
+  std::vector<std::string> cases;   ///< ids; "golden", "phase": those cases; empty: all
+  int seeds = 1;                    ///< sheet seeds of every cylinder case
+  std::vector<std::string> phase_D, phase_ratio;  ///< the phase grid's columns and rows (empty: the plan's)
   std::vector<std::string> sets;    ///< extra overrides for every case (e.g. sheet.seed=2)
   double case_timeout_s = 0.0;
   std::string reference_dir;        ///< default: <source>/validation/reference

@@ -126,13 +126,25 @@ def main():
         key = lambda r: math.inf if r == "inf" else r
         Ds = sorted({c["D"] for c in cells})
         rs = sorted({key(c["yield_ratio"]) for c in cells})
-        for c in cells:
-            x, y = Ds.index(c["D"]), rs.index(key(c["yield_ratio"]))
-            lab = c["label"]
-            ax.add_patch(plt.Rectangle((x - 0.48, y - 0.48), 0.96, 0.96, facecolor=LABEL_COLOURS.get(lab, "white")
-                                       if lab else "white", edgecolor="k", alpha=0.85))
-            ax.text(x, y + 0.12, lab or c["status"], ha="center", va="center", fontsize=7)
-            ax.text(x, y - 0.22, "paper: " + c["paper"], ha="center", va="center", fontsize=5.5, color="0.2")
+        groups = {}
+        for c in cells:  # one cell per (D, r); its runs are the seeds
+            groups.setdefault((c["D"], key(c["yield_ratio"])), []).append(c)
+        for (D, r), runs in groups.items():
+            x, y = Ds.index(D), rs.index(r)
+            labs = [c["label"] or c["status"] for c in runs]
+            top = max(set(labs), key=lambda l: (labs.count(l), -labs.index(l)))
+            ax.add_patch(plt.Rectangle((x - 0.48, y - 0.48), 0.96, 0.96, facecolor=LABEL_COLOURS.get(top, "white"),
+                                       edgecolor="k", alpha=0.85))
+            text = top if len(runs) == 1 else f"{top}\n{labs.count(top)}/{len(runs)} seeds"
+            ax.text(x, y + 0.14, text, ha="center", va="center", fontsize=6.5)
+            ax.text(x, y - 0.18, "paper: " + runs[0]["paper"], ha="center", va="center", fontsize=5.5, color="0.2")
+            if len(runs) > 1:  # one small square per seed, in seed order
+                runs = sorted(runs, key=lambda c: c.get("seed", 1))
+                wd = 0.8 / len(runs)
+                for k, c in enumerate(runs):
+                    lab = c["label"] or c["status"]
+                    ax.add_patch(plt.Rectangle((x - 0.4 + k * wd, y - 0.44), 0.9 * wd, 0.14,
+                                               facecolor=LABEL_COLOURS.get(lab, "white"), edgecolor="k", lw=0.5))
         ax.set_xticks(range(len(Ds)))
         ax.set_xticklabels([f"{d:g}" for d in Ds])
         ax.set_yticks(range(len(rs)))

@@ -5,11 +5,16 @@
 
 #include <fmt/format.h>
 
+#include "io/spec.hpp"
+
 namespace tearlab::validation {
 
 namespace {
 
 std::string num(double v) { return fmt::format("{:g}", v); }
+
+double cylinder_length(double D, bool quick) { return quick ? 120.0 : std::max(160.0, 12.8 * D); }
+double cylinder_notch(double D) { return std::max(10.0, 1.5 * D); }
 
 CaseSpec cylinder_case(double D, double r, bool quick, double gamma_s) {
   CaseSpec c;
@@ -18,9 +23,9 @@ CaseSpec cylinder_case(double D, double r, bool quick, double gamma_s) {
   c.D = D;
   c.yield_ratio = r;
   c.id = fmt::format("cylinder_D{}_r{}", num(D), ratio_text(r));
-  const double L = quick ? 120.0 : std::max(160.0, 12.8 * D);
+  const double L = cylinder_length(D, quick);
   const double W = quick ? std::max(40.0, 3.2 * D) : std::max(50.0, 3.2 * D);
-  const double notch = std::max(10.0, 1.5 * D);
+  const double notch = cylinder_notch(D);
   c.sets = {"sheet.length=" + num(L),
             "sheet.width=" + num(W),
             "sheet.notch_length=" + num(notch),
@@ -88,8 +93,38 @@ Morphology paper_cylinder_morphology(double D, double r) {
   return Morphology::two_crack_tongue;
 }
 
-Plan validation_plan(bool quick) {
+double cylinder_crack_run(double D, bool quick) {
+  // the tool's leading edge ends at x = start + D/2 + travel = L - 1 - 2.8 D
+  return cylinder_length(D, quick) - 1.0 - 2.8 * D - cylinder_notch(D);
+}
+
+bool case_matches(const CaseSpec& c, const std::string& id) {
+  if (c.id == id) return true;
+  const std::string copy = id + "_seed";
+  return c.seed > 1 && c.id.size() > copy.size() && c.id.compare(0, copy.size(), copy) == 0 &&
+         c.id.substr(copy.size()) == std::to_string(c.seed);
+}
+
+Plan validation_plan(bool quick, const PlanOptions& o) {
+  if (o.seeds < 1 || o.seeds > 10)
+    throw io::SpecError("--seeds", 0, "", fmt::format("{} seeds: give 1 to 10", o.seeds));
+  for (double D : o.phase_D) {
+    if (!(D > 0.0) || !std::isfinite(D))
+      throw io::SpecError("--phase-D", 0, "", fmt::format("D = {} h: a diameter must be a positive number", D));
+    const double run = cylinder_crack_run(D, quick);
+    if (run < 4.0 * D)
+      throw io::SpecError(
+          "--phase-D", 0, "",
+          fmt::format("D = {} h: in the {} plan the tool runs {:.3g} h past the slit's tip, under the 4 D = {:g} h a "
+                      "morphology needs{}",
+                      num(D), quick ? "quick" : "full", run, 4.0 * D, quick ? " (the full plan sizes the sheet by D)" : ""));
+  }
+  for (double r : o.phase_ratio)
+    if (!(r > 0.0))
+      throw io::SpecError("--phase-ratio", 0, "",
+                          fmt::format("r = {}: (σ_y/E)/γ_s must be positive (inf: brittle)", r));
   Plan p;
+  p.seeds = o.seeds;
   p.quick = quick;
   const double g = p.fracture_strain;
   p.morphology_D = quick ? 12.0 : 25.0;
@@ -102,6 +137,8 @@ Plan validation_plan(bool quick) {
     p.phase_ratio = {std::numeric_limits<double>::infinity(), 1.0, 0.5, 0.25, 0.1, 0.025};
     p.blade_widths = {10.0, 15.0, 20.0, 30.0};
   }
+  if (!o.phase_D.empty()) p.phase_D = o.phase_D;
+  if (!o.phase_ratio.empty()) p.phase_ratio = o.phase_ratio;
   auto find = [&](const std::string& id) -> CaseSpec* {
     for (auto& c : p.cases)
       if (c.id == id) return &c;
@@ -136,6 +173,25 @@ Plan validation_plan(bool quick) {
     c.golden = quick;
     p.cases.push_back(std::move(c));
     p.cases.push_back(cone_case(std::numeric_limits<double>::infinity(), quick, g));
+  }
+  // seed copies of every cylinder case, each after its seed-1 case
+  if (p.seeds > 1) {
+    std::vector<CaseSpec> all;
+    for (const auto& c : p.cases) {
+      all.push_back(c);
+      if (c.kind != CaseKind::cylinder) continue;
+      for (int k = 2; k <= p.seeds; ++k) {
+        CaseSpec s = c;
+        s.id = fmt::format("{}_seed{}", c.id, k);
+        s.seed = k;
+        s.sets.push_back(fmt::format("sheet.seed={}", k));
+        s.golden = false;
+        s.morphology_case = false;  // the Fig. 2a-c rows read seed 1; the grid and transition rows all seeds
+        s.title = fmt::format("{}, seed {}", c.title, k);
+        all.push_back(std::move(s));
+      }
+    }
+    p.cases = std::move(all);
   }
   return p;
 }

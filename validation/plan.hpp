@@ -14,6 +14,11 @@
 //     Phase diagram (Fig. 2d) and transition: all cylinder cases, the grid
 //       quick: D ∈ {6, 12} h × r ∈ {1, 1/4}
 //       full : D ∈ {6, 12, 25, 50} h × r ∈ {inf, 1, 1/2, 1/4, 1/10, 1/40}
+//     PlanOptions can replace the grid's columns and rows (tearlab validate --phase-D, --phase-ratio)
+//     and repeat every cylinder case on sheet seeds 2..N (--seeds N: case ids <id>_seed<k>, with
+//     sheet.seed=k; seed 1 is the case itself). A column D is refused when the tool would run
+//     less than 4 D past the slit's tip (L - 1 - 2.8 D - max(10, 1.5 D) < 4 D: the quick plan's
+//     D <= 14 h, the full plan's any D).
 //   blade (Fig. 3): validation/cases/blade.toml, σ_y/E = γ_s/20, blade tilted 45° over a substrate,
 //     notch as wide as the blade; widths quick {10, 15} h (sheet 120 h × 50 h, travel 70 h),
 //     full {10, 15, 20, 30} h (sheet 240 h × 100 h, notch 20 h, travel 180 h, speed 0.02 c).
@@ -47,6 +52,7 @@ struct CaseSpec {
   bool morphology_case = false;   ///< one of the Fig. 2a–c / 3 / 4 morphology cases
   bool phase_cell = false;        ///< a cell of the phase-diagram grid
   bool golden = false;            ///< has golden reference files
+  int seed = 1;                   ///< sheet.seed of the run (copies for PlanOptions::seeds)
   std::string paper_morphology;   ///< the label the paper expects ("" when it says nothing)
   std::string title;              ///< one line for the report
 };
@@ -58,11 +64,26 @@ struct Plan {
   std::vector<double> phase_D;      ///< grid columns [h]
   std::vector<double> phase_ratio;  ///< grid rows r
   std::vector<double> blade_widths; ///< [h]
+  int seeds = 1;                    ///< sheet seeds of every cylinder case
   std::vector<CaseSpec> cases;
 };
 
-/// The plan above.
-Plan validation_plan(bool quick);
+/// What a user may change in the plan (tearlab validate's options of the same names).
+struct PlanOptions {
+  int seeds = 1;                    ///< --seeds: every cylinder case on sheet seeds 1..seeds (1..10)
+  std::vector<double> phase_D;      ///< --phase-D: the grid's columns [h] (empty: the plan's)
+  std::vector<double> phase_ratio;  ///< --phase-ratio: the grid's rows r (inf: brittle; empty: the plan's)
+};
+
+/// The plan above. Throws io::SpecError naming the option ("--seeds", "--phase-D",
+/// "--phase-ratio") for a value out of range.
+Plan validation_plan(bool quick, const PlanOptions& options = {});
+
+/// The tool's run past the slit's tip of a cylinder case of diameter D [h] in this plan [h].
+double cylinder_crack_run(double D, bool quick);
+
+/// Whether `id` names the case `c` or one of its seed copies (<id>_seed<k>).
+bool case_matches(const CaseSpec& c, const std::string& id);
 
 /// The paper's expected morphology of a cylinder case (rule above).
 Morphology paper_cylinder_morphology(double D, double yield_ratio);

@@ -69,6 +69,44 @@ TableCell numeric_cell(double v, double paper, double tol, const std::string& ex
 
 double tan_deg(double deg) { return std::tan(deg * kPi / 180.0); }
 
+/// The labels of one phase-diagram cell over its seeds: "straight" when every run agrees, else
+/// "oscillatory 2, straight 1" (most frequent first), with the runs that did not finish counted
+/// by their status.
+std::string phase_cell_text(const std::vector<const CaseOutcome*>& cell, std::size_t s) {
+  std::vector<std::pair<std::string, int>> counts;
+  for (const auto* c : cell) {
+    const RunMetrics* m = metrics_of(*c, s);
+    const std::string l = m ? to_string(m->morphology.label)
+                            : std::string(s < c->solvers.size() ? status_text(c->solvers[s].status) : "not run");
+    auto it = std::find_if(counts.begin(), counts.end(), [&](const auto& p) { return p.first == l; });
+    if (it == counts.end())
+      counts.emplace_back(l, 1);
+    else
+      ++it->second;
+  }
+  std::stable_sort(counts.begin(), counts.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  if (counts.size() == 1) return cell.size() == 1 ? counts[0].first : fmt::format("{} {}", counts[0].first, counts[0].second);
+  std::string t;
+  for (const auto& [l, k] : counts) t += (t.empty() ? "" : ", ") + fmt::format("{} {}", l, k);
+  return t;
+}
+
+/// "m ± sd" of the finite values (sd: sample standard deviation; "m" alone for one value; "—" for none).
+std::string mean_sd_text(const std::vector<double>& v) {
+  std::vector<double> x;
+  for (double a : v)
+    if (std::isfinite(a)) x.push_back(a);
+  if (x.empty()) return "—";
+  double m = 0.0;
+  for (double a : x) m += a;
+  m /= static_cast<double>(x.size());
+  if (x.size() == 1) return g3(m);
+  double q = 0.0;
+  for (double a : x) q += (a - m) * (a - m);
+  const double sd = std::sqrt(q / static_cast<double>(x.size() - 1));
+  return fmt::format("{} ± {}{}", g3(m), g3(sd), x.size() < v.size() ? fmt::format(" ({} of {})", x.size(), v.size()) : "");
+}
+
 }  // namespace
 
 PowerLawFit power_law_fit(const std::vector<double>& x, const std::vector<double>& y, double fixed_exponent) {
@@ -375,6 +413,7 @@ ValidationReport build_report(const Plan& plan, const std::vector<std::string>& 
       if (c.spec.kind != CaseKind::cylinder) continue;
       const RunMetrics* m = metrics_of(c, s);
       cells.push_back({{"case", c.spec.id},
+                       {"seed", c.spec.seed},
                        {"D", c.spec.D},
                        {"yield_ratio", std::isinf(c.spec.yield_ratio) ? json("inf") : json(c.spec.yield_ratio)},
                        {"paper", c.spec.paper_morphology},
@@ -396,6 +435,7 @@ json report_json(const ValidationReport& r) {
   json pr = json::array();
   for (double x : r.plan.phase_ratio) pr.push_back(std::isinf(x) ? json("inf") : json(x));
   j["phase_ratio"] = pr;
+  j["seeds"] = r.plan.seeds;
   json cases = json::array();
   for (const auto& c : r.cases) {
     json jc = {{"id", c.spec.id},
@@ -408,6 +448,7 @@ json report_json(const ValidationReport& r) {
                {"morphology_case", c.spec.morphology_case},
                {"phase_cell", c.spec.phase_cell},
                {"golden", c.spec.golden},
+               {"seed", c.spec.seed},
                {"paper_morphology", c.spec.paper_morphology}};
     json runs = json::object();
     for (const auto& o : c.solvers) {
@@ -601,16 +642,23 @@ std::string report_markdown(const ValidationReport& r, const std::vector<std::pa
   // phase diagram
   s += "## Transition and phase diagram (Fig. 2d)\n\n";
   s += figure("phase_diagram", "phase diagram: morphology label of each cylinder case");
-  for (std::size_t i = 0; i < r.solvers.size(); ++i) {
-    s += fmt::format("{} (label / paper's expectation):\n\n| D [h] \\ σ_y/(E γ_s) |", solver_title(r.solvers[i]));
-    std::vector<double> Ds, rs;
+  std::vector<double> Ds, rs;
+  for (const auto& c : r.cases)
+    if (c.spec.kind == CaseKind::cylinder) {
+      if (std::find(Ds.begin(), Ds.end(), c.spec.D) == Ds.end()) Ds.push_back(c.spec.D);
+      if (std::find(rs.begin(), rs.end(), c.spec.yield_ratio) == rs.end()) rs.push_back(c.spec.yield_ratio);
+    }
+  std::sort(Ds.begin(), Ds.end());
+  std::sort(rs.begin(), rs.end(), std::greater<double>());
+  auto cell_cases = [&](double D, double x) {
+    std::vector<const CaseOutcome*> v;
     for (const auto& c : r.cases)
-      if (c.spec.kind == CaseKind::cylinder) {
-        if (std::find(Ds.begin(), Ds.end(), c.spec.D) == Ds.end()) Ds.push_back(c.spec.D);
-        if (std::find(rs.begin(), rs.end(), c.spec.yield_ratio) == rs.end()) rs.push_back(c.spec.yield_ratio);
-      }
-    std::sort(Ds.begin(), Ds.end());
-    std::sort(rs.begin(), rs.end(), std::greater<double>());
+      if (c.spec.kind == CaseKind::cylinder && c.spec.D == D && c.spec.yield_ratio == x) v.push_back(&c);
+    return v;
+  };
+  for (std::size_t i = 0; i < r.solvers.size(); ++i) {
+    s += fmt::format("{} (label{} / paper's expectation):\n\n| D [h] \\ σ_y/(E γ_s) |", solver_title(r.solvers[i]),
+                     r.plan.seeds > 1 ? " × seeds" : "");
     for (double x : rs) s += " " + ratio_text(x) + " |";
     s += "\n|---|";
     for (std::size_t k = 0; k < rs.size(); ++k) s += "---|";
@@ -618,19 +666,43 @@ std::string report_markdown(const ValidationReport& r, const std::vector<std::pa
     for (double D : Ds) {
       s += fmt::format("| {:g} |", D);
       for (double x : rs) {
-        const CaseOutcome* found = nullptr;
-        for (const auto& c : r.cases)
-          if (c.spec.kind == CaseKind::cylinder && c.spec.D == D && c.spec.yield_ratio == x) found = &c;
-        if (!found) {
+        const auto cc = cell_cases(D, x);
+        if (cc.empty()) {
           s += " |";
           continue;
         }
-        const RunMetrics* m = metrics_of(*found, i);
-        s += fmt::format(" {} / {} |", m ? to_string(m->morphology.label) : status_text(found->solvers[i].status),
-                         found->spec.paper_morphology);
+        s += " " + phase_cell_text(cc, i) + " / " + cc.front()->spec.paper_morphology + " |";
       }
       s += "\n";
     }
+    s += "\n";
+  }
+  if (r.plan.seeds > 1) {
+    s += fmt::format(
+        "Each cell over its {} seeds: mean ± sample standard deviation of the runs that finished (A, λ: the main "
+        "crack's oscillation where it has two side changes; max |n|: the main path's largest distance from the tool's "
+        "line; Γ: fracture energy per crack area):\n\n",
+        r.plan.seeds);
+    s += "| solver | D [h] | σ_y/(E γ_s) | labels | cracks | A/D | λ/D | max \\|n\\|/D | Γ/(E h) |\n"
+         "|---|---|---|---|---|---|---|---|---|\n";
+    for (std::size_t i = 0; i < r.solvers.size(); ++i)
+      for (double D : Ds)
+        for (double x : rs) {
+          const auto cc = cell_cases(D, x);
+          if (cc.empty()) continue;
+          std::vector<double> n, a, l, w, g;
+          for (const auto* c : cc)
+            if (const RunMetrics* m = metrics_of(*c, i)) {
+              n.push_back(static_cast<double>(m->crack_count));
+              a.push_back(m->oscillation.amplitude_over_D);
+              l.push_back(m->oscillation.wavelength_over_D);
+              w.push_back(D > 0.0 ? m->oscillation.max_offset / D : kNaN);
+              g.push_back(m->toughness.Gamma);
+            }
+          s += fmt::format("| {} | {:g} | {} | {} | {} | {} | {} | {} | {} |\n", solver_title(r.solvers[i]), D,
+                           ratio_text(x), phase_cell_text(cc, i), mean_sd_text(n), mean_sd_text(a), mean_sd_text(l),
+                           mean_sd_text(w), mean_sd_text(g));
+        }
     s += "\n";
   }
 

@@ -119,6 +119,27 @@ TEST_F(CompareCli, BadInputIsExitCodeTwo) {
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("cylinder_D12_rinf"), std::string::npos);
   EXPECT_NE(r.out.find("[golden]"), std::string::npos);
+  // the phase diagram's options: a grid and seeds as the user gives them, each bad value named
+  r = run_cli("validate --quick --list --cases phase --seeds 3 --phase-D 6,12 --phase-ratio inf,0.5", dir_ / "cli");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("cylinder_D6_r0.5_seed3"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("--set sheet.seed=3"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("blade_w15"), std::string::npos) << r.out;  // 'phase': the grid only
+  EXPECT_EQ(r.out.find("cylinder_D12_r0.025"), std::string::npos) << r.out;
+  r = run_cli("validate --quick --list --phase-D 30", dir_ / "cli");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--phase-D"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("D = 30 h"), std::string::npos) << r.err;
+  r = run_cli("validate --quick --list --phase-ratio 0.5,half", dir_ / "cli");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--phase-ratio"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'half' is not a number"), std::string::npos) << r.err;
+  r = run_cli("validate --quick --list --seeds 11", dir_ / "cli");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--seeds"), std::string::npos) << r.err;
+  r = run_cli("validate --quick --list --seeds 2 --set sheet.seed=4", dir_ / "cli");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("sheet.seed"), std::string::npos) << r.err;
 }
 
 TEST_F(CompareCli, ValidateStopsAtTheTimeLimitAndResumes) {

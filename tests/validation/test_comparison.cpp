@@ -429,6 +429,87 @@ TEST(Plan, QuickPlanCoversEveryMorphologyWithGoldenCases) {
   EXPECT_EQ(paper_cylinder_morphology(25.0, 0.025), Morphology::concertina);
 }
 
+TEST(Plan, SeedsCopyEveryCylinderCaseAndTheGridCanBeReplaced) {
+  PlanOptions o;
+  o.seeds = 3;
+  o.phase_D = {12.0};
+  o.phase_ratio = {std::numeric_limits<double>::infinity(), 0.5, 1.0 / 3.0};
+  const Plan p = validation_plan(true, o);
+  EXPECT_EQ(p.seeds, 3);
+  int cyl = 0, copies = 0, golden = 0;
+  for (const auto& c : p.cases) {
+    golden += c.golden;
+    if (c.kind != CaseKind::cylinder) {
+      EXPECT_EQ(c.seed, 1) << c.id;
+      continue;
+    }
+    ++cyl;
+    if (c.seed > 1) {
+      ++copies;
+      EXPECT_FALSE(c.golden) << c.id;
+      EXPECT_FALSE(c.morphology_case) << c.id;
+      EXPECT_EQ(c.sets.back(), "sheet.seed=" + std::to_string(c.seed)) << c.id;
+      EXPECT_EQ(c.id.substr(c.id.size() - 6), "_seed" + std::to_string(c.seed)) << c.id;
+    }
+  }
+  // 3 morphology cases (D = 12 h: r = inf, 1/4, 1/40) + 2 new cells (1/2, 1/3), each on 3 seeds
+  EXPECT_EQ(cyl, 15);
+  EXPECT_EQ(copies, 10);
+  EXPECT_EQ(golden, 3 + 2);  // the D = 12 h morphology cases, the blade, the cone: seed 1 only
+  const CaseSpec* third = nullptr;
+  for (const auto& c : p.cases)
+    if (c.id == "cylinder_D12_r0.333333") third = &c;
+  ASSERT_NE(third, nullptr);
+  EXPECT_TRUE(third->phase_cell);
+  EXPECT_EQ(third->paper_morphology, "two_crack_tongue");
+  std::size_t matched = 0;
+  for (const auto& c : p.cases) matched += case_matches(c, "cylinder_D12_rinf");
+  EXPECT_EQ(matched, 3u);  // the case and its two seed copies, not cylinder_D12_rinf_seed2's neighbours
+  EXPECT_FALSE(case_matches(p.cases.front(), "cylinder_D12"));
+  // the quick sheet is 120 h long: D = 25 h leaves the tool 11.5 h past the slit's tip
+  EXPECT_NEAR(cylinder_crack_run(25.0, true), 11.5, 1e-12);
+  PlanOptions big;
+  big.phase_D = {25.0};
+  EXPECT_THROW(validation_plan(true, big), io::SpecError);
+  EXPECT_NO_THROW(validation_plan(false, big));
+  PlanOptions bad;
+  bad.phase_ratio = {0.0};
+  EXPECT_THROW(validation_plan(true, bad), io::SpecError);
+  bad = {};
+  bad.seeds = 0;
+  EXPECT_THROW(validation_plan(true, bad), io::SpecError);
+}
+
+TEST_F(ComparisonTest, PhaseDiagramCellCountsTheLabelsOfItsSeeds) {
+  const fs::path a = write_run("lat", "lattice", 0.0, 1.0, 30.0, 0.0, 1);
+  PlanOptions o;
+  o.seeds = 3;
+  Plan plan = validation_plan(true, o);
+  std::vector<CaseOutcome> cs;
+  for (const auto& c : plan.cases)
+    if (c.kind == CaseKind::cylinder && c.D == 12.0 && std::isinf(c.yield_ratio)) {
+      CaseOutcome co;
+      co.spec = c;
+      SolverOutcome lat;
+      lat.solver = "lattice";
+      lat.status = c.seed == 3 ? SolverOutcome::Status::failed : SolverOutcome::Status::ok;
+      if (c.seed != 3) lat.run = load_run(a);
+      co.solvers = {lat};
+      cs.push_back(std::move(co));
+    }
+  ASSERT_EQ(cs.size(), 3u);
+  const ValidationReport r = build_report(plan, {"lattice"}, std::move(cs));
+  const std::string md = report_markdown(r, {}, {});
+  EXPECT_NE(md.find("| 12 | oscillatory 2, failed 1 / oscillatory |"), std::string::npos) << md;
+  EXPECT_NE(md.find("over its 3 seeds"), std::string::npos) << md;
+  const json j = report_json(r);
+  EXPECT_EQ(j["seeds"], 3);
+  const json& cells = j["derived"]["solvers"]["lattice"]["phase_diagram"];
+  ASSERT_EQ(cells.size(), 3u);
+  EXPECT_EQ(cells[2]["seed"], 3);
+  EXPECT_TRUE(cells[2]["label"].is_null());
+}
+
 TEST_F(ComparisonTest, ReportTableWithASolverThatDidNotRun) {
   const fs::path a = write_run("lat", "lattice", 0.0, 1.0, 30.0, 0.0, 1);
   Plan plan = validation_plan(true);
