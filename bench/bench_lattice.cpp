@@ -20,6 +20,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <tuple>
 #include <vector>
 
 #include "contact/broad_phase.hpp"
@@ -111,26 +112,39 @@ void BM_Step(benchmark::State& st) {
   for (const BondRecord& b : m.bonds) bonds.push_back({b.i, b.j});
   const auto excl = contact::ExclusionList::from_pairs(m.n, bonds);
   contact::VerletList v(m.material.h, p.skin);
+  // per_call: steps per Dynamics::advance call, one call an iteration (the run loop takes up to
+  // 16: the closing kick of one step and the drift of the next in one pass; 1: step by step)
+  const int per_call = static_cast<int>(st.range(3));
   int k = 0;
   for (auto _ : st) {
-    d.step();
-    if (every > 0 && ++k % every == 0) {
+    d.advance(per_call);
+    for (k += per_call; every > 0 && k >= every; k -= every) {
       v.rebuild(m.X, &excl);
       benchmark::DoNotOptimize(v.pairs().data());
     }
   }
+  const double steps = per_call;
   st.counters["rebuilds_of_its_own_list"] = static_cast<double>(d.neighbour_rebuilds());
-  st.counters["bond_updates_per_second"] =
-      benchmark::Counter(static_cast<double>(m.bonds.size()), benchmark::Counter::kIsIterationInvariantRate);
-  st.counters["steps_per_second"] = benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
+  st.counters["bond_updates_per_second"] = benchmark::Counter(steps * static_cast<double>(m.bonds.size()),
+                                                              benchmark::Counter::kIsIterationInvariantRate);
+  st.counters["steps_per_second"] = benchmark::Counter(steps, benchmark::Counter::kIsIterationInvariantRate);
+  st.counters["ms_per_step"] = benchmark::Counter(
+      1e3 / steps, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   // one h of tool travel at 0.01 c takes 1 / (0.01 dt) steps
   st.counters["seconds_per_h_of_tool_travel"] = benchmark::Counter(
-      0.01 * p.dt, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+      0.01 * p.dt * steps, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   st.counters["dt"] = p.dt;
 }
+void step_args(benchmark::internal::Benchmark* b) {
+  for (int threads : {1, 2})
+    for (const auto& [skin10, rebuilds, per_call] :
+         {std::tuple{3, 0, 1}, std::tuple{3, 1, 1}, std::tuple{6, 0, 1}, std::tuple{6, 1, 1}, std::tuple{6, 0, 16},
+          std::tuple{6, 1, 16}})
+      b->Args({threads, skin10, rebuilds, per_call});
+}
 BENCHMARK(BM_Step)
-    ->ArgsProduct({{1, 2}, {3, 6}, {0, 1}})
-    ->ArgNames({"threads", "skin10", "rebuilds"})
+    ->Apply(step_args)
+    ->ArgNames({"threads", "skin10", "rebuilds", "per_call"})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_BroadPhaseRebuild(benchmark::State& st) {

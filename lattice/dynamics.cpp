@@ -125,62 +125,92 @@ void Dynamics::evaluate_forces(double max_displacement2, bool forces_zeroed) {
                                 hist_sub_, F_, sub_r_);
 }
 
-void Dynamics::step() {
+namespace {
+
+/// Thread t's share [k0, k1) of n sites in a team of `team` (the same split in every pass whose
+/// per-thread sums must not depend on the schedule).
+void site_chunk(int n, int t, int team, int& k0, int& k1) {
+  k0 = static_cast<int>(static_cast<std::int64_t>(n) * t / team);
+  k1 = static_cast<int>(static_cast<std::int64_t>(n) * (t + 1) / team);
+}
+
+}  // namespace
+
+double Dynamics::drift_pass(bool close_previous) {
   const double dt = p_.dt;
   const int n = m_.n;
   // the largest squared displacement since the neighbour list was built, in the same pass (every
   // site, the clamped ones too; a max is exact in any order)
   const bool measure = verlet_.built_for(n);
   const Eigen::Matrix3Xd& ref = verlet_.reference();
-  double max2 = 0;
-#pragma omp parallel for schedule(static) reduction(max : max2)
-  for (int k = 0; k < n; ++k) {
-    if (m_.fixed[static_cast<std::size_t>(k)]) {
-      if (measure) max2 = std::max(max2, (m_.X.col(k) - ref.col(k)).squaredNorm());
+  const double decay = std::exp(-p_.damping * dt);
+  // per-thread partial sums of the damping loss over fixed chunks, added in thread order: bitwise
+  // reproducible for a given thread count (an OpenMP reduction is not)
+  std::vector<double> partial(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
+  std::vector<double> moved(partial.size(), 0.0);
+  int team = 1;
+#pragma omp parallel
+  {
+#pragma omp single
+    team = omp_get_num_threads();
+    const int t = omp_get_thread_num();
+    int k0, k1;
+    site_chunk(n, t, team, k0, k1);
+    double part = 0, max2 = 0;
+    for (int k = k0; k < k1; ++k) {
+      if (m_.fixed[static_cast<std::size_t>(k)]) {
+        if (measure) max2 = std::max(max2, (m_.X.col(k) - ref.col(k)).squaredNorm());
+        F_.col(k).setZero();
+        T_.col(k).setZero();
+        continue;
+      }
+      const double hm = 0.5 * dt / m_.mass[k], hi = 0.5 * dt / m_.inertia[k];
+      if (close_previous) {  // the closing half-kick and damping of the step before (closing_kick())
+        m_.V.col(k) += hm * F_.col(k);
+        m_.W.col(k) += hi * T_.col(k);
+        const double ke =
+            0.5 * (m_.mass[k] * m_.V.col(k).squaredNorm() + m_.inertia[k] * m_.W.col(k).squaredNorm());
+        m_.V.col(k) *= decay;
+        m_.W.col(k) *= decay;
+        part += ke * (1 - decay * decay);
+      }
+      m_.V.col(k) += hm * F_.col(k);
+      m_.W.col(k) += hi * T_.col(k);
+      // the loads have been used: zeroed here, in lines this pass holds, for the force evaluation
+      // that follows (compute_forces(..., zeroed)) instead of in a pass of its own
       F_.col(k).setZero();
       T_.col(k).setZero();
-      continue;
+      m_.X.col(k) += dt * m_.V.col(k);
+      // Q <- exp(dt W / 2) (x) Q  (world-frame angular velocity: left multiplication)
+      const Vec3 w = m_.W.col(k);
+      const double a = w.norm() * dt;
+      if (a > 0) {
+        double c, s;  // cos(a/2) and sin(a/2) / |w|
+        half_angle_rotation(0.5 * a, dt, c, s);
+        const double dw = c, dx = s * w.x(), dy = s * w.y(), dz = s * w.z();
+        const double qw = m_.Q(0, k), qx = m_.Q(1, k), qy = m_.Q(2, k), qz = m_.Q(3, k);
+        Eigen::Vector4d q(dw * qw - dx * qx - dy * qy - dz * qz, dw * qx + dx * qw + dy * qz - dz * qy,
+                          dw * qy - dx * qz + dy * qw + dz * qx, dw * qz + dx * qy - dy * qx + dz * qw);
+        m_.Q.col(k) = q / q.norm();
+      }
+      if (measure) max2 = std::max(max2, (m_.X.col(k) - ref.col(k)).squaredNorm());
     }
-    m_.V.col(k) += (0.5 * dt / m_.mass[k]) * F_.col(k);
-    m_.W.col(k) += (0.5 * dt / m_.inertia[k]) * T_.col(k);
-    // the loads have been used: zeroed here, in lines this pass holds, for the force evaluation
-    // below (compute_forces(..., zeroed)) instead of in a pass of its own
-    F_.col(k).setZero();
-    T_.col(k).setZero();
-    m_.X.col(k) += dt * m_.V.col(k);
-    // Q <- exp(dt W / 2) (x) Q  (world-frame angular velocity: left multiplication)
-    const Vec3 w = m_.W.col(k);
-    const double a = w.norm() * dt;
-    if (a > 0) {
-      double c, s;  // cos(a/2) and sin(a/2) / |w|
-      half_angle_rotation(0.5 * a, dt, c, s);
-      const double dw = c, dx = s * w.x(), dy = s * w.y(), dz = s * w.z();
-      const double qw = m_.Q(0, k), qx = m_.Q(1, k), qy = m_.Q(2, k), qz = m_.Q(3, k);
-      Eigen::Vector4d q(dw * qw - dx * qx - dy * qy - dz * qz, dw * qx + dx * qw + dy * qz - dz * qy,
-                        dw * qy - dx * qz + dy * qw + dz * qx, dw * qz + dx * qy - dy * qx + dz * qw);
-      m_.Q.col(k) = q / q.norm();
-    }
-    if (measure) max2 = std::max(max2, (m_.X.col(k) - ref.col(k)).squaredNorm());
+    partial[static_cast<std::size_t>(t)] = part;
+    moved[static_cast<std::size_t>(t)] = max2;
   }
-  t_ += dt;
-  ++steps_;
-  evaluate_forces(measure ? max2 : -1.0, true);
-  // A bond that broke or flowed at the new positions still acts with its load before the change
-  // in the half-kick that closes this step (BondUpdate::last_load: the whole load of a broken
-  // bond, the elastic predictor's load less the returned one): its force entered the opening
-  // half-kick, so without it the kinetic energy misses (F_trial - F) . dx / 2 (velocity Verlet's
-  // energy identity across a force that switches). Serial, in bond order, so the same for any
-  // thread count.
-  for (const ForceSummary::LastLoad& l : last_.last_loads) {
-    for (const auto& [k, f, tau] : {std::tuple{l.i, l.load.f_i, l.load.tau_i}, std::tuple{l.j, l.load.f_j, l.load.tau_j}}) {
-      if (m_.fixed[static_cast<std::size_t>(k)]) continue;
-      m_.V.col(k) += (0.5 * dt / m_.mass[k]) * f;
-      m_.W.col(k) += (0.5 * dt / m_.inertia[k]) * tau;
-    }
+  double lost = 0, max2 = 0;
+  for (int t = 0; t < team; ++t) {
+    lost += partial[static_cast<std::size_t>(t)];
+    max2 = std::max(max2, moved[static_cast<std::size_t>(t)]);
   }
+  if (close_previous) damping_ += lost;
+  return measure ? max2 : -1.0;
+}
+
+void Dynamics::closing_kick() {
+  const double dt = p_.dt;
+  const int n = m_.n;
   const double decay = std::exp(-p_.damping * dt);
-  // per-thread partial sums over fixed chunks, added in thread order: the damping loss is
-  // bitwise reproducible for a given thread count (an OpenMP reduction is not)
   std::vector<double> partial(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
   int team = 1;
 #pragma omp parallel
@@ -188,8 +218,8 @@ void Dynamics::step() {
 #pragma omp single
     team = omp_get_num_threads();
     const int t = omp_get_thread_num();
-    const int k0 = static_cast<int>(static_cast<std::int64_t>(n) * t / team);
-    const int k1 = static_cast<int>(static_cast<std::int64_t>(n) * (t + 1) / team);
+    int k0, k1;
+    site_chunk(n, t, team, k0, k1);
     double part = 0;
     for (int k = k0; k < k1; ++k) {
       if (m_.fixed[static_cast<std::size_t>(k)]) continue;
@@ -206,6 +236,37 @@ void Dynamics::step() {
   double lost = 0;
   for (int t = 0; t < team; ++t) lost += partial[static_cast<std::size_t>(t)];
   damping_ += lost;
+}
+
+void Dynamics::kick_last_loads() {
+  // A bond that broke or flowed at the new positions still acts with its load before the change
+  // in the half-kick that closes this step (BondUpdate::last_load: the whole load of a broken
+  // bond, the elastic predictor's load less the returned one): its force entered the opening
+  // half-kick, so without it the kinetic energy misses (F_trial - F) . dx / 2 (velocity Verlet's
+  // energy identity across a force that switches). Serial, in bond order, so the same for any
+  // thread count.
+  const double dt = p_.dt;
+  for (const ForceSummary::LastLoad& l : last_.last_loads) {
+    for (const auto& [k, f, tau] : {std::tuple{l.i, l.load.f_i, l.load.tau_i}, std::tuple{l.j, l.load.f_j, l.load.tau_j}}) {
+      if (m_.fixed[static_cast<std::size_t>(k)]) continue;
+      m_.V.col(k) += (0.5 * dt / m_.mass[k]) * f;
+      m_.W.col(k) += (0.5 * dt / m_.inertia[k]) * tau;
+    }
+  }
+}
+
+void Dynamics::advance(int count) {
+  if (count < 1) throw std::invalid_argument("Dynamics::advance: count must be >= 1");
+  const auto bonds = static_cast<std::int64_t>(m_.bonds.size());
+  for (int i = 0; i < count; ++i) {
+    const double max2 = drift_pass(i > 0);
+    t_ += p_.dt;
+    ++steps_;
+    evaluate_forces(max2, true);
+    kick_last_loads();
+    intact_evaluations_ += bonds - broken_total_;
+  }
+  closing_kick();
 }
 
 EnergyBudget Dynamics::budget() const {

@@ -95,7 +95,16 @@ class Dynamics {
  public:
   Dynamics(Model& m, DynamicsParams p);
 
-  void step();
+  /// One step (the file comment).
+  void step() { advance(1); }
+  /// `count` >= 1 steps, the same as calling step() `count` times, bit for bit: between two of
+  /// them the closing half-kick and damping of one and the opening half-kick and drift of the next
+  /// use the same loads, so they run as one pass over the sites (one read of V, W, F, T instead of
+  /// two). Nothing may read or change the state between the steps of one call.
+  void advance(int count);
+  /// Intact bonds evaluated since construction (the sum over steps of the bonds intact after the
+  /// step's force evaluation): the bond updates of a throughput figure.
+  std::int64_t intact_bond_evaluations() const { return intact_evaluations_; }
   double time() const { return t_; }
   std::int64_t steps() const { return steps_; }
   const DynamicsParams& params() const { return p_; }
@@ -136,6 +145,15 @@ class Dynamics {
   /// max_displacement2: the drift pass's measurement for the neighbour list (< 0: none);
   /// forces_zeroed: that pass has zeroed F_ and T_.
   void evaluate_forces(double max_displacement2 = -1.0, bool forces_zeroed = false);
+  /// The pass over the sites before a step's force evaluation: with `close_previous`, first the
+  /// closing half-kick and damping of the step before (booked in damping_), then the opening
+  /// half-kick and the drift of this step; F_ and T_ are zeroed. Returns the largest squared
+  /// displacement since the neighbour list was built (-1 when the list is not built for these sites).
+  double drift_pass(bool close_previous);
+  /// The closing half-kick and damping of the last step alone (booked in damping_).
+  void closing_kick();
+  /// The loads of the bonds that broke or flowed, in the closing half-kick (the comment in advance()).
+  void kick_last_loads();
 
   Model& m_;
   DynamicsParams p_;
@@ -150,6 +168,7 @@ class Dynamics {
   double plastic_ = 0, fracture_ = 0, damping_ = 0, initial_ = 0;
   std::vector<BreakEvent> breaks_;
   std::int64_t broken_total_ = 0;
+  std::int64_t intact_evaluations_ = 0;
 };
 
 }  // namespace tearlab::lattice

@@ -110,6 +110,11 @@ FaultInjection parse_fault_injection(const std::string& text) {
 
 namespace {
 
+/// The most steps one Dynamics::advance call of the run loop takes: the loop looks at a stop
+/// request and the wall-clock checkpoint every this many steps (well under a second on the paper's
+/// sheet), and the fused passes save (k - 1) / k of the closing kicks' passes.
+constexpr int kStepsPerCall = 16;
+
 std::string u_len(const io::Scenario& s) { return s.si_units ? "m" : "h"; }
 std::string u_time(const io::Scenario& s) { return s.si_units ? "s" : "h/c"; }
 std::string u_force(const io::Scenario& s) { return s.si_units ? "N" : "E h^2"; }
@@ -470,8 +475,28 @@ LatticeRunResult run_lattice(const io::Scenario& s, meshing::Lattice lat, const 
       if (checkpointing) write_ckpt("stop requested");
       break;
     }
+    // The steps up to the next one that has something to do (a history row, a frame, a
+    // checkpoint by travel, the last step), at most kStepsPerCall, run in one call: the same
+    // states as step by step (Dynamics::advance), with fewer passes over the sites. Break events
+    // carry their own time and are written after the call; the stop request and the wall-clock
+    // checkpoint are looked at between calls.
+    int count = 1;
+    {
+      double t = dyn.time();
+      std::int64_t k = dyn.steps();
+      for (count = 1; count <= kStepsPerCall; ++count) {
+        t += p.dt;  // as Dynamics adds it
+        ++k;
+        const double tr = p.tool->travelled(t);
+        if (k >= total_steps || tr >= loop.next_history - 1e-12 || tr >= loop.next_frame - 1e-12 ||
+            (checkpointing && tr >= loop.next_checkpoint - 1e-12))
+          break;
+      }
+      count = std::min(count, kStepsPerCall);
+    }
+    const std::int64_t evaluations0 = dyn.intact_bond_evaluations();
     try {
-      dyn.step();
+      dyn.advance(count);
     } catch (const std::exception& e) {
       // A step that fails on a wild state (the neighbour search refuses non-finite or
       // astronomically spread positions) is a blow-up when the guards see one: report it as such.
@@ -481,7 +506,7 @@ LatticeRunResult run_lattice(const io::Scenario& s, meshing::Lattice lat, const 
       }
       throw;
     }
-    loop.intact_bond_updates += static_cast<std::int64_t>(m.bonds.size()) - dyn.broken_count();
+    loop.intact_bond_updates += dyn.intact_bond_evaluations() - evaluations0;
     write_breaks();
     const double trav = p.tool->travelled(dyn.time());
     const bool last = dyn.steps() >= total_steps;

@@ -304,3 +304,72 @@ TEST(Dynamics, EnergyBookClosesThroughPlasticFlowAndFracture) {
   ASSERT_GT(b.plastic, 0.1 * E0) << "the strip did not flow";
   EXPECT_LT(std::abs(b.balance_error()), 5e-3 * E0);
 }
+
+// Dynamics::advance(k) fuses the closing kick of one step with the drift of the next; the states
+// must be those of k calls of step(), bit for bit: a strip that flows and breaks, with damping,
+// advanced by 1, 3 and 7 steps a call, 2 threads.
+TEST(Dynamics, AdvanceEqualsStepByStepBitForBit) {
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(2);
+  struct Out {
+    Eigen::Matrix3Xd X, V, W;
+    Eigen::Matrix4Xd Q;
+    EnergyBudget b;
+    std::int64_t broken = 0, evaluations = 0, steps = 0;
+    std::vector<double> break_times;
+  };
+  auto run = [](int per_call) {
+    meshing::SheetGeometry g;
+    g.length = 30;
+    g.width = 8;
+    const meshing::Lattice lat = meshing::make_random_lattice(g, 1.0, 5);
+    SheetMaterial mat;
+    mat.yield_strain = 0.01;
+    mat.fracture_strain = 0.4;
+    Model m = build_model(lat, mat, 0);
+    for (int k = 0; k < m.n; ++k) {
+      m.V(0, k) = m.X(0, k) < 15 ? -0.1 : 0.1;
+      m.V(2, k) = 0.02 * std::sin(m.X(0, k));
+    }
+    DynamicsParams p;
+    p.damping = 0.01;
+    p.k_rep = 1;
+    p.dt = 0.5 * critical_time_step(m, 6 * p.k_rep);
+    Dynamics d(m, p);
+    Out o;
+    for (int done = 0; done < 2100; done += per_call) {
+      d.advance(per_call);
+      for (const BreakEvent& e : d.take_breaks()) o.break_times.push_back(e.time);
+    }
+    o.X = m.X;
+    o.V = m.V;
+    o.W = m.W;
+    o.Q = m.Q;
+    o.b = d.budget();
+    o.broken = d.broken_count();
+    o.evaluations = d.intact_bond_evaluations();
+    o.steps = d.steps();
+    return o;
+  };
+  const Out one = run(1);
+  ASSERT_GT(one.broken, 10) << "the strip did not break";
+  ASSERT_GT(one.b.plastic, 0.0);
+  ASSERT_GT(one.b.damping, 0.0);
+  for (int per_call : {3, 7}) {
+    const Out o = run(per_call);
+    EXPECT_EQ(o.steps, one.steps);
+    EXPECT_EQ(max_abs(o.X - one.X), 0.0) << per_call;
+    EXPECT_EQ(max_abs(o.V - one.V), 0.0) << per_call;
+    EXPECT_EQ(max_abs(o.W - one.W), 0.0) << per_call;
+    double dq = 0;
+    for (Eigen::Index k = 0; k < o.Q.size(); ++k) dq = std::max(dq, std::abs(o.Q.data()[k] - one.Q.data()[k]));
+    EXPECT_EQ(dq, 0.0) << per_call;
+    EXPECT_EQ(o.b.damping, one.b.damping) << per_call;
+    EXPECT_EQ(o.b.plastic, one.b.plastic) << per_call;
+    EXPECT_EQ(o.b.fracture, one.b.fracture) << per_call;
+    EXPECT_EQ(o.broken, one.broken);
+    EXPECT_EQ(o.evaluations, one.evaluations);
+    EXPECT_EQ(o.break_times, one.break_times);
+  }
+  omp_set_num_threads(before);
+}
