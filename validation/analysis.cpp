@@ -97,6 +97,7 @@ RunMetrics analyse(const std::vector<CrackPoint>& points, const History& history
     m.main = main_path(m.fronts.cracks, o.join_overlap);
     m.oscillation = oscillation_metrics(m.main, o.transient_length, o.side_hysteresis, setup.tool_diameter);
     m.tongue = tongue_metrics(m.fronts.cracks, o.tongue_origin, o.tongue_min_width);
+    m.tip_lead = tip_lead(points, frame, setup.tool_diameter);
     for (const auto& c : m.fronts.cracks) {
       m.total_crack_length += c.length;
       if (c.length >= o.min_cluster_extent) ++m.crack_count;
@@ -206,6 +207,7 @@ json to_json(const RunMetrics& m, bool include_polylines) {
   if (m.perforation) {
     j["oscillation"] = nullptr;
     j["tongue"] = nullptr;
+    j["tip_lead"] = nullptr;
   } else {
     const auto& os = m.oscillation;
     j["oscillation"] = {{"valid", os.valid},
@@ -223,6 +225,9 @@ json to_json(const RunMetrics& m, bool include_polylines) {
                         {"mean_offset", num(os.mean_offset)},
                         {"rms_offset", num(os.rms_offset)},
                         {"max_offset", num(os.max_offset)}};
+    const auto& tl = m.tip_lead;
+    j["tip_lead"] = {{"valid", tl.valid}, {"samples", tl.samples},         {"median", num(tl.median)},
+                     {"p10", num(tl.p10)},   {"p90", num(tl.p90)}, {"median_over_D", num(tl.median_over_D)}};
     const auto& t = m.tongue;
     json tj = {{"valid", t.valid},
                {"lower_crack", t.lower},
@@ -327,6 +332,8 @@ std::vector<FlatMetric> flat_metrics(const RunMetrics& m) {
       {"oscillation.amplitude_over_D", "-", os.amplitude_over_D},
       {"oscillation.mean_offset", "h", os.mean_offset},
       {"oscillation.rms_offset", "h", os.rms_offset},
+      {"tip_lead.median", "h", m.tip_lead.median},
+      {"tip_lead.median_over_D", "-", m.tip_lead.median_over_D},
       {"tongue.valid", "-", b(t.valid)},
       {"tongue.two_front_fraction", "-", t.two_front_fraction},
       {"tongue.origin_s", "h", t.origin},

@@ -8,7 +8,8 @@
 //   2. Perforation if |d_z| >= petal_axis_cos (d = unit tool direction): petal_metrics around the
 //      tool start (x, y); crack length ℓ = Σ petal tip radii (the PRL's U_c = n Γ h R_c).
 //      Otherwise (lateral cutting): extract_crack_fronts, main_path, oscillation_metrics on the
-//      main path, tongue_metrics on all cracks; ℓ = Σ Crack::length over all cracks.
+//      main path, tongue_metrics on all cracks, tip_lead on the broken bonds; ℓ = Σ Crack::length
+//      over all cracks.
 //   3. force_metrics and toughness(ℓ) from history.csv; classify().
 //   4. Concertina numbers (lateral runs with a valid tongue and a force period):
 //        fold period λ_u = force period [h of tool travel];
@@ -23,10 +24,10 @@
 // JSON layout (to_json): {"units", "setup", "options", "cracks": {points, clusters_found,
 // clusters_kept, noise_points, count, total_length, bin_width, list: [{cluster, side, points,
 // s_min, s_max, length, mean_n, polyline: [[x, y], ...]}], main_path: [[x, y], ...]},
-// "oscillation", "tongue", "petals", "force", "toughness", "concertina", "morphology": {label,
+// "oscillation", "tongue", "tip_lead", "petals", "force", "toughness", "concertina", "morphology": {label,
 // code, reason}}. Each metrics section holds the fields of the struct of the same name
 // (path_metrics.hpp, force_metrics.hpp, ConcertinaMetrics below), plus tongue.c_theta =
-// prefactor_34 / h^{1/4} and force.period_method; "oscillation", "tongue", "concertina" are null
+// prefactor_34 / h^{1/4} and force.period_method; "oscillation", "tongue", "tip_lead", "concertina" are null
 // for perforation runs and "petals" for lateral ones. Undefined quantities are JSON null (never NaN).
 //
 // Flat CSV (write_metrics_csv): io::CsvWriter format, one header "name [unit],..." and ONE row
@@ -66,6 +67,7 @@ struct RunMetrics {
   std::vector<FrontPoint> main;    ///< main path (lateral runs)
   OscillationMetrics oscillation;
   TongueMetrics tongue;
+  TipLead tip_lead;                ///< lateral runs only
   PetalMetrics petals;             ///< perforation runs only
   std::size_t crack_count = 0;
   double total_crack_length = 0.0; ///< ℓ [h]

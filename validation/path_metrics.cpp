@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 namespace tearlab::validation {
@@ -323,6 +324,35 @@ PetalMetrics petal_metrics(const std::vector<CrackPoint>& points, const Eigen::V
     }
   }
   return pm;
+}
+
+TipLead tip_lead(const std::vector<CrackPoint>& points, const PathFrame& frame, double D, double from) {
+  TipLead t;
+  if (!(D > 0.0)) return t;
+  std::vector<const CrackPoint*> near;
+  for (const CrackPoint& p : points)
+    if (std::abs(frame.n(p.x, p.y)) <= D && std::isfinite(p.tool_displacement)) near.push_back(&p);
+  if (near.empty()) return t;
+  std::stable_sort(near.begin(), near.end(),
+                   [](const CrackPoint* a, const CrackPoint* b) { return a->tool_displacement < b->tool_displacement; });
+  const double u0 = near.front()->tool_displacement, u1 = near.back()->tool_displacement;
+  const double u_from = u0 + from * (u1 - u0);
+  double tip = -std::numeric_limits<double>::infinity();
+  std::vector<double> lead;
+  for (const CrackPoint* p : near) {
+    tip = std::max(tip, frame.s(p->x, p->y));
+    if (p->tool_displacement >= u_from) lead.push_back(tip - (p->tool_displacement + 0.5 * D));
+  }
+  t.samples = lead.size();
+  if (lead.size() < 10) return t;
+  std::sort(lead.begin(), lead.end());
+  auto q = [&](double f) { return lead[static_cast<std::size_t>(f * static_cast<double>(lead.size() - 1) + 0.5)]; };
+  t.valid = true;
+  t.median = q(0.5);
+  t.p10 = q(0.1);
+  t.p90 = q(0.9);
+  t.median_over_D = t.median / D;
+  return t;
 }
 
 }  // namespace tearlab::validation

@@ -96,6 +96,23 @@ struct TongueMetrics {
 /// Tongue metrics of `cracks`. origin: x_0 (NaN: automatic); min_width: tongue_min_width [h].
 TongueMetrics tongue_metrics(const std::vector<Crack>& cracks, double origin, double min_width);
 
+/// Where the crack's tip runs against the tool (lateral runs). The broken bonds are taken in the
+/// order of the tool's travel u when they broke; the tip at each is the largest s broken so far
+/// within |n| <= D of the tool's line (damage at the clamps does not count), and its LEAD over the
+/// tool's leading edge is s_tip - (u + D/2) (a cylinder of diameter D centred at s = u). The
+/// statistics are over the bonds broken in the last (1 - from) of the travel over which bonds
+/// broke (the slit's start skipped). A lead of a fraction of D: the tool cuts at its nose; of
+/// order D or more: the crack runs ahead of the tool on the energy the sheet stores.
+struct TipLead {
+  bool valid = false;             ///< at least 10 samples
+  std::size_t samples = 0;
+  double median = kNaN, p10 = kNaN, p90 = kNaN;  ///< [h]
+  double median_over_D = kNaN;
+};
+
+/// The tip lead of `points` (rules above); D <= 0 gives an invalid result.
+TipLead tip_lead(const std::vector<CrackPoint>& points, const PathFrame& frame, double D, double from = 0.4);
+
 /// Petals around a perforating tool (rules above).
 struct PetalMetrics {
   bool valid = false;                  ///< at least one petal

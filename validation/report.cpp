@@ -681,27 +681,29 @@ std::string report_markdown(const ValidationReport& r, const std::vector<std::pa
     s += fmt::format(
         "Each cell over its {} seeds: mean ± sample standard deviation of the runs that finished (A, λ: the main "
         "crack's oscillation where it has two side changes; max |n|: the main path's largest distance from the tool's "
-        "line; Γ: fracture energy per crack area):\n\n",
+        "line; tip lead: the median distance of the crack's tip ahead of the tool's leading edge; Γ: fracture energy "
+        "per crack area):\n\n",
         r.plan.seeds);
-    s += "| solver | D [h] | σ_y/(E γ_s) | labels | cracks | A/D | λ/D | max \\|n\\|/D | Γ/(E h) |\n"
-         "|---|---|---|---|---|---|---|---|---|\n";
+    s += "| solver | D [h] | σ_y/(E γ_s) | labels | cracks | A/D | λ/D | max \\|n\\|/D | tip lead / D | Γ/(E h) |\n"
+         "|---|---|---|---|---|---|---|---|---|---|\n";
     for (std::size_t i = 0; i < r.solvers.size(); ++i)
       for (double D : Ds)
         for (double x : rs) {
           const auto cc = cell_cases(D, x);
           if (cc.empty()) continue;
-          std::vector<double> n, a, l, w, g;
+          std::vector<double> n, a, l, w, lead, g;
           for (const auto* c : cc)
             if (const RunMetrics* m = metrics_of(*c, i)) {
               n.push_back(static_cast<double>(m->crack_count));
               a.push_back(m->oscillation.amplitude_over_D);
               l.push_back(m->oscillation.wavelength_over_D);
               w.push_back(D > 0.0 ? m->oscillation.max_offset / D : kNaN);
+              lead.push_back(m->tip_lead.median_over_D);
               g.push_back(m->toughness.Gamma);
             }
-          s += fmt::format("| {} | {:g} | {} | {} | {} | {} | {} | {} | {} |\n", solver_title(r.solvers[i]), D,
+          s += fmt::format("| {} | {:g} | {} | {} | {} | {} | {} | {} | {} | {} |\n", solver_title(r.solvers[i]), D,
                            ratio_text(x), phase_cell_text(cc, i), mean_sd_text(n), mean_sd_text(a), mean_sd_text(l),
-                           mean_sd_text(w), mean_sd_text(g));
+                           mean_sd_text(w), mean_sd_text(lead), mean_sd_text(g));
         }
     s += "\n";
   }

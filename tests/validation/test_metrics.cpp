@@ -199,6 +199,31 @@ TEST_P(PetalTest, RadialLinesGivePetalsAndAngles) {
 
 INSTANTIATE_TEST_SUITE_P(Counts, PetalTest, ::testing::Values(3, 4, 5, 6));
 
+TEST(TipLead, TipAheadOfTheToolAndDamageAtTheClampsIgnored) {
+  // a tool of D = 10 h from s = 0; its leading edge at u + 5. Bonds break 3 h ahead of it
+  // (three a step, across the path), and one bond at the clamp far ahead breaks first
+  PathFrame frame;
+  const double D = 10.0;
+  std::vector<CrackPoint> pts;
+  pts.push_back(CrackPoint{150.0, 20.0, 0.0, 0.0, 0.0, 1});  // |n| = 20 > D: not the tip
+  for (int u = 0; u <= 100; ++u)
+    for (double n : {-1.0, 0.0, 1.0}) pts.push_back(CrackPoint{u + 5.0 + 3.0 + 0.1 * n, n, 0.0, u / 0.02, double(u), 1});
+  const TipLead t = tip_lead(pts, frame, D);
+  ASSERT_TRUE(t.valid);
+  // each step's three bonds lead by 2.9, 3.0, 3.1 h (the last step's tip is 1 h behind theirs)
+  EXPECT_NEAR(t.median, 3.0, 1e-12);
+  EXPECT_NEAR(t.p10, 2.9, 1e-12);
+  EXPECT_NEAR(t.p90, 3.1, 1e-12);
+  EXPECT_NEAR(t.median_over_D, 0.3, 1e-12);
+  EXPECT_GE(t.samples, 180u);  // the last 60 % of the travel
+  EXPECT_LE(t.samples, 186u);
+  // a tip that lags: the tool's flank cuts (lead -4 h)
+  for (auto& p : pts) p.x -= 7.0;
+  EXPECT_NEAR(tip_lead(pts, frame, D).median, -4.0, 1e-12);
+  EXPECT_FALSE(tip_lead(pts, frame, 0.0).valid);
+  EXPECT_FALSE(tip_lead({}, frame, D).valid);
+}
+
 TEST(Period, SawtoothForceGivesItsPeriod) {
   const double P = 12.8;
   std::vector<double> u, f;
