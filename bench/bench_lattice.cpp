@@ -128,8 +128,8 @@ void BM_Step(benchmark::State& st) {
   st.counters["bond_updates_per_second"] = benchmark::Counter(steps * static_cast<double>(m.bonds.size()),
                                                               benchmark::Counter::kIsIterationInvariantRate);
   st.counters["steps_per_second"] = benchmark::Counter(steps, benchmark::Counter::kIsIterationInvariantRate);
-  st.counters["ms_per_step"] = benchmark::Counter(
-      1e3 / steps, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  st.counters["seconds_per_step"] =
+      benchmark::Counter(steps, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   // one h of tool travel at 0.01 c takes 1 / (0.01 dt) steps
   st.counters["seconds_per_h_of_tool_travel"] = benchmark::Counter(
       0.01 * p.dt * steps, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
