@@ -134,6 +134,18 @@ void site_chunk(int n, int t, int team, int& k0, int& k1) {
   k1 = static_cast<int>(static_cast<std::int64_t>(n) * (t + 1) / team);
 }
 
+/// The closing half-kick of free site k and its damping; returns the kinetic energy the damping
+/// removed. One formula for the fused pass and the last step's own closing pass.
+inline double close_site(Model& m, const Eigen::Matrix3Xd& F, const Eigen::Matrix3Xd& T, int k, double dt,
+                         double decay) {
+  m.V.col(k) += (0.5 * dt / m.mass[k]) * F.col(k);
+  m.W.col(k) += (0.5 * dt / m.inertia[k]) * T.col(k);
+  const double ke = 0.5 * (m.mass[k] * m.V.col(k).squaredNorm() + m.inertia[k] * m.W.col(k).squaredNorm());
+  m.V.col(k) *= decay;
+  m.W.col(k) *= decay;
+  return ke * (1 - decay * decay);
+}
+
 }  // namespace
 
 double Dynamics::drift_pass(bool close_previous) {
@@ -164,18 +176,9 @@ double Dynamics::drift_pass(bool close_previous) {
         T_.col(k).setZero();
         continue;
       }
-      const double hm = 0.5 * dt / m_.mass[k], hi = 0.5 * dt / m_.inertia[k];
-      if (close_previous) {  // the closing half-kick and damping of the step before (closing_kick())
-        m_.V.col(k) += hm * F_.col(k);
-        m_.W.col(k) += hi * T_.col(k);
-        const double ke =
-            0.5 * (m_.mass[k] * m_.V.col(k).squaredNorm() + m_.inertia[k] * m_.W.col(k).squaredNorm());
-        m_.V.col(k) *= decay;
-        m_.W.col(k) *= decay;
-        part += ke * (1 - decay * decay);
-      }
-      m_.V.col(k) += hm * F_.col(k);
-      m_.W.col(k) += hi * T_.col(k);
+      if (close_previous) part += close_site(m_, F_, T_, k, dt, decay);  // the step before's closing kick
+      m_.V.col(k) += (0.5 * dt / m_.mass[k]) * F_.col(k);
+      m_.W.col(k) += (0.5 * dt / m_.inertia[k]) * T_.col(k);
       // the loads have been used: zeroed here, in lines this pass holds, for the force evaluation
       // that follows (compute_forces(..., zeroed)) instead of in a pass of its own
       F_.col(k).setZero();
@@ -221,16 +224,8 @@ void Dynamics::closing_kick() {
     int k0, k1;
     site_chunk(n, t, team, k0, k1);
     double part = 0;
-    for (int k = k0; k < k1; ++k) {
-      if (m_.fixed[static_cast<std::size_t>(k)]) continue;
-      m_.V.col(k) += (0.5 * dt / m_.mass[k]) * F_.col(k);
-      m_.W.col(k) += (0.5 * dt / m_.inertia[k]) * T_.col(k);
-      const double ke =
-          0.5 * (m_.mass[k] * m_.V.col(k).squaredNorm() + m_.inertia[k] * m_.W.col(k).squaredNorm());
-      m_.V.col(k) *= decay;
-      m_.W.col(k) *= decay;
-      part += ke * (1 - decay * decay);
-    }
+    for (int k = k0; k < k1; ++k)
+      if (!m_.fixed[static_cast<std::size_t>(k)]) part += close_site(m_, F_, T_, k, dt, decay);
     partial[static_cast<std::size_t>(t)] = part;
   }
   double lost = 0;

@@ -278,7 +278,10 @@ TEST(Dynamics, SameInputSameTrajectory) {
 // closing half-kick). Measured at the run default dt = 0.5 x the Gershgorin bound: relative
 // balance error 1.4e-3 with it, 6.5e-2 without (the closing kick of the broken or returned
 // load left out).
-TEST(Dynamics, EnergyBookClosesThroughPlasticFlowAndFracture) {
+namespace {
+// A 30 h x 8 h strip (seed 5) that yields at 0.01 and breaks at 0.4, its halves flying apart at
+// -+0.1 c along x.
+Model flying_apart_strip() {
   meshing::SheetGeometry g;
   g.length = 30;
   g.width = 8;
@@ -288,6 +291,12 @@ TEST(Dynamics, EnergyBookClosesThroughPlasticFlowAndFracture) {
   mat.fracture_strain = 0.4;
   Model m = build_model(lat, mat, 0);
   for (int k = 0; k < m.n; ++k) m.V(0, k) = m.X(0, k) < 15 ? -0.1 : 0.1;
+  return m;
+}
+}  // namespace
+
+TEST(Dynamics, EnergyBookClosesThroughPlasticFlowAndFracture) {
+  Model m = flying_apart_strip();
   DynamicsParams p;
   p.damping = 0;
   p.k_rep = 1;
@@ -319,18 +328,8 @@ TEST(Dynamics, AdvanceEqualsStepByStepBitForBit) {
     std::vector<double> break_times;
   };
   auto run = [](int per_call) {
-    meshing::SheetGeometry g;
-    g.length = 30;
-    g.width = 8;
-    const meshing::Lattice lat = meshing::make_random_lattice(g, 1.0, 5);
-    SheetMaterial mat;
-    mat.yield_strain = 0.01;
-    mat.fracture_strain = 0.4;
-    Model m = build_model(lat, mat, 0);
-    for (int k = 0; k < m.n; ++k) {
-      m.V(0, k) = m.X(0, k) < 15 ? -0.1 : 0.1;
-      m.V(2, k) = 0.02 * std::sin(m.X(0, k));
-    }
+    Model m = flying_apart_strip();
+    for (int k = 0; k < m.n; ++k) m.V(2, k) = 0.02 * std::sin(m.X(0, k));
     DynamicsParams p;
     p.damping = 0.01;
     p.k_rep = 1;
