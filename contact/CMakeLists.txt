@@ -11,6 +11,7 @@ add_library(tearlab_contact
   penalty_potential.cpp
   friction_potential.cpp
   pair_repulsion.cpp
+  point_edge_repulsion.cpp
   # self-contact broad phase
   broad_phase.cpp
   # the tool of a scenario file (io::ToolParams -> ToolSpec)

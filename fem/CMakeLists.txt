@@ -9,6 +9,7 @@ add_library(tearlab_fem
   shell_model.cpp
   forms.cpp
   petsc_newton.cpp
+  self_contact.cpp
   shell_solver.cpp
   failure.cpp
   guards.cpp

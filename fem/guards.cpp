@@ -79,16 +79,19 @@ std::optional<FemBlowUp> FemGuard::check(const ShellModel& m, const ShellSolver&
       e.message = "non-finite entry in the energy book";
       return e;
     }
-  // 2. energy jump, with the elastic energy recomputed from the state
-  // psi(eps - eps_p) with the committed plastic strains: the return map is not applied (an elastic
-  // copy of the material), so energy that a corrupted state carries cannot flow away plastically
-  J2Material elastic = m.params().material;
-  elastic.sigma_y = std::numeric_limits<double>::infinity();
+  // 2. energy jump, with the shell's energy recomputed from the state: the incremental potential
+  // from the committed states, psi(eps - eps_p) + D of the return map (at a committed state the
+  // elastic energy; after a deletion it includes the flow that the next step books, as the book
+  // does, ShellSolver::shell_elastic). A corrupted state cannot hide energy in plastic flow: the
+  // flow's dissipation is in the sum. (The elastic copy psi(eps - eps_p) without the return map,
+  // used before, exceeds the book by the flow's excess after every deletion next to a plastic face
+  // and stopped the plastic D = 12 h cylinder at its first deletion, 3 h, with the book closed to
+  // 4e-10.)
   double U = b.contact + b.kinetic, e_max = -1;
   int f_max = -1;
   for (int f = 0; f < m.faces(); ++f) {
     if (!m.alive(f)) continue;
-    const double ef = m.face_value(f, x, solver.lambda(), elastic).elastic;
+    const double ef = m.face_value(f, x, solver.lambda(), m.params().material).U;
     U += ef;
     if (!(ef <= e_max)) {  // NaN-safe: a NaN face is the location
       e_max = ef;

@@ -10,10 +10,12 @@
 //   3. runaway displacement: a node farther than `displacement_bound` from its reference position
 //      (the driver uses 10 (length + width) of the sheet, as the lattice).
 //
-// Energy jump. With U the elastic energy of the shell recomputed from the state (the sum over the
-// alive faces of psi(eps - eps_p) at the committed positions with the committed plastic strains,
-// without a return map, so that energy in a corrupted state cannot flow away as plastic work; not
-// the book's copy) plus
+// Energy jump. With U the energy of the shell recomputed from the state (the sum over the alive
+// faces of the incremental potential at the committed positions from the committed states,
+// psi(eps - eps_p) + D of the return map: at a committed state the elastic energy, after a
+// deletion the energy of the faces around the hole with the dissipation of their pending flow,
+// as the book holds it; energy in a corrupted state cannot hide in plastic flow, whose dissipation
+// is in the sum; not the book's copy) plus
 // the book's contact and kinetic energies, D the booked dissipation (plastic + deleted/fracture +
 // friction + regularisation) and W the booked work (tool + supports and loads), the check at b
 // after the last check a that passed requires

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -15,6 +16,12 @@ namespace {
 
 void check(PetscErrorCode ierr, const char* what) {
   if (ierr != 0) throw std::runtime_error(std::string("PETSc error in ") + what + " (code " + std::to_string(ierr) + ")");
+}
+
+std::string fmt_residual(double f, double f0, double step) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, " at |F| = %.3g of %.3g after a step of %.3g (a stalled line search)", f, f0, step);
+  return buf;
 }
 
 double now_s() {
@@ -63,6 +70,55 @@ struct PetscNewton::Impl {
     }
     check(MatSeqAIJSetPreallocationCSR(J, row_ptr.data(), cols.data(), nullptr), "MatSeqAIJSetPreallocationCSR");
     check(MatSetOption(J, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE), "MatSetOption");
+  }
+
+  // The matrix for the node adjacency `adj` (sorted rows holding the node itself): serial, an
+  // empty SEQAIJ whose CSR pattern build_pattern() sets at the next solve; on several ranks, AIJ
+  // preallocated from adj. Replaces an earlier matrix (and hands the new one to SNES).
+  int nodes = 0;
+  std::vector<std::vector<int>> base_adj, adj;
+  std::vector<std::pair<int, int>> extra;  // couplings beyond base_adj (set_extra_couplings)
+  void create_matrix() {
+    if (J != nullptr) MatDestroy(&J);
+    row_ptr.clear();
+    node_ptr.clear();
+    node_nbr.clear();
+    const Partition part{rank, size};
+    const auto [vlo, vhi] = part.range(nodes);
+    const int nloc = 3 * (vhi - vlo);
+    const int rlo = 3 * vlo, rhi = 3 * vhi;
+    if (size == 1) {
+      node_ptr.assign(static_cast<std::size_t>(nodes) + 1, 0);
+      for (int v = 0; v < nodes; ++v) {
+        if (!std::is_sorted(adj[v].begin(), adj[v].end()) ||
+            std::adjacent_find(adj[v].begin(), adj[v].end()) != adj[v].end() ||
+            !std::binary_search(adj[v].begin(), adj[v].end(), v))
+          throw std::invalid_argument("PetscNewton: node adjacency must be sorted, unique and hold the node itself");
+        node_ptr[v + 1] = node_ptr[v] + static_cast<int>(adj[v].size());
+        node_nbr.insert(node_nbr.end(), adj[v].begin(), adj[v].end());
+      }
+      check(MatCreate(comm, &J), "MatCreate");
+      check(MatSetSizes(J, n, n, n, n), "MatSetSizes");
+      check(MatSetType(J, MATSEQAIJ), "MatSetType");  // pattern at the next solve (build_pattern)
+    } else {
+      std::vector<PetscInt> d_nnz(static_cast<std::size_t>(nloc)), o_nnz(static_cast<std::size_t>(nloc));
+      for (int v = vlo; v < vhi; ++v) {
+        int d = 0, o = 0;
+        for (int w : adj[v]) {
+          if (3 * w >= rlo && 3 * w < rhi)
+            d += 3;
+          else
+            o += 3;
+        }
+        for (int c = 0; c < 3; ++c) {
+          d_nnz[3 * (v - vlo) + c] = d;
+          o_nnz[3 * (v - vlo) + c] = o;
+        }
+      }
+      check(MatCreateAIJ(comm, nloc, nloc, n, n, 0, d_nnz.data(), 0, o_nnz.data(), &J), "MatCreateAIJ");
+      check(MatSetOption(J, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE), "MatSetOption");
+    }
+    if (snes != nullptr) check(SNESSetJacobian(snes, J, J, Impl::jacobian, this), "SNESSetJacobian");
   }
 
   // x (PETSc) -> xe (full, every rank)
@@ -283,43 +339,15 @@ PetscNewton::PetscNewton(bool distributed, int nodes, const std::vector<std::vec
   MPI_Comm_rank(m.comm, &m.rank);
   MPI_Comm_size(m.comm, &m.size);
   m.n = 3 * nodes;
+  m.nodes = nodes;
+  m.base_adj = adj;
+  m.adj = adj;
   const Partition part{m.rank, m.size};
   const auto [vlo, vhi] = part.range(nodes);
-  const int nloc = 3 * (vhi - vlo);
-  const int rlo = 3 * vlo, rhi = 3 * vhi;
-  std::vector<PetscInt> d_nnz(static_cast<std::size_t>(nloc)), o_nnz(static_cast<std::size_t>(nloc));
-  for (int v = vlo; v < vhi; ++v) {
-    int d = 0, o = 0;
-    for (int w : adj[v]) {
-      if (3 * w >= rlo && 3 * w < rhi)
-        d += 3;
-      else
-        o += 3;
-    }
-    for (int c = 0; c < 3; ++c) {
-      d_nnz[3 * (v - vlo) + c] = d;
-      o_nnz[3 * (v - vlo) + c] = o;
-    }
-  }
-  check(VecCreateMPI(m.comm, nloc, m.n, &m.x), "VecCreateMPI");
+  check(VecCreateMPI(m.comm, 3 * (vhi - vlo), m.n, &m.x), "VecCreateMPI");
   check(VecDuplicate(m.x, &m.r), "VecDuplicate");
   check(VecScatterCreateToAll(m.x, &m.scatter, &m.xall), "VecScatterCreateToAll");
-  if (m.size == 1) {
-    m.node_ptr.assign(static_cast<std::size_t>(nodes) + 1, 0);
-    for (int v = 0; v < nodes; ++v) {
-      if (!std::is_sorted(adj[v].begin(), adj[v].end()) ||
-          std::adjacent_find(adj[v].begin(), adj[v].end()) != adj[v].end() ||
-          !std::binary_search(adj[v].begin(), adj[v].end(), v))
-        throw std::invalid_argument("PetscNewton: node adjacency must be sorted, unique and hold the node itself");
-      m.node_ptr[v + 1] = m.node_ptr[v] + static_cast<int>(adj[v].size());
-      m.node_nbr.insert(m.node_nbr.end(), adj[v].begin(), adj[v].end());
-    }
-    check(MatCreate(m.comm, &m.J), "MatCreate");
-    check(MatSetSizes(m.J, m.n, m.n, m.n, m.n), "MatSetSizes");
-    check(MatSetType(m.J, MATSEQAIJ), "MatSetType");  // pattern at the first solve (build_pattern)
-  } else
-    check(MatCreateAIJ(m.comm, nloc, nloc, m.n, m.n, 0, d_nnz.data(), 0, o_nnz.data(), &m.J), "MatCreateAIJ");
-  if (m.size > 1) check(MatSetOption(m.J, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE), "MatSetOption");
+  m.create_matrix();
   m.xe = Eigen::VectorXd::Zero(m.n);
   m.ge = Eigen::VectorXd::Zero(m.n);
   m.all_idx.resize(static_cast<std::size_t>(m.n));
@@ -355,6 +383,32 @@ PetscNewton::~PetscNewton() {
   VecDestroy(&m.x);
 }
 
+bool PetscNewton::set_extra_couplings(std::vector<std::pair<int, int>> pairs) {
+  Impl& m = *impl_;
+  std::vector<std::pair<int, int>> extra;
+  extra.reserve(pairs.size());
+  for (auto [a, b] : pairs) {
+    if (a < 0 || b < 0 || a >= m.nodes || b >= m.nodes)
+      throw std::invalid_argument("PetscNewton::set_extra_couplings: node index out of range");
+    if (a == b) continue;
+    if (a > b) std::swap(a, b);
+    const auto& row = m.base_adj[static_cast<std::size_t>(a)];
+    if (!std::binary_search(row.begin(), row.end(), b)) extra.emplace_back(a, b);
+  }
+  std::sort(extra.begin(), extra.end());
+  extra.erase(std::unique(extra.begin(), extra.end()), extra.end());
+  if (extra == m.extra) return false;
+  m.extra = std::move(extra);
+  m.adj = m.base_adj;
+  for (const auto& [a, b] : m.extra) {
+    m.adj[static_cast<std::size_t>(a)].push_back(b);
+    m.adj[static_cast<std::size_t>(b)].push_back(a);
+  }
+  for (auto& row : m.adj) std::sort(row.begin(), row.end());
+  m.create_matrix();
+  return true;
+}
+
 int PetscNewton::rank() const { return impl_->rank; }
 int PetscNewton::size() const { return impl_->size; }
 
@@ -388,6 +442,25 @@ NewtonReport PetscNewton::solve(NonlinearProblem& p, Eigen::VectorXd& x) {
   rep.reason = static_cast<int>(reason);
   rep.reason_text = SNESConvergedReasons[reason];
   rep.converged = reason > 0;
+  // A step too short to change x (stol) ends SNES "converged" wherever the line search stalled.
+  // Taken as converged when the last step was a full Newton step (x at the round-off of the
+  // solve: stiff shells stop there at |F| ~ 1e-5 |F_0|) or |F| is at the noise floor,
+  // max(1e3 atol, 1e-6 |F_0|); not after a shortened step with |F| above it. (Measured on the
+  // plastic D = 12 h cylinder: a step accepted at |F| = 4.96 from 6.21 put 0.13 E h^3 into
+  // self-contact and opened the book by 0.30 E h^3.)
+  if (reason == SNES_CONVERGED_SNORM_RELATIVE && !rep.residuals.empty()) {
+    PetscReal atol = 0, rtol = 0, stol = 0, lambda = 1;
+    PetscInt maxit = 0, maxf = 0;
+    SNESGetTolerances(m.snes, &atol, &rtol, &stol, &maxit, &maxf);
+    SNESLineSearch ls = nullptr;
+    SNESGetLineSearch(m.snes, &ls);
+    SNESLineSearchGetLambda(ls, &lambda);
+    const double f = rep.residuals.back(), f0 = rep.residuals.front();
+    if (lambda < 1 && !(f <= std::max(1e3 * static_cast<double>(atol), 1e-6 * f0))) {
+      rep.converged = false;
+      rep.reason_text += fmt_residual(f, f0, lambda);
+    }
+  }
   rep.iterations = static_cast<int>(its);
   rep.linear_iterations = static_cast<int>(lits);
   m.gather(m.x);

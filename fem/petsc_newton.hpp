@@ -18,6 +18,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -85,6 +86,13 @@ class PetscNewton {
   /// Solves dPi/dx = 0 from x (identical on all ranks; constrained entries already at their
   /// values). On return x holds the last iterate on every rank.
   NewtonReport solve(NonlinearProblem& p, Eigen::VectorXd& x);
+
+  /// Node pairs coupled beyond the constructor's node adjacency (self-contact pairs, which change
+  /// from step to step; every rank with the same list, before solve()). The matrix is rebuilt
+  /// (and factorised afresh) only when the set of pairs outside the adjacency changes, so the
+  /// pattern is a function of the current list alone (a resumed run rebuilds the same one).
+  /// Returns true when it rebuilt. Throws std::invalid_argument for an index out of range.
+  bool set_extra_couplings(std::vector<std::pair<int, int>> pairs);
 
   int rank() const;
   int size() const;

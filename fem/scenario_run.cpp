@@ -126,12 +126,14 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
   so.integrator = s.fem.integrator == "backward_euler" ? ShellSolverOptions::Integrator::BackwardEuler
                                                        : ShellSolverOptions::Integrator::Newmark;
   so.on_cutback = [&log](const std::string& why) { log.info("cut-back: " + why); };
-  ShellSolver solver(model, so);
-
   // penalty per node: scaled by the mean nodal area (a lattice site stands for h^2)
   double area = 0;
   for (int f = 0; f < model.faces(); ++f) area += model.reference(f).area;
   const double k_scale = s.fem.contact_scale * area / model.nodes() / (h * h);
+  // self-contact: the lattice's repulsion (range h, stiffness per pair of sites) scaled alike; the
+  // Newton list holds the pairs within 1.5 h (a load step moves the tool at most solver.fem.step)
+  if (s.fem.self_contact) so.self_contact = SelfContactParams{h, k_scale * s.lattice.repulsion_stiffness * Eh, 0.5 * h};
+  ShellSolver solver(model, so);
   const contact::Tool tool = contact::scenario_tool(s);
   Obstacle tob{"tool", tool, tool.start(), k_scale * s.tool.stiffness * Eh, 0.5 * h, s.tool.friction, 1e-3 * h, {}};
   solver.add_obstacle(tob, [tool](double sv) { return Eigen::Vector3d(tool.start() + tool.direction() * sv); });

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <stdexcept>
 
 #include "contact/penalty_potential.hpp"
@@ -38,10 +39,12 @@ class ShellSolver::Problem : public NonlinearProblem {
     const bool psd = !hybrid_wants_exact(p);
     if (shell != nullptr) shell->set_psd(psd);
     for (ContactForm* c : contacts) c->set_psd(psd);
+    if (self != nullptr) self->set_psd(psd);
   }
   std::vector<std::unique_ptr<Form>> forms;
   ShellForm* shell = nullptr;
   std::vector<ContactForm*> contacts;
+  SelfContactForm* self = nullptr;
 
  private:
   int n_;
@@ -57,6 +60,14 @@ ShellSolver::ShellSolver(ShellModel& model, ShellSolverOptions opt) : model_(mod
   a_ = Eigen::VectorXd::Zero(model_.dofs());
   xhat_ = x_;
   k_nodal_ = Eigen::VectorXd::Zero(model_.nodes());
+  if (opt_.self_contact.enabled()) self_contact_ = std::make_unique<SelfContact>(model_, opt_.self_contact);
+}
+
+void ShellSolver::list_self_contact_pairs() {
+  self_list_ = SelfContactList{};
+  if (!self_contact_) return;
+  self_list_ = self_contact_->list(x_, opt_.self_contact.range + opt_.self_contact.skin);
+  newton_->set_extra_couplings(self_list_.couplings());
 }
 
 ShellSolver::~ShellSolver() = default;
@@ -72,13 +83,14 @@ double ShellSolver::shell_elastic(const Eigen::VectorXd& x) const {
   double s = 0;
   for (int f = 0; f < model_.faces(); ++f)
     if (model_.alive(f))
-      s += model_.face_value(f, x, lambda_, model_.params().material).elastic;
+      s += model_.face_value(f, x, lambda_, model_.params().material).U;
   return s;
 }
 
 double ShellSolver::contact_energy(const Eigen::VectorXd& x) const {
   double e = 0;
   for (const auto& ob : obstacles_) e += ContactForm(model_, ob, Partition{}).penalty_energy(x);
+  if (self_contact_) e += self_contact_->energy(x);
   return e;
 }
 
@@ -98,6 +110,7 @@ Eigen::VectorXd ShellSolver::reactions() const {
   ShellForm(model_, c, Partition{}).add_gradient(x_, g);
   LoadForm(model_, c, Partition{}).add_gradient(x_, g);
   for (const auto& ob : obstacles_) ContactForm(model_, ob, Partition{}).add_gradient(x_, g);
+  if (self_contact_) self_contact_->add_gradient(x_, g);
   return g;  // force the supports exert on the sheet (it balances the internal forces there)
 }
 
@@ -172,15 +185,45 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
     p->forms.push_back(std::move(c));
   }
   if (k_nodal_.maxCoeff() > 0) p->forms.push_back(std::make_unique<NodalSpringForm>("springs", k_nodal_, xhat_, part));
-  const NewtonReport nr = newton_->solve(*p, x);
+  if (self_contact_) {
+    list_self_contact_pairs();
+    auto sc = std::make_unique<SelfContactForm>(self_list_, opt_.self_contact, part, mode_ != HessianMode::Exact);
+    p->self = sc.get();
+    p->forms.push_back(std::move(sc));
+  }
+  NewtonReport nr = newton_->solve(*p, x);
   rep.newton_iterations += nr.iterations;
   rep.residuals = nr.residuals;
   rep.assembly_s += nr.assembly_s;
   rep.solve_s += nr.solve_s;
   newton_total_ += nr.iterations;
-  if (!nr.converged || !x.allFinite()) {
-    rep.message = fmt::format("Newton did not converge at load factor {:.6g} (increment {:.3g}): {} after {} iterations",
-                              lambda, dl, nr.reason_text, nr.iterations);
+  // self-contact: a term within range at the solution that the list (from x_n) missed is added
+  // and the step re-solved from there
+  bool self_missed = false;
+  for (int pass = 0; self_contact_ && nr.converged && x.allFinite(); ++pass) {
+    const SelfContactList now = self_contact_->list(x, opt_.self_contact.range);
+    if (self_list_.includes(now)) break;
+    if (pass == 4) {
+      self_missed = true;
+      break;
+    }
+    self_list_.merge(now);
+    newton_->set_extra_couplings(self_list_.couplings());
+    nr = newton_->solve(*p, x);
+    rep.newton_iterations += nr.iterations;
+    rep.residuals = nr.residuals;
+    rep.assembly_s += nr.assembly_s;
+    rep.solve_s += nr.solve_s;
+    newton_total_ += nr.iterations;
+  }
+  if (!nr.converged || !x.allFinite() || self_missed) {
+    rep.message = self_missed
+                      ? fmt::format("self-contact at load factor {:.6g} (increment {:.3g}): terms still came within "
+                                    "range unseen after 4 re-solves",
+                                    lambda, dl)
+                      : fmt::format("Newton did not converge at load factor {:.6g} (increment {:.3g}): {} after {} "
+                                    "iterations",
+                                    lambda, dl, nr.reason_text, nr.iterations);
     // restore the obstacle positions
     for (std::size_t k = 0; k < obstacles_.size(); ++k) obstacles_[k].position = positions_[k](lambda_);
     ctx_.lambda = lambda_;
@@ -241,6 +284,11 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
         if (e.phi < ob.delta)
           gap += contact::penalty_energy(e, ob.kappa, ob.delta).gradient.dot(dx.segment<3>(3 * v) - dp);
       }
+    }
+    if (self_contact_) {
+      Eigen::VectorXd gc = Eigen::VectorXd::Zero(model_.dofs());
+      self_contact_->add_gradient(x, gc);
+      gap += self_contact_->energy(x_) - self_contact_->energy(x) + gc.dot(dx);
     }
     book_.numerical += dkin + gap;
     book_.damping += damp;
@@ -443,6 +491,7 @@ void ShellSolver::delete_faces(const std::vector<int>& faces) {
     c.lambda = lambda_;
     g0 = Eigen::VectorXd::Zero(model_.dofs());
     ShellForm(model_, c, Partition{}).add_gradient(x_, g0);
+    if (self_contact_) self_contact_->add_gradient(x_, g0);  // its edge terms go with the faces
     m0 = model_.lumped_mass(opt_.density);
   }
   const double contact0 = contact_energy(x_);
@@ -461,6 +510,7 @@ void ShellSolver::delete_faces(const std::vector<int>& faces) {
   c.lambda = lambda_;
   Eigen::VectorXd g1 = Eigen::VectorXd::Zero(model_.dofs());
   ShellForm(model_, c, Partition{}).add_gradient(x_, g1);
+  if (self_contact_) self_contact_->add_gradient(x_, g1);
   const Eigen::VectorXd m1 = model_.lumped_mass(opt_.density);
   const std::vector<char> mask = model_.constrained_mask();
   double k0 = 0, k1 = 0;

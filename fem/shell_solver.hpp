@@ -8,7 +8,10 @@
 //      their values at lambda; obstacles at their end-of-step
 //      positions; friction lagged from x_n (normal force, tangent basis, reference point moved
 //      with the obstacle);
-//   2. Newton (fem/petsc_newton.hpp) on Pi = shell + load + contact + friction + springs;
+//   2. Newton (fem/petsc_newton.hpp) on Pi = shell + load + contact + friction + springs
+//      (+ self-contact, fem/self_contact.hpp: the pairs within range + skin at x_n; a pair found
+//      within range at the solution but missing from that list is added and the step re-solved,
+//      up to 4 times, else the step counts as failed and is cut back);
 //   3. not converged: retry once in the hybrid mode — PSD-projected element Hessians (forms.hpp
 //      ShellForm, a descent direction where buckling makes the exact Hessian indefinite) until
 //      |F| < 1e-3 |F_0| after a full step, exact ones from there (quadratic convergence at the
@@ -60,6 +63,7 @@
 
 #include "fem/forms.hpp"
 #include "fem/petsc_newton.hpp"
+#include "fem/self_contact.hpp"
 #include "fem/shell_model.hpp"
 
 namespace tearlab::fem {
@@ -79,6 +83,9 @@ struct ShellSolverOptions {
   /// Called with the reason of every cut-back (the log's line), when set.
   std::function<void(const std::string&)> on_cutback;
   Integrator integrator = Integrator::Newmark;  ///< dynamic: the time integrator (see the file comment)
+  /// Repulsion between the shell's nodes (fem/self_contact.hpp); range 0: none. Its energy is
+  /// booked with the obstacles' penalty as "contact".
+  SelfContactParams self_contact;
 };
 
 struct EnergyBook {
@@ -163,6 +170,16 @@ class ShellSolver {
   class Problem;
   bool try_step(double lambda, StepReport& rep);
   void commit(double lambda);
+  /// The shell's incremental potential at x from the committed states, summed over the alive
+  /// faces: psi(eps - eps_p) + D after the return map from the committed plastic strains (the
+  /// energy Newton minimises). At a committed state it is the elastic energy (the return map is
+  /// idempotent: D = 0). After a deletion, a face next to the new free edge sees another curvature
+  /// at the same x, and its return from the committed state flows; its potential holds that
+  /// flow's dissipation, which the next step's commit books as plastic work. The deletion's
+  /// fracture account is the drop of this potential. (Booking the returned elastic energy alone,
+  /// without D, booked the flow twice, once as fracture and once as plastic work, and the balance
+  /// lost it: measured on the plastic blade, -0.008 and -0.010 E h^3 in the steps after two
+  /// deletions.)
   double shell_elastic(const Eigen::VectorXd& x) const;
   /// Penalty energy of all obstacles at their current positions (friction excluded).
   double contact_energy(const Eigen::VectorXd& x) const;
@@ -177,6 +194,10 @@ class ShellSolver {
   std::vector<std::function<Eigen::Vector3d(double)>> positions_;
   std::vector<Eigen::Vector3d> force_prev_;  // force on each obstacle at the last committed state
   std::unique_ptr<PetscNewton> newton_;
+  std::unique_ptr<SelfContact> self_contact_;       // null: no self-contact
+  SelfContactList self_list_;                       // the terms of the solve in progress
+  /// The self-contact list of a step from the committed state, handed to Newton's pattern.
+  void list_self_contact_pairs();
   Eigen::VectorXd x_, v_, a_, xhat_, k_nodal_;
   Eigen::VectorXd xpred_;  // dynamic: the Newmark predictor of the step (xhat_ is the springs' centre)
   double lambda_ = 0.0, last_inc_ = -1.0;

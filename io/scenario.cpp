@@ -190,6 +190,7 @@ std::vector<KeyDef> make_keys() {
       I("solver.fem.max_deletion_passes", 30, 1, 100000, "deletion and re-solve passes per load step at most"),
       I("solver.fem.deletions_per_pass", 8, 1, 100000, "most-strained failing elements deleted per pass"),
       Pos("solver.fem.contact_scale", 10, Dim::Ratio, "FEM penalty stiffness per node = contact_scale x tool.stiffness (or substrate.stiffness) x E h x (mean nodal area / h^2): nodes stand for larger areas than lattice sites and the implicit solve takes stiffer contact"),
+      B("solver.fem.self_contact", true, "repulsion of range h between the shell's nodes (not those of one face, nor those closer than h at rest), the lattice's self-avoidance: stiffness solver.lattice.repulsion_stiffness x E h x solver.fem.contact_scale x (mean nodal area / h^2). Keeps folds open, where two faces folded flat make the bending energy singular (fem/self_contact.hpp); tearing runs only"),
       B("solver.fem.dynamic", true, "inertia (solver.fem.integrator, with solver.fem.damping) instead of quasi-static steps, for the bursts of tearing; tearing runs only (shell problems are quasi-static)"),
       E("solver.fem.integrator", "backward_euler", {"newmark", "backward_euler"}, "dynamic: backward_euler: L-stable, its numerical dissipation booked from its exact energy identity (W_numerical); newmark: trapezoidal rule, no numerical dissipation, its book open by the rule's quadrature error (energy is gained in the bursts of tearing)"),
       NonNeg("solver.fem.damping", 0.01, Dim::Ratio, "dynamic: mass-proportional damping rate c, in units of c/h (force -c m v on every node; its work is booked as damping); the lattice's default"),
@@ -610,6 +611,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.fem.max_deletion_passes = r.get_int("solver.fem.max_deletion_passes");
   s.fem.deletions_per_pass = r.get_int("solver.fem.deletions_per_pass");
   s.fem.dynamic = r.get_bool("solver.fem.dynamic");
+  s.fem.self_contact = r.get_bool("solver.fem.self_contact");
   s.fem.damping = r.get_double("solver.fem.damping");
   s.fem.integrator = r.get_string("solver.fem.integrator");
   s.fem.after_deletion = r.get_string("solver.fem.after_deletion");

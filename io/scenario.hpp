@@ -101,6 +101,7 @@ struct FemSolverParams {
   double failure_strain_scale = 1;  ///< factor on the failure strain after the crack band rule
   std::int64_t max_deletion_passes = 30, deletions_per_pass = 8;
   bool dynamic = true;
+  bool self_contact = true;                    // repulsion of range h between nodes (fem/self_contact.hpp)
   double damping = 0.01;                       // [c/h], dynamic only
   std::string integrator = "backward_euler";   // newmark | backward_euler
   std::string after_deletion = "continue";     // resolve | continue

@@ -7,10 +7,12 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "contact/friction_potential.hpp"
 #include "contact/pair_repulsion.hpp"
+#include "contact/point_edge_repulsion.hpp"
 #include "contact/penalty_potential.hpp"
 #include "contact/sdf.hpp"
 #include "finite_difference.hpp"
@@ -230,6 +232,70 @@ TEST(PairRepulsion, FiniteDifferencesAndForce) {
   EXPECT_EQ(out.gradient, (Eigen::Matrix<double, 6, 1>::Zero()));
   EXPECT_EQ(pair_repulsion_force(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), k, range),
             Eigen::Vector3d::Zero());
+}
+
+// The point-edge repulsion E = w(s) k/2 (rc - d)^2 (contact/point_edge_repulsion.hpp): its value
+// against the formula, its gradient and Hessian against central differences, rigid translation
+// and rotation invariance (gradient blocks sum to zero; no torque), the PSD mode, the fade to
+// zero at the edge's ends (C^1: value and gradient vanish there) and zero outside the range.
+TEST(PointEdgeRepulsion, FiniteDifferencesInvarianceAndEnds) {
+  std::mt19937 rng(43);
+  std::normal_distribution<double> g;
+  std::uniform_real_distribution<double> uni(0.05, 0.95);
+  const double k = 7.0, range = 1.1, h = 1e-6;
+  int indefinite = 0;
+  for (int t = 0; t < 100; ++t) {
+    const Eigen::Vector3d a(g(rng), g(rng), g(rng));
+    const Eigen::Vector3d e = (1.0 + 2.0 * uni(rng)) * Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    const Eigen::Vector3d b = a + e;
+    Eigen::Vector3d n = e.unitOrthogonal();
+    n = Eigen::AngleAxisd(6.28 * uni(rng), e.normalized()) * n;
+    const double s = uni(rng), d = range * uni(rng);
+    const Eigen::Vector3d p = a + s * e + d * n;
+    Eigen::Matrix<double, 9, 1> x9;
+    x9 << p, a, b;
+    const auto value = [&](const Eigen::VectorXd& z) {
+      return point_edge_repulsion(z.segment<3>(0), z.segment<3>(3), z.segment<3>(6), k, range).value;
+    };
+    const auto grad = [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
+      return point_edge_repulsion(z.segment<3>(0), z.segment<3>(3), z.segment<3>(6), k, range).gradient;
+    };
+    const PointEdgePotential pe = point_edge_repulsion(p, a, b, k, range);
+    const double w = 16 * s * s * (1 - s) * (1 - s);
+    EXPECT_NEAR(pe.value, w * 0.5 * k * (range - d) * (range - d), 1e-12);
+    EXPECT_NEAR(point_edge_repulsion_energy(p, a, b, k, range), pe.value, 1e-14);
+    EXPECT_TRUE(close(pe.gradient, fd_gradient(value, x9, h), 1e-7, 1e-7));
+    EXPECT_TRUE(close(pe.hessian, fd_jacobian(grad, x9, h), 1e-5, 1e-5));
+    EXPECT_TRUE(close(pe.hessian, pe.hessian.transpose().eval(), 1e-12, 1e-12));
+    const Eigen::Vector3d fsum = pe.gradient.segment<3>(0) + pe.gradient.segment<3>(3) + pe.gradient.segment<3>(6);
+    EXPECT_LT(fsum.norm(), 1e-12 * (1 + pe.gradient.norm()));
+    const Eigen::Vector3d torque = p.cross(pe.gradient.segment<3>(0)) + a.cross(pe.gradient.segment<3>(3)) +
+                                   b.cross(pe.gradient.segment<3>(6));
+    EXPECT_LT(torque.norm(), 1e-11 * (1 + pe.gradient.norm()));
+    // the force on the point pushes it away from the line
+    EXPECT_GT(-pe.gradient.segment<3>(0).dot(n), 0.0);
+    const PointEdgePotential ps = point_edge_repulsion(p, a, b, k, range, HessianMode::PSD);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> ex(pe.hessian), pp(ps.hessian);
+    EXPECT_GT(pp.eigenvalues().minCoeff(), -1e-9 * (1 + pe.hessian.norm()));
+    if (ex.eigenvalues().minCoeff() < -1e-9) ++indefinite;
+    EXPECT_TRUE(close(ps.gradient, pe.gradient, 0.0, 0.0));
+    const PointEdgePotential pg = point_edge_repulsion(p, a, b, k, range, HessianMode::EXACT, false);
+    EXPECT_EQ(pg.hessian, (Eigen::Matrix<double, 9, 9>::Zero()));
+    EXPECT_TRUE(close(pg.gradient, pe.gradient, 0.0, 0.0));
+    // ends: value and gradient fade to zero (continuous with 0 beyond the span): at a distance
+    // eps (in s) from an end, w ~ 16 eps^2 and w' ~ 32 eps, so E <= 8 eps^2 k rc^2 and
+    // |grad E| <= |w'| |grad s| k rc^2 / 2 + w k rc |grad d|, with |grad s| ~ sqrt 2 / |e| near an
+    // end (from p and from the end's node) and |e| >= 1 here: <= 23 eps k rc^2
+    for (double se : {1e-4, 1 - 1e-4}) {
+      const PointEdgePotential q = point_edge_repulsion(a + se * e + d * n, a, b, k, range);
+      EXPECT_LT(q.value, 8.1e-8 * k * range * range);
+      EXPECT_LT(q.gradient.norm(), 23e-4 * k * range * range);
+    }
+    EXPECT_EQ(point_edge_repulsion(a - 0.1 * e + d * n, a, b, k, range).value, 0.0);
+    EXPECT_EQ(point_edge_repulsion(a + 1.1 * e + d * n, a, b, k, range).value, 0.0);
+    EXPECT_EQ(point_edge_repulsion(a + s * e + 1.01 * range * n, a, b, k, range).value, 0.0);
+  }
+  EXPECT_GT(indefinite, 0);  // the exact Hessian is indefinite somewhere: the PSD mode is not a copy
 }
 
 TEST(PairRepulsion, AccumulatedForcesMatchPairFunction) {

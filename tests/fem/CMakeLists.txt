@@ -35,3 +35,5 @@ tearlab_add_fem_test(test_fem_deletion SOURCES test_deletion.cpp)
 tearlab_add_fem_test(test_fem_obstacle_course SOURCES test_obstacle_course.cpp)
 # Checkpoint/restart and blow-up guards of the FEM solver.
 tearlab_add_fem_test(test_fem_restart SOURCES test_restart.cpp)
+# Self-contact of the shell: the form's derivatives, and a cantilever pressed onto a sheet.
+tearlab_add_fem_test(test_fem_self_contact SOURCES test_self_contact.cpp)

@@ -115,3 +115,59 @@ TEST(FemDeletion, BackwardEulerTearingStripClosesItsEnergyBook) {
   EXPECT_GT(e.damping, 0.0);
   EXPECT_LT(std::abs(e.balance_error()), 1e-7 * e.external_work);
 }
+
+// A square plate (clamped edges) pushed up plastically at its centre node (backward Euler as in
+// the test above, whose book is exact) loses a face at the tip of the dome. The faces around the
+// hole see another curvature at the same positions (free-edge normals), and their return map from
+// the committed states flows: the deletion's fracture account must be the drop of the shell's
+// incremental potential, whose flow the next step's commit books as plastic work, so that the
+// book still closes. Booking the returned elastic energy without the flow's dissipation (the old
+// rule) booked the flow twice: measured, a balance error of -1.86e-6, the flow's 1.86e-6 exactly.
+// The fracture account of this deletion is negative (-1.7e-6): the free-edge curvature raises the
+// potential of the faces around the hole by more than the deleted face held.
+TEST(FemDeletion, PlasticDomeKeepsItsBookClosedAcrossADeletion) {
+  ShellParams p;
+  p.material = J2Material{1.0, 0.3, 0.0003};
+  p.thickness = h;
+  ShellMesh mesh = tearlab::fem::testing::strip_mesh(4, 4, 8, 8, -2);
+  int centre = -1;
+  for (int v = 0; v < mesh.X.cols(); ++v)
+    if ((mesh.X.col(v) - Eigen::Vector3d(2, 0, 0)).norm() < 1e-9) centre = v;
+  ASSERT_GE(centre, 0);
+  mesh.groups["centre"] = {centre};
+  std::vector<Support> sup{{"x0", SupportKind::Clamped, {}, 0.0, {true, true, true}},
+                           {"x1", SupportKind::Clamped, {}, 0.0, {true, true, true}},
+                           {"y0", SupportKind::Clamped, {}, 0.0, {true, true, true}},
+                           {"y1", SupportKind::Clamped, {}, 0.0, {true, true, true}},
+                           {"centre", SupportKind::Displacement, Eigen::Vector3d(0, 0, 1.0), 0.0, {false, false, true}}};
+  ShellModel model(std::move(mesh), p, sup, {});
+  ShellSolverOptions o;
+  o.newton.atol = 1e-13;
+  o.newton.rtol = 1e-12;
+  o.dynamic = true;
+  o.integrator = ShellSolverOptions::Integrator::BackwardEuler;
+  o.damping = 0.05;
+  o.time_scale = 200;
+  ShellSolver solver(model, o);
+  for (int k = 1; k <= 10; ++k) ASSERT_TRUE(solver.advance(0.05 * k, 0.05).converged);
+  const double plastic_before = solver.energy().plastic;
+  ASSERT_GT(plastic_before, 0.0);
+  EXPECT_LT(std::abs(solver.energy().balance_error()), 1e-9 * solver.energy().external_work);
+  // a face at the centre node
+  int f0 = -1;
+  for (int f = 0; f < model.faces() && f0 < 0; ++f)
+    for (int v : model.face(f))
+      if (v == centre) f0 = f;
+  solver.delete_faces({f0});
+  double flow = 0;
+  for (int f = 0; f < model.faces(); ++f)
+    if (model.alive(f)) flow += model.face_value(f, solver.x(), solver.lambda(), p.material).dissipation;
+  EXPECT_GT(flow, 1e-4 * plastic_before) << "the deletion should make the faces around the hole flow";
+  EXPECT_LT(std::abs(solver.energy().balance_error()), 1e-9 * solver.energy().external_work);
+  for (int k = 11; k <= 12; ++k) ASSERT_TRUE(solver.advance(0.05 * k, 0.05).converged);
+  const EnergyBook& e = solver.energy();
+  std::printf("plastic dome: flow at the deletion %.4g, work %.6g, plastic %.4g, deleted %.4g, balance error %.3g\n",
+              flow, e.external_work, e.plastic, e.deleted, e.balance_error());
+  EXPECT_LT(std::abs(e.balance_error()), 1e-9 * e.external_work);
+  EXPECT_LT(std::abs(e.balance_error()), 1e-3 * flow);
+}
