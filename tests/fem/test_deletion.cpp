@@ -28,6 +28,18 @@ namespace {
 // The strip of the tearing tests: L x b, thickness h, brittle (gamma_s), 20 x 4 cells, pinned at
 // x0, its end x1 moved along x by 0.1 L lambda (y free).
 constexpr double L = 10, b = 2, h = 0.2, gamma_s = 0.05;
+// Backward Euler with damping 0.05, dt = 200 d(lambda) (2.5 time units per step of the strip
+// below, fast against its stretch wave), Newton to atol and rtol 1e-12.
+ShellSolverOptions backward_euler_options(double atol) {
+  ShellSolverOptions o;
+  o.newton.atol = atol;
+  o.newton.rtol = 1e-12;
+  o.dynamic = true;
+  o.integrator = ShellSolverOptions::Integrator::BackwardEuler;
+  o.damping = 0.05;
+  o.time_scale = 200;
+  return o;
+}
 ShellModel tensile_strip() {
   ShellParams p;
   p.material = J2Material{1.0, 0.3, std::numeric_limits<double>::infinity()};
@@ -90,14 +102,7 @@ TEST(FemDeletion, TensileStripBreaksAtGammaSAndUnloads) {
 // here at the size of the released energy, orders of magnitude above the bound.
 TEST(FemDeletion, BackwardEulerTearingStripClosesItsEnergyBook) {
   ShellModel model = tensile_strip();
-  ShellSolverOptions o;
-  o.newton.atol = 1e-12;
-  o.newton.rtol = 1e-12;
-  o.dynamic = true;
-  o.integrator = ShellSolverOptions::Integrator::BackwardEuler;
-  o.damping = 0.05;
-  o.time_scale = 200;  // dt = 200 d(lambda): 2.5 time units per step, fast against the strip's stretch wave
-  ShellSolver solver(model, o);
+  ShellSolver solver(model, backward_euler_options(1e-12));
   const std::vector<double> gamma = failure_strains(model, gamma_s, false);
   int deleted = 0;
   for (int k = 1; k <= 80; ++k) {
@@ -141,14 +146,7 @@ TEST(FemDeletion, PlasticDomeKeepsItsBookClosedAcrossADeletion) {
                            {"y1", SupportKind::Clamped, {}, 0.0, {true, true, true}},
                            {"centre", SupportKind::Displacement, Eigen::Vector3d(0, 0, 1.0), 0.0, {false, false, true}}};
   ShellModel model(std::move(mesh), p, sup, {});
-  ShellSolverOptions o;
-  o.newton.atol = 1e-13;
-  o.newton.rtol = 1e-12;
-  o.dynamic = true;
-  o.integrator = ShellSolverOptions::Integrator::BackwardEuler;
-  o.damping = 0.05;
-  o.time_scale = 200;
-  ShellSolver solver(model, o);
+  ShellSolver solver(model, backward_euler_options(1e-13));
   for (int k = 1; k <= 10; ++k) ASSERT_TRUE(solver.advance(0.05 * k, 0.05).converged);
   const double plastic_before = solver.energy().plastic;
   ASSERT_GT(plastic_before, 0.0);
