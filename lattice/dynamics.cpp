@@ -158,8 +158,10 @@ double Dynamics::drift_pass(bool close_previous) {
   const double decay = std::exp(-p_.damping * dt);
   // per-thread partial sums of the damping loss over fixed chunks, added in thread order: bitwise
   // reproducible for a given thread count (an OpenMP reduction is not)
-  std::vector<double> partial(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
-  std::vector<double> moved(partial.size(), 0.0);
+  std::vector<double>& partial = partial_;
+  std::vector<double>& moved = moved_;
+  partial.assign(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
+  moved.assign(partial.size(), 0.0);
   int team = 1;
 #pragma omp parallel
   {
@@ -214,7 +216,8 @@ void Dynamics::closing_kick() {
   const double dt = p_.dt;
   const int n = m_.n;
   const double decay = std::exp(-p_.damping * dt);
-  std::vector<double> partial(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
+  std::vector<double>& partial = partial_;
+  partial.assign(static_cast<std::size_t>(omp_get_max_threads()), 0.0);
   int team = 1;
 #pragma omp parallel
   {

@@ -169,6 +169,9 @@ class Dynamics {
   std::vector<BreakEvent> breaks_;
   std::int64_t broken_total_ = 0;
   std::int64_t intact_evaluations_ = 0;
+  /// Per-thread partial sums of the site passes (drift_pass, closing_kick), kept between steps so
+  /// that a step allocates nothing.
+  std::vector<double> partial_, moved_;
 };
 
 }  // namespace tearlab::lattice
