@@ -175,13 +175,15 @@ void SelfContactForm::add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g)
   }
 }
 
+// Every listed term adds its block, a zero one outside the range: the matrix's structure is that
+// of the list, so that a term coming into range does not add a nonzero to an assembled matrix
+// (PETSc's distributed AIJ fixes its off-process columns at the first assembly).
 void SelfContactForm::add_hessian(const Eigen::VectorXd& x, HessianSink& sink) const {
   const contact::HessianMode hm = psd_ ? contact::HessianMode::PSD : contact::HessianMode::EXACT;
   const auto [lo, hi] = part_.range(static_cast<int>(list_.pairs.size()));
   for (int k = lo; k < hi; ++k) {
     const contact::IndexPair& q = list_.pairs[static_cast<std::size_t>(k)];
     const Eigen::Vector3d xi = x.segment<3>(3 * q.i), xj = x.segment<3>(3 * q.j);
-    if (!((xi - xj).norm() < p_.range)) continue;
     const contact::PairPotential pp = contact::pair_repulsion(xi, xj, p_.stiffness, p_.range, hm);
     const int d[6] = {3 * q.i, 3 * q.i + 1, 3 * q.i + 2, 3 * q.j, 3 * q.j + 1, 3 * q.j + 2};
     sink.add(d, 6, pp.hessian.data());
@@ -191,7 +193,6 @@ void SelfContactForm::add_hessian(const Eigen::VectorXd& x, HessianSink& sink) c
     const auto& t = list_.edges[static_cast<std::size_t>(k)];
     const contact::PointEdgePotential pe = contact::point_edge_repulsion(
         x.segment<3>(3 * t[0]), x.segment<3>(3 * t[1]), x.segment<3>(3 * t[2]), p_.stiffness, p_.range, hm);
-    if (pe.value == 0.0) continue;
     int d[9];
     for (int n = 0; n < 3; ++n)
       for (int c = 0; c < 3; ++c) d[3 * n + c] = 3 * t[n] + c;

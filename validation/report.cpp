@@ -4,8 +4,12 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
+#include <stdexcept>
 
 #include <fmt/format.h>
+
+#include "validation/comparison.hpp"
 
 namespace tearlab::validation {
 
@@ -20,6 +24,25 @@ constexpr double kTrouserToughness = 2.26;
 
 json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 std::string g3(double v) { return std::isfinite(v) ? fmt::format("{:.3g}", v) : std::string("—"); }
+
+// The lattice's and the FEM's run of one case side by side (tearlab compare's figures), when the
+// report has both solvers and both runs of the case finished.
+std::optional<Comparison> paired(const ValidationReport& r, const CaseOutcome& c) {
+  int il = -1, ifem = -1;
+  for (std::size_t i = 0; i < r.solvers.size() && i < c.solvers.size(); ++i) {
+    if (r.solvers[i] == "lattice") il = static_cast<int>(i);
+    if (r.solvers[i] == "fem") ifem = static_cast<int>(i);
+  }
+  if (il < 0 || ifem < 0) return std::nullopt;
+  const SolverOutcome& a = c.solvers[static_cast<std::size_t>(il)];
+  const SolverOutcome& b = c.solvers[static_cast<std::size_t>(ifem)];
+  if (!a.run || !b.run) return std::nullopt;
+  try {
+    return compare_runs(*a.run, *b.run);
+  } catch (const std::invalid_argument&) {  // different thickness: not comparable
+    return std::nullopt;
+  }
+}
 
 const char* status_text(SolverOutcome::Status s) {
   switch (s) {
@@ -450,6 +473,13 @@ json report_json(const ValidationReport& r) {
                {"golden", c.spec.golden},
                {"seed", c.spec.seed},
                {"paper_morphology", c.spec.paper_morphology}};
+    if (const std::optional<Comparison> pc = paired(r, c))
+      jc["paired"] = {{"path_mean", num(pc->path.mean)},
+                      {"path_hausdorff", num(pc->path.hausdorff)},
+                      {"mean_force_ratio", num(pc->mean_force_ratio)},
+                      {"peak_force_ratio", num(pc->peak_force_ratio)},
+                      {"dissipated_ratio", num(pc->dissipated_ratio)},
+                      {"same_morphology", pc->a.morphology == pc->b.morphology}};
     json runs = json::object();
     for (const auto& o : c.solvers) {
       json jo = {{"status", status_text(o.status)}, {"reason", o.reason}, {"reused", o.reused}, {"wall_s", num(o.wall_s)}};
@@ -744,6 +774,27 @@ std::string report_markdown(const ValidationReport& r, const std::vector<std::pa
                      solver_title(r.solvers[i]), v("contact_displacement"), v("mean_push"), v("radial_force"),
                      v("Gamma_trouser"), v("F_over_Gamma_h"), v("Gamma_run"), v("F_over_Gamma_run_h"),
                      p["cracks"].get<int>(), v("n_over_cos_pi_n"));
+  }
+
+  // the two solvers case by case
+  {
+    std::string rows;
+    for (const auto& c : r.cases) {
+      const std::optional<Comparison> pc = paired(r, c);
+      if (!pc) continue;
+      rows += fmt::format("| {} | {} / {} | {} / {} | {} | {} | {} | {} / {} |\n", c.spec.id, to_string(pc->a.morphology),
+                          to_string(pc->b.morphology), g3(pc->path.mean), g3(pc->path.hausdorff),
+                          g3(pc->mean_force_ratio), g3(pc->peak_force_ratio), g3(pc->dissipated_ratio),
+                          g3(pc->a.wall_time_s), g3(pc->b.wall_time_s));
+    }
+    if (!rows.empty())
+      s += "## Lattice against FEM, case by case\n\n"
+           "Both runs of each case read as `tearlab compare` reads them (docs/validation.md): the crack paths' "
+           "distance in h, and FEM / lattice ratios of the mean and peak pushing force and of the dissipated "
+           "energy (fracture + plastic).\n\n"
+           "| case | morphology, lattice / FEM | path distance, mean / Hausdorff [h] | mean force | peak force | "
+           "dissipated energy | wall time [s], lattice / FEM |\n|---|---|---|---|---|---|---|\n" +
+           rows + "\n";
   }
 
   // golden references

@@ -558,5 +558,44 @@ TEST_F(ComparisonTest, ReportTableWithASolverThatDidNotRun) {
             std::string::npos);
 }
 
+// With both solvers' runs of a case, the report sets them side by side (the figures of tearlab
+// compare): the offset crack and scaled forces of OffsetCrackAndScaledForces; without the FEM's
+// run, no pair.
+TEST_F(ComparisonTest, ReportPairsTheLatticeAndTheFemRunOfACase) {
+  const fs::path a = write_run("lat", "lattice", 0.0, 1.0, 30.0, 10.0, 1);
+  const fs::path b = write_run("fem", "fem", 2.0, 1.5, 20.0, 40.0, 2);
+  Plan plan = validation_plan(true);
+  plan.cases.resize(1);  // cylinder_D12_rinf
+  CaseOutcome co;
+  co.spec = plan.cases[0];
+  SolverOutcome lat, fem;
+  lat.solver = "lattice";
+  lat.status = SolverOutcome::Status::ok;
+  lat.run = load_run(a);
+  fem.solver = "fem";
+  fem.status = SolverOutcome::Status::ok;
+  fem.run = load_run(b);
+  co.solvers = {lat, fem};
+  const ValidationReport r = build_report(plan, {"lattice", "fem"}, {co});
+  const std::string md = report_markdown(r, {}, {});
+  EXPECT_NE(md.find("## Lattice against FEM, case by case"), std::string::npos) << md;
+  EXPECT_NE(md.find("| cylinder_D12_rinf | oscillatory / oscillatory | "), std::string::npos) << md;
+  EXPECT_NE(md.find(" | 1.5 | 1.5 | 1.5 | 12.5 / 12.5 |"), std::string::npos) << md;
+  const json j = report_json(r);
+  const json& p = j["cases"][0]["paired"];
+  EXPECT_NEAR(p["mean_force_ratio"].get<double>(), 1.5, 1e-12);
+  EXPECT_NEAR(p["peak_force_ratio"].get<double>(), 1.5, 1e-12);
+  EXPECT_NEAR(p["dissipated_ratio"].get<double>(), 60.0 / 40.0, 1e-12);
+  EXPECT_GT(p["path_mean"].get<double>(), 1.4);
+  EXPECT_LT(p["path_mean"].get<double>(), 2.3);
+  EXPECT_TRUE(p["same_morphology"].get<bool>());
+
+  co.solvers[1].status = SolverOutcome::Status::failed;
+  co.solvers[1].run.reset();
+  const ValidationReport r2 = build_report(plan, {"lattice", "fem"}, {co});
+  EXPECT_EQ(report_markdown(r2, {}, {}).find("## Lattice against FEM"), std::string::npos);
+  EXPECT_FALSE(report_json(r2)["cases"][0].contains("paired"));
+}
+
 }  // namespace
 }  // namespace tearlab::validation
