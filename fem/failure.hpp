@@ -11,6 +11,17 @@
 //   gamma = gamma_s sqrt(h / l_e) with the crack-band regularisation (equal fracture energy per crack
 //   length at any element size l_e = sqrt(4 A / sqrt 3), reference: the lattice spacing h), or
 //   gamma = gamma_s without it.
+// Calibration to the lattice (solver.fem.failure_calibration = lattice, the default): gamma_s is
+// multiplied by kLatticeToughnessFactor before the crack band rule. A lattice bond and a face of
+// 2 h do not fail at the same strain for the same material: at the face's gamma_s sqrt(h / l_e)
+// the FEM's brittle toughness was 0.46 of the lattice's. The factor is the one that gives the FEM
+// the lattice's brittle toughness, Gamma = E_fracture / (crack length h), on the quick plan's
+// brittle cylinder (D = 12 h, band 2 h, gamma_s = 0.4), measured (docs/validation.md, "One
+// material"): Gamma_FEM = 0.096, 0.188, 0.217 E h at factors 1, 1.47, 1.6 (Gamma ~ factor^1.7
+// there) against the lattice's 0.207 E h; interpolated, 1.55. In plastic sheets the factor moves
+// the dissipated energy little (the plastic work is most of it, and it is the yield law's, shared
+// by both solvers), so one factor serves every yield strain; the measurements are in the same
+// section.
 // Passes: the `per_pass` most-strained failing faces are deleted, the step is re-solved at the same
 // load (ShellSolver::resolve), and so on until no face fails or `max_passes` passes are done.
 
@@ -24,6 +35,9 @@ namespace tearlab::fem {
 /// 0 intact, 1 tension, 2 shear; `score` = the largest strain ratio (e1 / gamma, (e1-e2)/2 / gamma)
 /// over the thickness points.
 int face_failure(const ThicknessQuadrature& q, const Voigt& eps_m, const Voigt& kappa, double gamma, double* score);
+
+/// The factor on gamma_s that gives the FEM the lattice's brittle toughness (see the file comment).
+inline constexpr double kLatticeToughnessFactor = 1.55;
 
 /// Failure strain of every face (see the file comment).
 std::vector<double> failure_strains(const ShellModel& m, double gamma_s, bool crack_band);

@@ -62,11 +62,17 @@ inline ShellMesh shell_mesh(const io::Scenario& s, const meshing::TriMesh& mesh)
   return sm;
 }
 
+/// The factor on material.fracture_strain before the crack band rule: the lattice calibration's
+/// (solver.fem.failure_calibration) times solver.fem.failure_strain_scale (fem/failure.hpp).
+inline double scenario_failure_factor(const io::Scenario& s) {
+  return (s.fem.failure_calibration == "lattice" ? kLatticeToughnessFactor : 1.0) * s.fem.failure_strain_scale;
+}
+
 /// The failure strain of every face from the scenario: material.fracture_strain times
-/// solver.fem.failure_strain_scale, with the crack band rule when
+/// scenario_failure_factor(), with the crack band rule when
 /// solver.fem.failure_regularisation = crack_band (fem/failure.hpp).
 inline std::vector<double> scenario_failure_strains(const io::Scenario& s, const ShellModel& model) {
-  return failure_strains(model, s.material.fracture_strain * s.fem.failure_strain_scale,
+  return failure_strains(model, s.material.fracture_strain * scenario_failure_factor(s),
                          s.fem.failure_regularisation == "crack_band");
 }
 

@@ -186,7 +186,8 @@ std::vector<KeyDef> make_keys() {
       Pos("solver.fem.min_step", 1e-4, Dim::Length, "smallest tool-travel increment before the run gives up"),
       NonNeg("solver.fem.regularisation", 1e-6, Dim::Ratio, "nodal spring to the last converged positions, in units of E h (keeps detached fragments non-singular; its work is booked as dissipation)"),
       E("solver.fem.failure_regularisation", "crack_band", {"crack_band", "none"}, "element-size regularisation of the failure strain: crack_band: gamma_s sqrt(h / l_e) (equal fracture energy per crack length at any element size l_e); none: gamma_s"),
-      Pos("solver.fem.failure_strain_scale", 1, Dim::Ratio, "factor on the FEM's failure strain (after the crack band rule): the knob that matches the FEM's toughness to the lattice's (`tearlab toughness`, docs/validation.md)"),
+      E("solver.fem.failure_calibration", "lattice", {"lattice", "none"}, "lattice: the FEM's failure strain is gamma_s x 1.55 (after the crack band rule), the factor that gives the FEM the lattice's toughness on the quick brittle cylinder tear, measured (fem/failure.hpp, docs/validation.md); none: gamma_s"),
+      Pos("solver.fem.failure_strain_scale", 1, Dim::Ratio, "further factor on the FEM's failure strain, after the crack band rule and solver.fem.failure_calibration"),
       I("solver.fem.max_deletion_passes", 30, 1, 100000, "deletion and re-solve passes per load step at most"),
       I("solver.fem.deletions_per_pass", 8, 1, 100000, "most-strained failing elements deleted per pass"),
       Pos("solver.fem.contact_scale", 10, Dim::Ratio, "FEM penalty stiffness per node = contact_scale x tool.stiffness (or substrate.stiffness) x E h x (mean nodal area / h^2): nodes stand for larger areas than lattice sites and the implicit solve takes stiffer contact"),
@@ -608,6 +609,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.fem.regularisation = r.get_double("solver.fem.regularisation");
   s.fem.failure_regularisation = r.get_string("solver.fem.failure_regularisation");
   s.fem.failure_strain_scale = r.get_double("solver.fem.failure_strain_scale");
+  s.fem.failure_calibration = r.get_string("solver.fem.failure_calibration");
   s.fem.max_deletion_passes = r.get_int("solver.fem.max_deletion_passes");
   s.fem.deletions_per_pass = r.get_int("solver.fem.deletions_per_pass");
   s.fem.dynamic = r.get_bool("solver.fem.dynamic");

@@ -99,6 +99,7 @@ struct FemSolverParams {
   std::string bending = "auto";  ///< auto | shared_gradient | midedge_average | quadratic_patch
   double step = 0.5, min_step = 1e-4, regularisation = 1e-6, contact_scale = 10;
   double failure_strain_scale = 1;  ///< factor on the failure strain after the crack band rule
+  std::string failure_calibration = "lattice";  ///< lattice | none (fem/failure.hpp)
   std::int64_t max_deletion_passes = 30, deletions_per_pass = 8;
   bool dynamic = true;
   bool self_contact = true;                    // repulsion of range h between nodes (fem/self_contact.hpp)

@@ -57,7 +57,7 @@ set_tests_properties(paraview_view PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LA
 # pair is a disabled test of a known defect).
 tearlab_add_test(test_app_toughness
   SOURCES test_toughness.cpp
-  LIBS tearlab::io
+  LIBS tearlab::io tearlab::validation
   LABELS app)
 target_compile_definitions(test_app_toughness PRIVATE TEARLAB_BIN="$<TARGET_FILE:tearlab>"
                                                       TEARLAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -16,12 +16,24 @@
 //     against the lattice's 0.68 E h and 50 times the lattice's force. The Kirchhoff shell's
 //     failure rule sees membrane strain, where the lattice's bonds break in transverse shear
 //     (179 of 199 bonds) at the tip of an out-of-plane tear.
+//   * One material (the FEM's failure strain calibrated to the lattice, fem/failure.hpp): the quick
+//     plan's brittle cylinder (validation/plan.cpp, cylinder_D12_rinf) with both solvers through
+//     `tearlab compare`. The FEM's toughness, E_fracture / crack length, equals the lattice's within
+//     15 %, and so do the mean and peak pushing forces and the dissipated energy (the paired-run
+//     targets). Measured (docs/validation.md, "One material"): at the calibration's factor 1.55
+//     Gamma ... ; without it (solver.fem.failure_calibration = none) Gamma_FEM / Gamma_lattice =
+//     0.46 and the mean force 0.57.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
 
 #include "cli_harness.hpp"
 #include "io/csv_writer.hpp"
+#include "validation/plan.hpp"
 
 namespace fs = std::filesystem;
 using tearlab::test::run_cli;
@@ -86,4 +98,35 @@ TEST(ToughnessCli, DISABLED_FemDissipatesWhatTheLatticeDoesPerCrackArea) {
   ASSERT_EQ(fem.ok, 1);
   EXPECT_NEAR(fem.gamma_dissipated / lat.gamma_dissipated, 1.0, 0.15);
   EXPECT_NEAR((fem.tip_to - fem.tip_from) / (fem.opening_to - fem.opening_from), 0.5, 0.075);
+}
+
+TEST(ToughnessCli, CalibratedFemTearsTheQuickBrittleCylinderWithTheLatticesToughnessAndForce) {
+  const tearlab::validation::Plan plan = tearlab::validation::validation_plan(true);
+  const auto c = std::find_if(plan.cases.begin(), plan.cases.end(),
+                              [](const tearlab::validation::CaseSpec& k) { return k.id == "cylinder_D12_rinf"; });
+  ASSERT_NE(c, plan.cases.end());
+  std::string sets;
+  for (const std::string& kv : c->sets) sets += " --set '" + kv + "'";
+  const fs::path d = scratch_dir("toughness", "calibration");
+  const auto r = run_cli("compare " + std::string(TEARLAB_SOURCE_DIR) + "/" + c->scenario + sets +
+                             " -j 2 -t 1 --no-plots -q -o " + (d / "out").string(),
+                         d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(d / "out" / "comparison.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const nlohmann::json &lat = j.at("a"), &fem = j.at("b");
+  ASSERT_EQ(lat.at("solver"), "lattice");
+  ASSERT_EQ(fem.at("solver"), "fem");
+  ASSERT_EQ(fem.at("exit_status"), "ok");
+  const double g_lat = lat.at("energy").at("fracture").get<double>() / lat.at("crack_length").get<double>();
+  const double g_fem = fem.at("energy").at("fracture").get<double>() / fem.at("crack_length").get<double>();
+  const double mean = fem.at("mean_force").get<double>() / lat.at("mean_force").get<double>();
+  const double peak = fem.at("peak_force").get<double>() / lat.at("peak_force").get<double>();
+  const double diss = fem.at("dissipated").get<double>() / lat.at("dissipated").get<double>();
+  std::printf("Gamma: lattice %.4f, FEM %.4f E h (ratio %.3f); FEM/lattice: mean force %.3f, peak %.3f, dissipated %.3f\n",
+              g_lat, g_fem, g_fem / g_lat, mean, peak, diss);
+  EXPECT_NEAR(g_fem / g_lat, 1.0, 0.15) << "the FEM's failure rule is not calibrated to the lattice's toughness";
+  EXPECT_NEAR(mean, 1.0, 0.15);
+  EXPECT_NEAR(peak, 1.0, 0.15);
+  EXPECT_NEAR(diss, 1.0, 0.15);
 }
