@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 #include "contact/penalty_potential.hpp"
@@ -43,6 +44,21 @@ void block_gradient(const ShellModel& m, int lo, int hi, Eval eval, Nodes nodes,
   }
 }
 
+// H projected on the PSD cone (eigenvalues clamped at 0), unless it is positive semi-definite to
+// within 1e-12 of its largest diagonal entry already: a Cholesky factorisation of H + delta I
+// succeeds exactly when every eigenvalue of H exceeds -delta (to rounding), and costs ~1/30 of the
+// eigen-decomposition, which was ~13 % of a tearing run (perf: Eigen's tridiagonalisation and QR
+// steps of the 18 x 18 blocks). A block passed unprojected differs from its projection by at most
+// delta in norm.
+template <class Mat>
+void project_psd(Mat& H) {
+  const double delta = 1e-12 * std::max(H.diagonal().cwiseAbs().maxCoeff(), 1e-300);
+  const Eigen::LLT<Mat> llt(H + delta * Mat::Identity(H.rows(), H.cols()));
+  if (llt.info() == Eigen::Success) return;
+  const Eigen::SelfAdjointEigenSolver<Mat> es(H);
+  H = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
+}
+
 // The same for the Hessian blocks, each projected on the PSD cone when `psd`.
 template <class Mat, class Eval, class Nodes>
 void block_hessian(const ShellModel& m, int lo, int hi, bool psd, Eval eval, Nodes nodes, HessianSink& sink) {
@@ -53,10 +69,7 @@ void block_hessian(const ShellModel& m, int lo, int hi, bool psd, Eval eval, Nod
     for (int f = b0; f < b1; ++f) {
       if (!m.alive(f)) continue;
       he[f - b0] = eval(f);
-      if (psd) {
-        const Eigen::SelfAdjointEigenSolver<Mat> es(he[f - b0]);
-        he[f - b0] = es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).asDiagonal() * es.eigenvectors().transpose();
-      }
+      if (psd) project_psd(he[f - b0]);
     }
     for (int f = b0; f < b1; ++f) {
       if (!m.alive(f)) continue;

@@ -117,6 +117,17 @@ ScalarJet<NB, O> widen(const ScalarJet<NS, O>& a, const std::array<int, K>& map)
   return r;
 }
 
+// r += w a, a over NS DOFs, small DOF k being r's DOF map[k].
+template <int NB, int NS, int O, std::size_t K>
+void add_widened(ScalarJet<NB, O>& r, const ScalarJet<NS, O>& a, double w, const std::array<int, K>& map) {
+  static_assert(K == NS, "one big DOF per small DOF");
+  r.v += w * a.v;
+  for (int k = 0; k < NS; ++k) r.g[map[k]] += w * a.g[k];
+  if constexpr (O == 2)
+    for (int j = 0; j < NS; ++j)
+      for (int i = 0; i < NS; ++i) r.H(map[i], map[j]) += w * a.H(i, j);
+}
+
 template <std::size_t K>
 std::array<int, K> first_dofs() {
   std::array<int, K> m{};
@@ -127,8 +138,11 @@ std::array<int, K> first_dofs() {
 // The forms through the sparsity of their parts (profiled on a tearing run: the jets over all 18
 // DOFs, zeroed, multiplied and copied, were about half of its time): the metric and the face
 // normal read the face's 9 DOFs, the mid-edge normal of edge i those 9 and the 3 of the node
-// across the edge (DOFs 9-11 of its 12-DOF jet, 9 + 3i.. of the stencil's), and only b's dot
-// products are taken over all 18.
+// across the edge (DOFs 9-11 of its 12-DOF jet, 9 + 3i.. of the stencil's). b is a sum of the six
+// products n_i . e_k, each over the 12 DOFs of n_i, added into the stencil's 18 (a second profile:
+// 18-DOF vector jets of the normals, zeroed and widened for the dot products, were still ~15 % of
+// a tearing run):
+//   b_11 = 2 (n_0 - n_1).e_1, b_12 = (n_0 - n_1).e_2 + (n_0 - n_2).e_1, b_22 = 2 (n_0 - n_2).e_2.
 template <int O>
 FundamentalFormsJetOf<O> forms_jet(const StencilPositions& x, const std::array<EdgeBC, 3>& bc) {
   constexpr int F = 9, E = 12;
@@ -137,7 +151,12 @@ FundamentalFormsJetOf<O> forms_jet(const StencilPositions& x, const std::array<E
   const VecJet<F, O> nf = normalise(cross(e1, e2));
   const std::array<int, F> face = first_dofs<F>();
   const VecJet<E, O> nf12 = widen<E>(nf, face);
-  std::array<VecJet<N, O>, 3> n;
+  const VecJet<E, O> e1_12 = widen<E>(e1, face), e2_12 = widen<E>(e2, face);
+  FundamentalFormsJetOf<O> f{{widen<N>(dot(e1, e1), face), widen<N>(dot(e1, e2), face), widen<N>(dot(e2, e2), face)},
+                             {ScalarJet<N, O>{}, ScalarJet<N, O>{}, ScalarJet<N, O>{}}};
+  // weights of n_i . e_1 and n_i . e_2 in b_11, b_12, b_22
+  constexpr double w1[3][3] = {{2, 1, 0}, {-2, 0, 0}, {0, -1, 0}};
+  constexpr double w2[3][3] = {{0, 1, 2}, {0, -1, 0}, {0, 0, -2}};
   for (int i = 0; i < 3; ++i) {
     std::array<int, E> to_stencil = first_dofs<E>();
     for (int c = 0; c < 3; ++c) to_stencil[F + c] = 9 + 3 * i + c;
@@ -154,13 +173,13 @@ FundamentalFormsJetOf<O> forms_jet(const StencilPositions& x, const std::array<E
       case EdgeRule::Clamped: m = constant_jet<E, O>(bc[i].vec); break;
       case EdgeRule::Symmetry: m = symmetry_normal_jet(nf12, bc[i].vec); break;
     }
-    n[i] = widen<N>(m, to_stencil);
+    const ScalarJet<E, O> p1 = dot(m, e1_12), p2 = dot(m, e2_12);
+    for (int k = 0; k < 3; ++k) {
+      if (w1[i][k] != 0) add_widened(f.b[k], p1, w1[i][k], to_stencil);
+      if (w2[i][k] != 0) add_widened(f.b[k], p2, w2[i][k], to_stencil);
+    }
   }
-  const VecJet<N, O> E1 = widen<N>(e1, face), E2 = widen<N>(e2, face);
-  const VecJet<N, O> d1 = n[0] - n[1], d2 = n[0] - n[2];
-  return FundamentalFormsJetOf<O>{{widen<N>(dot(e1, e1), face), widen<N>(dot(e1, e2), face),
-                                   widen<N>(dot(e2, e2), face)},
-                                  {2.0 * dot(d1, E1), dot(d1, E2) + dot(d2, E1), 2.0 * dot(d2, E2)}};
+  return f;
 }
 
 }  // namespace

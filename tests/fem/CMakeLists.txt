@@ -17,7 +17,7 @@ function(tearlab_add_fem_test name)
   tearlab_label_discovered_tests(${name} "fem;${T_LABELS}")
 endfunction()
 
-tearlab_add_fem_test(test_fem_kernels SOURCES test_kernels.cpp)
+tearlab_add_fem_test(test_fem_kernels SOURCES test_kernels.cpp test_forms.cpp)
 # The quadratic-patch (EBST) curvature: jets, exactness on quadratic surfaces, ghosts, element.
 tearlab_add_fem_test(test_fem_bending_patch SOURCES test_bending_patch.cpp)
 tearlab_add_fem_test(test_fem_benchmarks SOURCES test_benchmarks.cpp)
