@@ -63,7 +63,7 @@ ShellSolver::ShellSolver(ShellModel& model, ShellSolverOptions opt) : model_(mod
   if (opt_.self_contact.enabled()) self_contact_ = std::make_unique<SelfContact>(model_, opt_.self_contact);
 }
 
-void ShellSolver::list_self_contact_pairs() {
+void ShellSolver::list_self_contact_terms() {
   self_list_ = SelfContactList{};
   if (!self_contact_) return;
   self_list_ = self_contact_->list(x_, opt_.self_contact.range + opt_.self_contact.skin);
@@ -186,17 +186,21 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
   }
   if (k_nodal_.maxCoeff() > 0) p->forms.push_back(std::make_unique<NodalSpringForm>("springs", k_nodal_, xhat_, part));
   if (self_contact_) {
-    list_self_contact_pairs();
+    list_self_contact_terms();
     auto sc = std::make_unique<SelfContactForm>(self_list_, opt_.self_contact, part, mode_ != HessianMode::Exact);
     p->self = sc.get();
     p->forms.push_back(std::move(sc));
   }
-  NewtonReport nr = newton_->solve(*p, x);
-  rep.newton_iterations += nr.iterations;
-  rep.residuals = nr.residuals;
-  rep.assembly_s += nr.assembly_s;
-  rep.solve_s += nr.solve_s;
-  newton_total_ += nr.iterations;
+  NewtonReport nr;
+  const auto solve = [&] {
+    nr = newton_->solve(*p, x);
+    rep.newton_iterations += nr.iterations;
+    rep.residuals = nr.residuals;
+    rep.assembly_s += nr.assembly_s;
+    rep.solve_s += nr.solve_s;
+    newton_total_ += nr.iterations;
+  };
+  solve();
   // self-contact: a term within range at the solution that the list (from x_n) missed is added
   // and the step re-solved from there
   bool self_missed = false;
@@ -209,12 +213,7 @@ bool ShellSolver::try_step(double lambda, StepReport& rep) {
     }
     self_list_.merge(now);
     newton_->set_extra_couplings(self_list_.couplings());
-    nr = newton_->solve(*p, x);
-    rep.newton_iterations += nr.iterations;
-    rep.residuals = nr.residuals;
-    rep.assembly_s += nr.assembly_s;
-    rep.solve_s += nr.solve_s;
-    newton_total_ += nr.iterations;
+    solve();
   }
   if (!nr.converged || !x.allFinite() || self_missed) {
     rep.message = self_missed

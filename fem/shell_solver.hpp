@@ -196,8 +196,9 @@ class ShellSolver {
   std::unique_ptr<PetscNewton> newton_;
   std::unique_ptr<SelfContact> self_contact_;       // null: no self-contact
   SelfContactList self_list_;                       // the terms of the solve in progress
-  /// The self-contact list of a step from the committed state, handed to Newton's pattern.
-  void list_self_contact_pairs();
+  /// The self-contact list of a step (node-node and node-edge terms) from the committed state,
+  /// handed to Newton's pattern.
+  void list_self_contact_terms();
   Eigen::VectorXd x_, v_, a_, xhat_, k_nodal_;
   Eigen::VectorXd xpred_;  // dynamic: the Newmark predictor of the step (xhat_ is the springs' centre)
   double lambda_ = 0.0, last_inc_ = -1.0;
