@@ -21,8 +21,9 @@
 //     `tearlab compare`. The FEM's toughness, E_fracture / crack length, equals the lattice's within
 //     15 %, and so do the mean and peak pushing forces and the dissipated energy (the paired-run
 //     targets). Measured (docs/validation.md, "One material"): at the calibration's factor 1.55
-//     Gamma ... ; without it (solver.fem.failure_calibration = none) Gamma_FEM / Gamma_lattice =
-//     0.46 and the mean force 0.57.
+//     Gamma_FEM 0.206 against 0.207 E h, mean force 1.09, peak 1.13, dissipated energy 0.95;
+//     without it (solver.fem.failure_calibration = none) Gamma_FEM / Gamma_lattice = 0.46, mean
+//     force 0.57, peak 0.63, dissipated 0.46.
 #include <gtest/gtest.h>
 
 #include <algorithm>
