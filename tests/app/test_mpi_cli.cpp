@@ -42,7 +42,8 @@ const std::string kTiny = std::string(TEARLAB_SOURCE_DIR) +
                           "/scenarios/brittle_cylinder_small.toml --set solver.kind=fem --set sheet.length=60 --set "
                           "sheet.width=24 --set sheet.notch_length=10 --set tool.diameter=8 --set "
                           "tool.start=[-4.5,0,0] --set tool.travel=3.5 --set solver.fem.mesh_size=3 --set "
-                          "solver.fem.band_size=1.5 --set output.frame_interval=2 --threads 1 --quiet";
+                          "solver.fem.band_size=1.5 --set output.frame_interval=2 --set solver.fem.step=0.25 "
+                          "--threads 1 --quiet";
 
 // The serial and the 2-rank run of `args` write the same directory (see the comments below).
 void expect_two_ranks_equal_the_serial_run(const std::string& args) {
@@ -73,6 +74,12 @@ void expect_two_ranks_equal_the_serial_run(const std::string& args) {
   // (+z or -z, a symmetric bifurcation) is then chosen by round-off, and the two runs part
   // (measured: force_z of opposite signs at 4 h). Hence 3.5 h of travel. Forces are compared
   // against the largest force component (force_z is 1e-3 of the pushing force).
+  // Steps of 0.25 h, not the default 0.5 h: a first step of 0.5 h fails its Newton solve (line
+  // search) and is cut back, and past that failed solve the side of an early buckle (force_z
+  // +2.4e-4 or -2.5e-4 at 1 h) went with round-off. Measured with the mid-edge forms summed in
+  // another order (the same energy): the serial run took the other side and parted from the 2-rank
+  // run by 0.30 (force_x), while the 2-rank run still equalled the earlier serial and 2-rank runs
+  // to 3e-9. With steps of 0.25 h no solve fails and the two layouts agree to 1e-7.
   double worst = 0, force_scale = 0;
   for (const char* c : {"force_x", "force_y", "force_z"})
     force_scale = std::max(force_scale, a.column(c).cwiseAbs().maxCoeff());
@@ -101,9 +108,13 @@ TEST(MpiCli, FemRunOnTwoRanksWritesOneDirectoryEqualToTheSerialRun) {
 // Disabled: with the shell's self-contact on (the default), two runs of this test in isolation
 // agreed, and one under a loaded machine (./test.sh) parted from the serial run by 2.7e-2
 // (W_friction; force_z 3e-3, E_elastic 7e-3), the size of the two sides of the buckle that the
-// comments above describe. Whether the buckle comes before 3.5 h with self-contact, or the two
-// layouts' round-off makes another discrete choice differ (a term of the list, a rejected
-// stalled step), is not yet known (docs/fem.md).
+// comments above describe. Measured again with steps of 0.25 h, six pairs under load: five agreed
+// to 4e-9; in the sixth the 2-rank run cut back twice instead of once (a failed Newton solve) and
+// parted by 2.7e-2 from the serial run and from the other 2-rank runs, while the six serial runs
+// were identical to the last bit. So the 2-rank run is not reproducible run to run when a solve
+// fails: the distributed solve's rounding varies between runs of one binary on one input (MUMPS'
+// parallel factorisation is the suspect, not proven), and past a failed solve the branch goes
+// with it. The serial/2-rank layout itself is not the cause (docs/fem.md).
 TEST(MpiCli, DISABLED_FemRunWithSelfContactOnTwoRanksWritesOneDirectoryEqualToTheSerialRun) {
   expect_two_ranks_equal_the_serial_run(kTiny);
 }
