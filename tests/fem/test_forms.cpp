@@ -13,22 +13,13 @@
 
 #include "fem/forms.hpp"
 #include "fem/shell_model.hpp"
+#include "dense_sink.hpp"
 #include "strip_mesh.hpp"
 
 using namespace tearlab::fem;
+using tearlab::fem::testing::DenseSink;
 
 namespace {
-
-class DenseSink : public HessianSink {
- public:
-  explicit DenseSink(int n) : H(Eigen::MatrixXd::Zero(n, n)) {}
-  void add(const int* dofs, int n, const double* block) override {
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j)
-        if (dofs[i] >= 0 && dofs[j] >= 0) H(dofs[i], dofs[j]) += block[static_cast<std::ptrdiff_t>(j) * n + i];
-  }
-  Eigen::MatrixXd H;
-};
 
 Eigen::MatrixXd hessian(const ShellModel& m, const Eigen::VectorXd& x, bool psd) {
   const StepContext ctx;

@@ -11,23 +11,13 @@
 
 #include "fem/self_contact.hpp"
 #include "fem/shell_solver.hpp"
+#include "dense_sink.hpp"
 #include "strip_mesh.hpp"
 
 using namespace tearlab::fem;
+using tearlab::fem::testing::DenseSink;
 
 namespace {
-
-// Dense symmetric matrix from the forms' blocks.
-class DenseSink : public HessianSink {
- public:
-  explicit DenseSink(int n) : H(Eigen::MatrixXd::Zero(n, n)) {}
-  void add(const int* dofs, int n, const double* block) override {
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j)
-        if (dofs[i] >= 0 && dofs[j] >= 0) H(dofs[i], dofs[j]) += block[static_cast<std::ptrdiff_t>(j) * n + i];
-  }
-  Eigen::MatrixXd H;
-};
 
 ShellParams elastic_params(double thickness) {
   ShellParams p;
