@@ -279,10 +279,11 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
   log.info(fmt::format("fem: {} nodes, {} triangles, {} thickness points ({}), {} rank(s); tool travel {} {}",
                        model.nodes(), model.faces(), par.points, s.fem.quadrature, ranks, s.tool.travel, ul));
   const std::vector<double> gamma = detail::scenario_failure_strains(s, model);
+  const double failure_factor = detail::scenario_failure_factor(s);
   log.info(fmt::format("failure strain {:.4g} = material.fracture_strain {:.4g} x {:.4g} (failure_calibration {}, "
                        "failure_strain_scale {:.4g}){}",
-                       s.material.fracture_strain * detail::scenario_failure_factor(s), s.material.fracture_strain,
-                       detail::scenario_failure_factor(s), s.fem.failure_calibration, s.fem.failure_strain_scale,
+                       s.material.fracture_strain * failure_factor, s.material.fracture_strain, failure_factor,
+                       s.fem.failure_calibration, s.fem.failure_strain_scale,
                        s.fem.failure_regularisation == "crack_band" ? ", x sqrt(h / l_e) per face (crack band)" : ""));
 
   guard_check();

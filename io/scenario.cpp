@@ -121,7 +121,7 @@ std::vector<KeyDef> make_keys() {
       Pos("material.density", 1, Dim::Density, "mass density rho"),
       D("material.yield_strain", kInf, Dim::Strain, 0, kInf, true, false,
         "yield strain sigma_y/E of the ideal elastic-plastic law; inf: elastic until fracture"),
-      Pos("material.fracture_strain", 0.4, Dim::Strain, "fracture strain gamma_s: an element breaks when its tensile or shear strain exceeds it"),
+      Pos("material.fracture_strain", 0.4, Dim::Strain, "fracture strain gamma_s: a lattice bond breaks when its strain exceeds it; an FEM face when its tensile or shear strain exceeds gamma_s x the calibration factor of solver.fem.failure_calibration x solver.fem.failure_strain_scale, with the crack band rule of solver.fem.failure_regularisation"),
 
       E("tool.shape", "cylinder", {"cylinder", "blade", "cone"}, "rigid tool: cylinder (axis normal to the sheet), blade (tilted rectangular plate), cone (apex down)"),
       Pos("tool.diameter", 100, Dim::Length, "cylinder diameter D"),

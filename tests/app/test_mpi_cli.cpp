@@ -79,7 +79,8 @@ void expect_two_ranks_equal_the_serial_run(const std::string& args) {
   // +2.4e-4 or -2.5e-4 at 1 h) went with round-off. Measured with the mid-edge forms summed in
   // another order (the same energy): the serial run took the other side and parted from the 2-rank
   // run by 0.30 (force_x), while the 2-rank run still equalled the earlier serial and 2-rank runs
-  // to 3e-9. With steps of 0.25 h no solve fails and the two layouts agree to 1e-7.
+  // to 9e-9 (1e-13 against the earlier 2-rank run). With steps of 0.25 h no solve fails and the two
+  // layouts agree to 1e-7 (9.8e-8, force_x).
   double worst = 0, force_scale = 0;
   for (const char* c : {"force_x", "force_y", "force_z"})
     force_scale = std::max(force_scale, a.column(c).cwiseAbs().maxCoeff());

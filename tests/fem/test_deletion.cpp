@@ -5,7 +5,11 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "fem/failure.hpp"
+#include "fem/run_common.hpp"
+#include "io/scenario.hpp"
 #include "strip_mesh.hpp"
 
 using namespace tearlab::fem;
@@ -49,6 +53,21 @@ ShellModel tensile_strip() {
   return ShellModel(tearlab::fem::testing::strip_mesh(L, b, 20, 4, -0.5 * b), p, sup, {});
 }
 }  // namespace
+
+// The scenario's factor on gamma_s: the lattice calibration's by default, 1 with it off, times
+// failure_strain_scale; and the key's description states the factor the code uses.
+TEST(FemDeletion, ScenarioFailureFactorIsTheCalibrationsTimesTheScale) {
+  tearlab::io::Scenario s;
+  EXPECT_EQ(s.fem.failure_calibration, "lattice");
+  EXPECT_DOUBLE_EQ(detail::scenario_failure_factor(s), kLatticeToughnessFactor);
+  s.fem.failure_strain_scale = 2;
+  EXPECT_DOUBLE_EQ(detail::scenario_failure_factor(s), 2 * kLatticeToughnessFactor);
+  s.fem.failure_calibration = "none";
+  EXPECT_DOUBLE_EQ(detail::scenario_failure_factor(s), 2.0);
+  const tearlab::io::KeyDef* k = tearlab::io::scenario_spec().find("solver.fem.failure_calibration");
+  ASSERT_NE(k, nullptr);
+  EXPECT_NE(k->doc.find(fmt::format("x {:g}", kLatticeToughnessFactor)), std::string::npos) << k->doc;
+}
 
 TEST(FemDeletion, TensileStripBreaksAtGammaSAndUnloads) {
   ShellModel model = tensile_strip();
