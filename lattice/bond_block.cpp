@@ -1,6 +1,8 @@
 #include "lattice/bond_block.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace tearlab::lattice {
 
@@ -8,7 +10,10 @@ void bond_block(const BondBlockIn& in, const BondLimits& lim, double r_ratio, Bo
   constexpr double kMargin = 1.0 - 1e-9;  // a bond this close to a limit goes to the exact test
   const double gs = lim.fracture_strain * kMargin, ey = lim.yield_strain * kMargin;
   const double gs2 = gs * gs, ey2 = ey * ey;
-  const bool transverse_elastic = lim.elastic_transverse_shear;
+  // as an int, so that the lane loop selects with bitwise operations: GCC 12 does not unswitch a
+  // loop-invariant bool inside `omp simd` and then leaves the whole loop scalar
+  const int transverse_elastic = lim.elastic_transverse_shear ? 1 : 0;
+  constexpr double kTiny = std::numeric_limits<double>::min();
 #pragma omp simd
   for (int l = 0; l < kBondLanes; ++l) {
     const double rx = in.xj[0][l] - in.xi[0][l], ry = in.xj[1][l] - in.xi[1][l], rz = in.xj[2][l] - in.xi[2][l];
@@ -48,10 +53,13 @@ void bond_block(const BondBlockIn& in, const BondLimits& lim, double r_ratio, Bo
     const double px2 = qx - nx * qn, py2 = qy - ny * qn, pz2 = qz - nz * qn;
     const double p2 = px2 * px2 + py2 * py2 + pz2 * pz2;
     const double sp = sx * px2 + sy * py2 + sz * pz2;
-    // (p2 > 0 ? sp^2 / p2 : 0, without a branch: p2 + (p2 == 0) is never 0)
-    const double sy2 = transverse_elastic ? sp * sp / (p2 + (p2 == 0 ? 1.0 : 0.0)) : s2;
-    // (bitwise | : no branch in the lane loop)
-    const int slow = !(L > 0) | !(L < HUGE_VAL) | (eps_total > gs) | (s2 > gs2) | (std::abs(eps) > ey) | (sy2 > ey2) |
+    // sp^2 / p2, the yielding part of |s|^2; p2 below the smallest normal double (c' vanishes, so
+    // does sp: sp^2 <= s2 p2) is taken as that double, without a branch (a max; a `p2 == 0 ?`
+    // select was kept as a branch by GCC 12, and the loop left scalar)
+    const double sy2 = sp * sp / std::max(p2, kTiny);
+    // (bitwise | and & : no branch in the lane loop)
+    const int yields_in_shear = (transverse_elastic & (sy2 > ey2)) | ((1 - transverse_elastic) & (s2 > ey2));
+    const int slow = !(L > 0) | !(L < HUGE_VAL) | (eps_total > gs) | (s2 > gs2) | (std::abs(eps) > ey) | yields_in_shear |
                      (kb * kb * b2 > Mpm * Mpm) | (kt * std::abs(t) > Mpm);
     out.slow[l] = slow;
 

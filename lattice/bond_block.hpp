@@ -22,9 +22,12 @@
 //
 // Layout: the block's inputs are gathered into structure-of-arrays form (one array of kBondLanes
 // per component), so that the lane loop is straight-line arithmetic without branches, which the
-// compiler vectorises (`#pragma omp simd`; AVX-512 or AVX2 with -march=native, SSE2 without).
+// compiler vectorises (`#pragma omp simd`; AVX-512 or AVX2 with -march=native; with SSE2 alone
+// GCC 12 leaves it scalar: "no vectype" for the lanes' int flags beside the doubles).
 // Keep it so: GCC 12 leaves the whole loop scalar for one `if` block in it (measured: 2.4x slower
-// than vectorised in bench_lattice); check with -fopt-info-vec after a change.
+// than vectorised in bench_lattice; and, on AVX2 hosts, for a `cond ? x : y` select on doubles
+// or a loop-invariant bool); the ctest BondBlock.LaneLoopIsVectorised compiles the file and reads
+// GCC's -fopt-info-vec report.
 // Nothing is allocated and nothing is shared between lanes or blocks: the same loop body is a
 // per-bond GPU kernel. Results equal the scalar kernel's to round-off (the compiler may contract
 // a*b + c into fused multiply-adds differently in the two; tests/lattice/test_bond_block.cpp).
