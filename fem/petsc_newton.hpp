@@ -94,6 +94,13 @@ class PetscNewton {
   /// Returns true when it rebuilt. Throws std::invalid_argument for an index out of range.
   bool set_extra_couplings(std::vector<std::pair<int, int>> pairs);
 
+  /// The line search of the next solves: false (the default) the backtracking on the potential
+  /// (PETSc bt with the objective, or what the options database chose), true the residual-norm
+  /// search (PETSc l2: the step minimises |F(x + lambda p)|^2 along the Newton direction, and
+  /// never looks at the potential). See ShellSolverOptions::residual_line_search. A line search
+  /// named in the options database (-<prefix>snes_linesearch_type) is kept: this does nothing.
+  void set_residual_line_search(bool on);
+
   int rank() const;
   int size() const;
   Partition partition() const { return {rank(), size()}; }

@@ -205,6 +205,9 @@ ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, co
   so.newton.rtol = 1e-9;
   so.regularisation = s.fem.regularisation * E * h;
   so.min_increment = 1e-6;
+  // the residual-norm line search, the potential's as the fallback (ShellSolverOptions)
+  so.residual_line_search = true;
+  so.other_line_search_fallback = true;
   so.dynamic = false;
   ShellSolver solver(model, so);
   const bool root = solver.newton().rank() == 0;
@@ -334,9 +337,11 @@ ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, co
     guard_check();
     std::string resid;
     for (double v : r.residuals) resid += fmt::format("{}{:.3e}", resid.empty() ? "" : " ", v);
-    log.info(fmt::format("step {} / {}: load factor {:.6g}, {} Newton iteration(s) ({} substep(s), {} cutback(s)), "
+    const std::string residual_ls =
+        r.fallback_line_searches > 0 ? fmt::format(", {} with the fallback line search", r.fallback_line_searches) : "";
+    log.info(fmt::format("step {} / {}: load factor {:.6g}, {} Newton iteration(s) ({} substep(s){}, {} cutback(s)), "
                          "|F| of the last substep: {} {}",
-                         k, steps, solver.lambda(), step_newton, r.substeps, r.cutbacks, resid, uf));
+                         k, steps, solver.lambda(), step_newton, r.substeps, residual_ls, r.cutbacks, resid, uf));
     res.last_residuals = r.residuals;
     write_history(step_newton);
     if (k % frame_every == 0 || k == steps) write_frame();

@@ -384,12 +384,20 @@ StepReport ShellSolver::advance(double lambda, double first_increment) {
     StepReport sub;
     // exact Newton first, the hybrid (projected, then exact) after it failed
     mode_ = HessianMode::Exact;
+    newton_->set_residual_line_search(opt_.residual_line_search);
     bool ok = try_step(target, sub);
     if (!ok) {
       mode_ = HessianMode::Hybrid;
       ok = try_step(target, sub);
       mode_ = HessianMode::Exact;
     }
+    if (!ok && opt_.other_line_search_fallback) {
+      // the same substep once more, with the other line search (ShellSolverOptions)
+      newton_->set_residual_line_search(!opt_.residual_line_search);
+      ok = try_step(target, sub);
+      if (ok) ++rep.fallback_line_searches;
+    }
+    newton_->set_residual_line_search(false);
     if (ok) {
       rep.newton_iterations += sub.newton_iterations;
       rep.residuals = sub.residuals;

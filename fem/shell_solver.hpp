@@ -80,6 +80,17 @@ struct ShellSolverOptions {
   double time_scale = 1.0;         ///< dt = d(lambda) * time_scale
   double damping = 0.0;            ///< dynamic: mass-proportional damping rate c [1/time] (force -c m v)
   enum class Integrator { Newmark, BackwardEuler };
+  /// The line search of a substep's two tries (the exact Newton, then the hybrid): false the
+  /// backtracking on the potential (PETSc bt with the objective), true the residual-norm search
+  /// (PetscNewton::set_residual_line_search). With `other_line_search_fallback`, a substep whose
+  /// two tries failed gets a third with the other search before its increment is cut.
+  /// Measured on the shell problems (shell_run.cpp sets both; docs/fem.md, "Line search"): the
+  /// potential's search stalled on the slit annular plate at lambda = 0.82 on an AMD EPYC (AVX2
+  /// build), the potential rising along the Newton direction at every step length down to 1e-9
+  /// (16 cut-backs did not get past), where the residual search converges to Sze's table. The
+  /// tearing runs keep the potential's search alone: their results are measured with it.
+  bool residual_line_search = false;
+  bool other_line_search_fallback = false;
   /// Called with the reason of every cut-back (the log's line), when set.
   std::function<void(const std::string&)> on_cutback;
   Integrator integrator = Integrator::Newmark;  ///< dynamic: the time integrator (see the file comment)
@@ -103,6 +114,7 @@ struct StepReport {
   bool converged = false;
   double lambda = 0;
   int newton_iterations = 0, cutbacks = 0, substeps = 0;
+  int fallback_line_searches = 0;  ///< substeps that converged only with the other line search (ShellSolverOptions)
   std::vector<double> residuals;  ///< of the last substep
   std::string message;
   double assembly_s = 0, solve_s = 0;

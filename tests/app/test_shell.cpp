@@ -248,7 +248,7 @@ TEST(ShellScenario, CantileverUnderAnEndShearFollowsSzeOnAFrontalDelaunayMesh) {
               "at P_max W %.4f, -U %.4f\n",
               100 * worst_w, 100 * worst_u, uz[20], -ux[20]);
   EXPECT_LT(worst_w, 0.01);  // measured 0.11 %
-  EXPECT_LT(worst_u, 0.01);  // measured 0.42 %
+  EXPECT_LT(worst_u, 0.01);  // measured 0.20 % (0.42 % with the potential's line search)
   fs::remove_all(out.parent_path());
 }
 
