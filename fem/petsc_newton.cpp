@@ -31,7 +31,6 @@ double now_s() {
 }  // namespace
 
 struct PetscNewton::Impl {
-  std::string line_search;  ///< the line-search type after the options database (set_residual_line_search)
   bool line_search_named = false;  ///< the options database names one: set_residual_line_search keeps it
   MPI_Comm comm = PETSC_COMM_SELF;
   int rank = 0, size = 1, n = 0;
@@ -373,9 +372,6 @@ PetscNewton::PetscNewton(bool distributed, int nodes, const std::vector<std::vec
   check(SNESSetFunction(m.snes, m.r, Impl::function, &m), "SNESSetFunction");
   check(SNESSetJacobian(m.snes, m.J, m.J, Impl::jacobian, &m), "SNESSetJacobian");
   check(SNESSetFromOptions(m.snes), "SNESSetFromOptions");
-  SNESLineSearchType chosen = nullptr;
-  check(SNESLineSearchGetType(ls, &chosen), "SNESLineSearchGetType");
-  m.line_search = chosen != nullptr ? chosen : SNESLINESEARCHBT;
   PetscBool named = PETSC_FALSE;
   check(PetscOptionsHasName(nullptr, opt.prefix.c_str(), "-snes_linesearch_type", &named), "PetscOptionsHasName");
   m.line_search_named = named == PETSC_TRUE;
@@ -385,7 +381,8 @@ void PetscNewton::set_residual_line_search(bool on) {
   if (impl_->line_search_named) return;  // the user's choice
   SNESLineSearch ls = nullptr;
   check(SNESGetLineSearch(impl_->snes, &ls), "SNESGetLineSearch");
-  check(SNESLineSearchSetType(ls, on ? SNESLINESEARCHL2 : impl_->line_search.c_str()), "SNESLineSearchSetType");
+  // unnamed, the type is the constructor's bt (SNESSetFromOptions changes it only when named)
+  check(SNESLineSearchSetType(ls, on ? SNESLINESEARCHL2 : SNESLINESEARCHBT), "SNESLineSearchSetType");
 }
 
 PetscNewton::~PetscNewton() {

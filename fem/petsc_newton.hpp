@@ -95,7 +95,7 @@ class PetscNewton {
   bool set_extra_couplings(std::vector<std::pair<int, int>> pairs);
 
   /// The line search of the next solves: false (the default) the backtracking on the potential
-  /// (PETSc bt with the objective, or what the options database chose), true the residual-norm
+  /// (PETSc bt with the objective), true the residual-norm
   /// search (PETSc l2: the step minimises |F(x + lambda p)|^2 along the Newton direction, and
   /// never looks at the potential). See ShellSolverOptions::residual_line_search. A line search
   /// named in the options database (-<prefix>snes_linesearch_type) is kept: this does nothing.

@@ -337,11 +337,11 @@ ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, co
     guard_check();
     std::string resid;
     for (double v : r.residuals) resid += fmt::format("{}{:.3e}", resid.empty() ? "" : " ", v);
-    const std::string residual_ls =
+    const std::string fallback_ls =
         r.fallback_line_searches > 0 ? fmt::format(", {} with the fallback line search", r.fallback_line_searches) : "";
     log.info(fmt::format("step {} / {}: load factor {:.6g}, {} Newton iteration(s) ({} substep(s){}, {} cutback(s)), "
                          "|F| of the last substep: {} {}",
-                         k, steps, solver.lambda(), step_newton, r.substeps, residual_ls, r.cutbacks, resid, uf));
+                         k, steps, solver.lambda(), step_newton, r.substeps, fallback_ls, r.cutbacks, resid, uf));
     res.last_residuals = r.residuals;
     write_history(step_newton);
     if (k % frame_every == 0 || k == steps) write_frame();

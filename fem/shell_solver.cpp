@@ -54,6 +54,7 @@ class ShellSolver::Problem : public NonlinearProblem {
 
 ShellSolver::ShellSolver(ShellModel& model, ShellSolverOptions opt) : model_(model), opt_(std::move(opt)) {
   newton_ = std::make_unique<PetscNewton>(opt_.distributed, model_.nodes(), node_adjacency(model_), opt_.newton);
+  newton_->set_residual_line_search(opt_.residual_line_search);
   x_ = model_.reference_positions();
   model_.apply_dirichlet(0.0, x_);
   v_ = Eigen::VectorXd::Zero(model_.dofs());
@@ -384,7 +385,6 @@ StepReport ShellSolver::advance(double lambda, double first_increment) {
     StepReport sub;
     // exact Newton first, the hybrid (projected, then exact) after it failed
     mode_ = HessianMode::Exact;
-    newton_->set_residual_line_search(opt_.residual_line_search);
     bool ok = try_step(target, sub);
     if (!ok) {
       mode_ = HessianMode::Hybrid;
@@ -395,9 +395,9 @@ StepReport ShellSolver::advance(double lambda, double first_increment) {
       // the same substep once more, with the other line search (ShellSolverOptions)
       newton_->set_residual_line_search(!opt_.residual_line_search);
       ok = try_step(target, sub);
+      newton_->set_residual_line_search(opt_.residual_line_search);
       if (ok) ++rep.fallback_line_searches;
     }
-    newton_->set_residual_line_search(false);
     if (ok) {
       rep.newton_iterations += sub.newton_iterations;
       rep.residuals = sub.residuals;

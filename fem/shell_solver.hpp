@@ -80,10 +80,11 @@ struct ShellSolverOptions {
   double time_scale = 1.0;         ///< dt = d(lambda) * time_scale
   double damping = 0.0;            ///< dynamic: mass-proportional damping rate c [1/time] (force -c m v)
   enum class Integrator { Newmark, BackwardEuler };
-  /// The line search of a substep's two tries (the exact Newton, then the hybrid): false the
-  /// backtracking on the potential (PETSc bt with the objective), true the residual-norm search
-  /// (PetscNewton::set_residual_line_search). With `other_line_search_fallback`, a substep whose
-  /// two tries failed gets a third with the other search before its increment is cut.
+  /// The line search of the solver's solves (a substep's two tries, the exact Newton and the
+  /// hybrid, and resolve()): false the backtracking on the potential (PETSc bt with the objective),
+  /// true the residual-norm search (PetscNewton::set_residual_line_search). With
+  /// `other_line_search_fallback`, a substep whose two tries failed gets a third with the other
+  /// search before its increment is cut.
   /// Measured on the shell problems (shell_run.cpp sets both; docs/fem.md, "Line search"): the
   /// potential's search stalled on the slit annular plate at lambda = 0.82 on an AMD EPYC (AVX2
   /// build), the potential rising along the Newton direction at every step length down to 1e-9
