@@ -31,7 +31,7 @@ double now_s() {
 }  // namespace
 
 struct PetscNewton::Impl {
-  bool line_search_named = false;  ///< the options database names one: set_residual_line_search keeps it
+  bool line_search_named = false;  ///< the options database names one: set_line_search keeps it
   MPI_Comm comm = PETSC_COMM_SELF;
   int rank = 0, size = 1, n = 0;
   std::vector<int> owned_lo_hi{0, 0};
@@ -377,12 +377,15 @@ PetscNewton::PetscNewton(bool distributed, int nodes, const std::vector<std::vec
   m.line_search_named = named == PETSC_TRUE;
 }
 
-void PetscNewton::set_residual_line_search(bool on) {
+void PetscNewton::set_line_search(LineSearch type) {
   if (impl_->line_search_named) return;  // the user's choice
   SNESLineSearch ls = nullptr;
   check(SNESGetLineSearch(impl_->snes, &ls), "SNESGetLineSearch");
   // unnamed, the type is the constructor's bt (SNESSetFromOptions changes it only when named)
-  check(SNESLineSearchSetType(ls, on ? SNESLINESEARCHL2 : SNESLINESEARCHBT), "SNESLineSearchSetType");
+  const SNESLineSearchType t = type == LineSearch::Residual   ? SNESLINESEARCHL2
+                               : type == LineSearch::FullStep ? SNESLINESEARCHBASIC
+                                                              : SNESLINESEARCHBT;
+  check(SNESLineSearchSetType(ls, t), "SNESLineSearchSetType");
 }
 
 PetscNewton::~PetscNewton() {

@@ -94,12 +94,20 @@ class PetscNewton {
   /// Returns true when it rebuilt. Throws std::invalid_argument for an index out of range.
   bool set_extra_couplings(std::vector<std::pair<int, int>> pairs);
 
-  /// The line search of the next solves: false (the default) the backtracking on the potential
-  /// (PETSc bt with the objective), true the residual-norm
-  /// search (PETSc l2: the step minimises |F(x + lambda p)|^2 along the Newton direction, and
-  /// never looks at the potential). See ShellSolverOptions::residual_line_search. A line search
-  /// named in the options database (-<prefix>snes_linesearch_type) is kept: this does nothing.
-  void set_residual_line_search(bool on);
+  /// The line search of the next solves (the default: Potential):
+  ///  - Potential: backtracking on the potential (PETSc bt with the objective);
+  ///  - Residual: the residual-norm search (PETSc l2: the step minimises |F(x + lambda p)|^2 along
+  ///    the Newton direction, and never looks at the potential);
+  ///  - FullStep: the full Newton step (PETSc basic), no globalisation: a try that diverges ends
+  ///    with SNES's divergence reasons (|F| above 1e4 |F_0|, a NaN, or max_it), and the caller
+  ///    tries again otherwise. Near the solution it is the only one of the three that keeps
+  ///    Newton's quadratic rate: bt's sufficient-decrease test then compares changes of the
+  ///    potential below its rounding (it backtracks to lambda ~ 1e-2 on noise), and l2's fitted
+  ///    lambda is close to but not 1, which leaves a linear tail (docs/fem.md, "Line search").
+  /// See ShellSolverOptions::line_search. A line search named in the options database
+  /// (-<prefix>snes_linesearch_type) is kept: this does nothing.
+  enum class LineSearch { Potential, Residual, FullStep };
+  void set_line_search(LineSearch ls);
 
   int rank() const;
   int size() const;

@@ -205,9 +205,9 @@ ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, co
   so.newton.rtol = 1e-9;
   so.regularisation = s.fem.regularisation * E * h;
   so.min_increment = 1e-6;
-  // the residual-norm line search, the potential's as the fallback (ShellSolverOptions)
-  so.residual_line_search = true;
-  so.other_line_search_fallback = true;
+  // the full Newton step, then the residual-norm and the potential's searches (ShellSolverOptions)
+  so.line_search = ShellSolverOptions::LineSearch::FullStep;
+  so.fallback_line_searches = {ShellSolverOptions::LineSearch::Residual, ShellSolverOptions::LineSearch::Potential};
   so.dynamic = false;
   ShellSolver solver(model, so);
   const bool root = solver.newton().rank() == 0;
@@ -338,7 +338,7 @@ ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, co
     std::string resid;
     for (double v : r.residuals) resid += fmt::format("{}{:.3e}", resid.empty() ? "" : " ", v);
     const std::string fallback_ls =
-        r.fallback_line_searches > 0 ? fmt::format(", {} with the fallback line search", r.fallback_line_searches) : "";
+        r.fallback_line_searches > 0 ? fmt::format(", {} with a fallback line search", r.fallback_line_searches) : "";
     log.info(fmt::format("step {} / {}: load factor {:.6g}, {} Newton iteration(s) ({} substep(s){}, {} cutback(s)), "
                          "|F| of the last substep: {} {}",
                          k, steps, solver.lambda(), step_newton, r.substeps, fallback_ls, r.cutbacks, resid, uf));

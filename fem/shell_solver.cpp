@@ -54,7 +54,7 @@ class ShellSolver::Problem : public NonlinearProblem {
 
 ShellSolver::ShellSolver(ShellModel& model, ShellSolverOptions opt) : model_(model), opt_(std::move(opt)) {
   newton_ = std::make_unique<PetscNewton>(opt_.distributed, model_.nodes(), node_adjacency(model_), opt_.newton);
-  newton_->set_residual_line_search(opt_.residual_line_search);
+  newton_->set_line_search(opt_.line_search);
   x_ = model_.reference_positions();
   model_.apply_dirichlet(0.0, x_);
   v_ = Eigen::VectorXd::Zero(model_.dofs());
@@ -391,11 +391,11 @@ StepReport ShellSolver::advance(double lambda, double first_increment) {
       ok = try_step(target, sub);
       mode_ = HessianMode::Exact;
     }
-    if (!ok && opt_.other_line_search_fallback) {
-      // the same substep once more, with the other line search (ShellSolverOptions)
-      newton_->set_residual_line_search(!opt_.residual_line_search);
+    for (std::size_t k = 0; !ok && k < opt_.fallback_line_searches.size(); ++k) {
+      // the same substep once more with the next fallback line search (ShellSolverOptions)
+      newton_->set_line_search(opt_.fallback_line_searches[k]);
       ok = try_step(target, sub);
-      newton_->set_residual_line_search(opt_.residual_line_search);
+      newton_->set_line_search(opt_.line_search);
       if (ok) ++rep.fallback_line_searches;
     }
     if (ok) {

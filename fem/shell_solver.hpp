@@ -81,17 +81,20 @@ struct ShellSolverOptions {
   double damping = 0.0;            ///< dynamic: mass-proportional damping rate c [1/time] (force -c m v)
   enum class Integrator { Newmark, BackwardEuler };
   /// The line search of the solver's solves (a substep's two tries, the exact Newton and the
-  /// hybrid, and resolve()): false the backtracking on the potential (PETSc bt with the objective),
-  /// true the residual-norm search (PetscNewton::set_residual_line_search). With
-  /// `other_line_search_fallback`, a substep whose two tries failed gets a third with the other
-  /// search before its increment is cut.
-  /// Measured on the shell problems (shell_run.cpp sets both; docs/fem.md, "Line search"): the
-  /// potential's search stalled on the slit annular plate at lambda = 0.82 on an AMD EPYC (AVX2
-  /// build), the potential rising along the Newton direction at every step length down to 1e-9
-  /// (16 cut-backs did not get past), where the residual search converges to Sze's table. The
-  /// tearing runs keep the potential's search alone: their results are measured with it.
-  bool residual_line_search = false;
-  bool other_line_search_fallback = false;
+  /// hybrid, and resolve()); PetscNewton::set_line_search. A substep whose two tries failed is
+  /// tried once more with each of `fallback_line_searches` in turn (exact Hessians) before its
+  /// increment is cut.
+  /// The tearing runs keep the potential's backtracking alone: their results are measured with
+  /// it. The shell problems (shell_run.cpp) take the full Newton step, then the residual search,
+  /// then the potential's (docs/fem.md, "Line search of the shell problems"). Measured there
+  /// (2026-12-21, AMD EPYC, one core): the full step keeps the last iterations quadratic and
+  /// halved the time of the slit annular plate (15.0 s against 39.6 s with the residual search
+  /// first) and of the pinched hemisphere (14.6 s against 31.6 s), the same displacements to the
+  /// table's digits; the potential's search alone stalled on the slit plate at lambda = 0.82, at
+  /// a state where a step's change of the potential is below its rounding.
+  using LineSearch = PetscNewton::LineSearch;
+  LineSearch line_search = LineSearch::Potential;
+  std::vector<LineSearch> fallback_line_searches;
   /// Called with the reason of every cut-back (the log's line), when set.
   std::function<void(const std::string&)> on_cutback;
   Integrator integrator = Integrator::Newmark;  ///< dynamic: the time integrator (see the file comment)
@@ -115,7 +118,7 @@ struct StepReport {
   bool converged = false;
   double lambda = 0;
   int newton_iterations = 0, cutbacks = 0, substeps = 0;
-  int fallback_line_searches = 0;  ///< substeps that converged only with the other line search (ShellSolverOptions)
+  int fallback_line_searches = 0;  ///< substeps that converged only with a fallback line search (ShellSolverOptions)
   std::vector<double> residuals;  ///< of the last substep
   std::string message;
   double assembly_s = 0, solve_s = 0;
