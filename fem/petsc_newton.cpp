@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -491,6 +492,12 @@ PetscSession::PetscSession(const std::string& options) {
   PetscBool init = PETSC_FALSE;
   PetscInitialized(&init);
   if (!init) {
+    // A process not started by a launcher is an MPI singleton: it talks to nobody, yet Open MPI's
+    // MPI_Init opens every point-to-point layer it has, and probing the fabric libraries (libfabric,
+    // PSM) took 0.23 of its 0.36 s on this machine (a bare MPI_Init/MPI_Finalize program: 0.36 s,
+    // 0.13 s with the ob1 layer named). So a singleton names it, unless the user set one; under
+    // mpiexec (OMPI_COMM_WORLD_SIZE or PMIX_RANK set) nothing is changed. Other MPIs ignore it.
+    if (!std::getenv("OMPI_COMM_WORLD_SIZE") && !std::getenv("PMIX_RANK")) setenv("OMPI_MCA_pml", "ob1", 0);
     check(PetscInitializeNoArguments(), "PetscInitialize");
     owner_ = true;
   }
