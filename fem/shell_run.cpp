@@ -205,9 +205,9 @@ ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, co
   so.newton.rtol = 1e-9;
   so.regularisation = s.fem.regularisation * E * h;
   so.min_increment = 1e-6;
-  // the full Newton step, then the residual-norm and the potential's searches (ShellSolverOptions)
+  // the full Newton step, then the residual-norm search, then a cut-back (ShellSolverOptions)
   so.line_search = ShellSolverOptions::LineSearch::FullStep;
-  so.fallback_line_searches = {ShellSolverOptions::LineSearch::Residual, ShellSolverOptions::LineSearch::Potential};
+  so.fallback_line_searches = {ShellSolverOptions::LineSearch::Residual};
   so.dynamic = false;
   ShellSolver solver(model, so);
   const bool root = solver.newton().rank() == 0;

@@ -85,13 +85,15 @@ struct ShellSolverOptions {
   /// tried once more with each of `fallback_line_searches` in turn (exact Hessians) before its
   /// increment is cut.
   /// The tearing runs keep the potential's backtracking alone: their results are measured with
-  /// it. The shell problems (shell_run.cpp) take the full Newton step, then the residual search,
-  /// then the potential's (docs/fem.md, "Line search of the shell problems"). Measured there
-  /// (2026-12-21, AMD EPYC, one core): the full step keeps the last iterations quadratic and
-  /// halved the time of the slit annular plate (15.0 s against 39.6 s with the residual search
-  /// first) and of the pinched hemisphere (14.6 s against 31.6 s), the same displacements to the
-  /// table's digits; the potential's search alone stalled on the slit plate at lambda = 0.82, at
-  /// a state where a step's change of the potential is below its rounding.
+  /// it. The shell problems (shell_run.cpp) take the full Newton step, with the residual search as
+  /// the fallback (docs/fem.md, "Line search of the shell problems"). Measured there (2026-12-21,
+  /// AMD EPYC, one core, time to 1 % of Sze's tables): the full step keeps the last iterations
+  /// quadratic; the slit annular plate took 13.2 s against 39.6 s with the residual search first,
+  /// the pinched hemisphere 14.3 s against 31.6 s, the same displacements to the table's digits. A
+  /// third try with the potential's search cost 10 % (slit plate 14.9 s) and changed no result of
+  /// the shell ctests and benchmarks. The potential's search alone stalled on the slit plate at
+  /// lambda = 0.82: there the exact Newton direction goes uphill for the potential (F . Y < 0 at
+  /// every failed search, the tangent not positive definite along it).
   using LineSearch = PetscNewton::LineSearch;
   LineSearch line_search = LineSearch::Potential;
   std::vector<LineSearch> fallback_line_searches;
