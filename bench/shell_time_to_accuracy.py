@@ -8,7 +8,8 @@ the scenario's .geo file, rewritten into a scratch copy), with each bending disc
 for. The error of a run is the largest relative error over every tabulated load level of every
 tabulated quantity; the first mesh whose error is at most the target (1 %) gives the time to 1 %
 (wall time of the whole `tearlab run`, one core). A ladder that never reaches the target prints
-its best error and time.
+its best error and time. Where CalculiX is installed (Debian's calculix-ccx), its cantilever and
+slit plate are run on this machine too (bench/calculix_reference.py) and printed after.
 
   bench/shell_time_to_accuracy.py [--tearlab build/apps/tearlab] [--target 0.01]
                                   [--bending shared_gradient,quadratic_patch,midedge_average] [--only cantilever,..]
@@ -47,7 +48,9 @@ HEMI_A = [0.855, 1.499, 1.969, 2.321, 2.596, 2.819, 3.002, 3.158, 3.291, 3.406, 
 HEMI_B = [0.955, 1.840, 2.604, 3.261, 3.833, 4.339, 4.790, 5.196, 5.565, 5.902, 6.212, 6.497, 6.761, 7.006,
           7.234, 7.448, 7.647, 7.835, 8.011, 8.178]
 
-# CalculiX 2.20 on this machine, time to the accuracy given (measured with its S4, S8R and C3D20R elements)
+# CalculiX 2.20, time to the accuracy given (its S4, S8R and C3D20R elements), as measured on the
+# AVX-512 host of 2026-12-20. Where ccx is installed, the cantilever and the slit plate are also
+# measured on this machine (bench/calculix_reference.py) and printed beside these.
 CALCULIX = {
     "cantilever": "1 % in 0.19 s (S4 10x1), 0.25 s (S8R 3x2)",
     "slit_plate": "0.16 % in 12.7 s (S8R 3x30)",
@@ -186,7 +189,14 @@ def main():
             mine = f"not reached: best {100 * best[0]:.2f} % in {best[2]:.1f} s (size {best[1]:g})"
         else:
             mine = "not reached: no run completed"
-        print(f"  {name:<11} {bending:<16} {mine:<48} | CalculiX: {CALCULIX[name]}")
+        print(f"  {name:<11} {bending:<16} {mine:<48} | CalculiX (another host): {CALCULIX[name]}")
+    ccx = shutil.which("ccx")
+    if ccx:
+        import calculix_reference
+        print("\nCalculiX 2.20 on this machine (bench/calculix_reference.py, one thread):")
+        for name in [n for n in a.only.split(",") if n in ("cantilever", "slit_plate")]:
+            elements, err, wall = calculix_reference.measure(ccx, name)
+            print(f"  {name:<11} {elements:<16} {100 * err:.2f} % in {wall:.2f} s")
 
 
 if __name__ == "__main__":

@@ -17,6 +17,9 @@ PKGS=(
   # (higher priority): MUMPS' LU in the FEM's Newton steps runs 2.1x faster (docs/fem.md); serial,
   # so a run is deterministic (one thread, no run-to-run change of the reduction order)
   libopenblas0-serial
+  # the reference beside the shell benchmarks: bench/calculix_reference.py runs CalculiX 2.20 on
+  # this machine (bench/shell_time_to_accuracy.py prints its times next to tearlab's)
+  calculix-ccx
 )
 PKGS+=("$@")
 
