@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace tearlab::contact {
 
@@ -271,6 +272,21 @@ SdfEval ConeSdf::eval(const Eigen::Vector3d& x) const {
   const std::array<Eigen::Vector2d, 3> v{Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(rt, m_height),
                                          Eigen::Vector2d(-rt, m_height)};
   return lift_axisymmetric(x, rho, convex_polygon_sdf<3>(v, Eigen::Vector2d(rho, x.z())));
+}
+
+// ------------------------------------------------------------------ RoundedSdf
+
+RoundedSdf::RoundedSdf(std::shared_ptr<const SdfShape> inner, double radius, const Eigen::Vector3d& offset)
+    : m_inner(std::move(inner)), m_radius(radius), m_offset(offset) {
+  require(m_inner != nullptr, "RoundedSdf: inner shape must not be null");
+  require(radius >= 0.0 && std::isfinite(radius), "RoundedSdf: radius must be >= 0 and finite");
+  require(offset.allFinite(), "RoundedSdf: offset must be finite");
+}
+
+SdfEval RoundedSdf::eval(const Eigen::Vector3d& x) const {
+  SdfEval e = m_inner->eval(x - m_offset);
+  e.phi -= m_radius;
+  return e;
 }
 
 // ------------------------------------------------------------------ HalfSpaceSdf

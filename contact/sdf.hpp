@@ -189,6 +189,37 @@ class ConeSdf final : public SdfShape {
   double m_cos, m_sin;
 };
 
+/// A convex shape rounded by a ball: the Minkowski sum of `inner` (evaluated with its reference
+/// point at `offset` in this shape's frame) and a ball of radius r >= 0,
+///   phi(x) = phi_inner(x - offset) - r,  grad = grad_inner,  hess = hess_inner,
+///   feature = the inner shape's.
+/// Exact for a convex inner shape, outside and inside: outside, the distance to the rounded body
+/// is the distance to the inner body less r; inside, the distance to its surface is that to the
+/// inner surface plus r (every point of the rounded surface lies at r along the inner shape's
+/// normal). The Hessian is the inner one: the offset surfaces share their normals.
+/// The cone with a rounded tip (tool.tip_radius, contact/tool.cpp) is
+/// RoundedSdf(ConeSdf(beta), r, (0, 0, r / sin beta)): its lateral surface is the sharp cone's
+/// (shifted up by r / sin beta and out by r along the normal, which is the same surface), its tip a
+/// spherical cap of radius r centred on the axis at r / sin beta above the sharp apex, tangent to
+/// the lateral surface at the height r (1/sin beta - sin beta); its lowest point is
+/// r (1/sin beta - 1) above the sharp apex.
+class RoundedSdf final : public SdfShape {
+ public:
+  /// inner: non-null and convex; radius >= 0 and finite. Throws std::invalid_argument otherwise.
+  RoundedSdf(std::shared_ptr<const SdfShape> inner, double radius,
+             const Eigen::Vector3d& offset = Eigen::Vector3d::Zero());
+  SdfEval eval(const Eigen::Vector3d& x) const override;
+  std::string name() const override { return m_inner->name(); }
+  double radius() const { return m_radius; }
+  const Eigen::Vector3d& offset() const { return m_offset; }
+  const SdfShape& inner() const { return *m_inner; }
+
+ private:
+  std::shared_ptr<const SdfShape> m_inner;
+  double m_radius;
+  Eigen::Vector3d m_offset;
+};
+
 /// Solid half-space { n . x <= offset } with unit outward normal n:
 ///   phi = n . x - offset, grad = n, hess = 0, feature 0.
 /// The substrate below the sheet is HalfSpaceSdf(z_hat, z_s): the solid z <= z_s,

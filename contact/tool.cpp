@@ -63,7 +63,14 @@ Tool make_tool(const ToolSpec& spec) {
   if (spec.shape == "cylinder") {
     shape = std::make_shared<CylinderSdf>(spec.diameter, height);
   } else if (spec.shape == "cone") {
-    shape = std::make_shared<ConeSdf>(spec.half_angle_rad, height);
+    auto cone = std::make_shared<ConeSdf>(spec.half_angle_rad, height);
+    if (!(spec.tip_radius >= 0.0 && std::isfinite(spec.tip_radius)))
+      throw std::invalid_argument("make_tool: the cone's tip radius must be >= 0 and finite");
+    if (spec.tip_radius > 0.0)
+      shape = std::make_shared<RoundedSdf>(cone, spec.tip_radius,
+                                           Eigen::Vector3d(0.0, 0.0, spec.tip_radius / std::sin(spec.half_angle_rad)));
+    else
+      shape = cone;
   } else if (spec.shape == "blade") {
     if (!(dh > 1e-12 * d.norm()))
       throw std::invalid_argument("make_tool: a blade needs a direction with a horizontal part");

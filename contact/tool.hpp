@@ -36,6 +36,10 @@ struct ToolSpec {
   double blade_thickness = 0.0;   ///< blade: t, along the motion before tilting
   double tilt_rad = 0.0;          ///< blade: alpha, lean into the motion (PRL: pi/4)
   double half_angle_rad = 0.0;    ///< cone: beta
+  /// cone: radius of its rounded tip, 0 sharp (RoundedSdf in contact/sdf.hpp: the sharp cone's
+  /// lateral surface, a spherical cap of this radius at the tip; the reference point stays the
+  /// sharp cone's apex)
+  double tip_radius = 0.0;
   /// Extent along the tool's axis: cylinder height, blade height H, cone height.
   /// <= 0 or +inf means infinite (a blade of infinite height is allowed too).
   double height = std::numeric_limits<double>::infinity();

@@ -129,6 +129,7 @@ std::vector<KeyDef> make_keys() {
       Pos("tool.blade_thickness", 2, Dim::Length, "blade thickness (along the path)"),
       D("tool.tilt", 45, Dim::Angle, 0, 85, false, false, "blade tilt from the sheet normal, leaning into the motion"),
       D("tool.half_angle", 45, Dim::Angle, 1, 89, false, false, "cone half-angle"),
+      NonNeg("tool.tip_radius", 0, Dim::Length, "cone: radius of its rounded tip, a spherical cap tangent to the lateral surface (0: sharp); tool.start stays the sharp cone's apex, the cap's lowest point is tip_radius (1/sin(half_angle) - 1) above it"),
       D("tool.height", kInf, Dim::Length, 0, kInf, true, false, "tool extent along its own axis (inf: unbounded)"),
       V3("tool.start", {-51, 0, 0}, Dim::Length, "reference point of the tool at t = 0 (cylinder axis at z = 0; blade bottom-edge centre; cone apex)"),
       V3("tool.direction", {1, 0, 0}, Dim::None, "direction of the tool path (normalised)"),
@@ -235,10 +236,15 @@ double footprint_radius(const ToolParams& t, double z, double thickness) {
     const double reach = t.height * std::cos(t.tilt_deg * M_PI / 180.0);
     return (z <= 0.5 * thickness && z + reach >= 0) ? 0.5 * t.blade_width : -1;
   }
-  // cone: apex at z, opening upwards
+  // cone: apex at z, opening upwards; a rounded tip (tip_radius rt) is a spherical cap centred at
+  // rt / sin(beta) above the apex, tangent to the lateral surface at rt (1/sin(beta) - sin(beta))
   if (z > 0) return -1;
-  const double r = -z * std::tan(t.half_angle_deg * M_PI / 180.0);
-  return (-z <= t.height) ? r : t.height * std::tan(t.half_angle_deg * M_PI / 180.0);
+  const double beta = t.half_angle_deg * M_PI / 180.0, d = -z;
+  if (d > t.height) return t.height * std::tan(beta);
+  const double rt = t.tip_radius, c = rt / std::sin(beta);
+  if (rt > 0 && d < c - rt) return -1;                                             // above the cap
+  if (rt > 0 && d < c - rt * std::sin(beta)) return std::sqrt(rt * rt - (c - d) * (c - d));  // the cap
+  return d * std::tan(beta);
 }
 
 // The shell problem ([shell]): what can be checked before the mesh exists (the group names are
@@ -572,6 +578,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.tool.blade_thickness = r.get_double("tool.blade_thickness");
   s.tool.tilt_deg = r.get_double("tool.tilt");
   s.tool.half_angle_deg = r.get_double("tool.half_angle");
+  s.tool.tip_radius = r.get_double("tool.tip_radius");
   s.tool.height = r.get_double("tool.height");
   const auto& st = r.get_vec("tool.start");
   const auto& dir = r.get_vec("tool.direction");

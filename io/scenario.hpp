@@ -45,6 +45,7 @@ struct ToolParams {
   double diameter = 0;                         // cylinder D
   double blade_width = 0, blade_thickness = 0, tilt_deg = 0;  // blade
   double half_angle_deg = 0;                   // cone
+  double tip_radius = 0;                       // cone: rounded tip (0: sharp)
   double height = 0;                           // tool extent along its axis
   std::array<double, 3> start{}, direction{};  // direction is normalised
   double speed = 0, travel = 0, friction = 0, stiffness = 0;

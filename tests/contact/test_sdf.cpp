@@ -188,6 +188,36 @@ TEST(SdfCone, ClosedForm) {
   EXPECT_NEAR(f.eval({0.0, 0.0, -2.0}).phi, 2.0, 1e-14);
 }
 
+// The cone with a rounded tip (tool.tip_radius): RoundedSdf of the sharp cone shifted up by
+// r / sin beta. Far from the tip it is the sharp cone; the tip is a sphere of radius r centred on
+// the axis at r / sin beta; its lowest point is r (1/sin beta - 1) above the sharp apex.
+TEST(SdfRounded, ConeWithARoundedTipKeepsTheLateralSurface) {
+  const double beta = kPi / 4.0, r = 2.0;
+  const auto sharp = std::make_shared<ConeSdf>(beta);
+  const RoundedSdf c(sharp, r, Eigen::Vector3d(0.0, 0.0, r / std::sin(beta)));
+  EXPECT_EQ(c.name(), "cone");
+  const double zc = r / std::sin(beta);
+  // the lowest point of the cap, on the axis
+  EXPECT_NEAR(c.eval({0.0, 0.0, zc - r}).phi, 0.0, 1e-14);
+  EXPECT_NEAR(c.eval({0.0, 0.0, -1.0}).phi, zc - r + 1.0, 1e-14);
+  EXPECT_EQ(c.eval({0.0, 0.0, -1.0}).feature, 3);  // the cap is the inner cone's apex piece
+  // inside on the axis at the cap's centre: r from the cap
+  EXPECT_NEAR(c.eval({0.0, 0.0, zc}).phi, -r, 1e-14);
+  // on the lateral surface above the tangency height r (1/sin b - sin b), and off it, the sharp cone's value
+  for (double z : {3.0, 5.0, 10.0}) {
+    EXPECT_NEAR(c.eval({z * std::tan(beta), 0.0, z}).phi, 0.0, 1e-13) << z;
+    const Eigen::Vector3d x(z * std::tan(beta) + 1.5, 0.7, z);
+    EXPECT_NEAR(c.eval(x).phi, sharp->eval(x).phi, 1e-13) << z;
+    EXPECT_TRUE(close(c.eval(x).grad, sharp->eval(x).grad, 0.0, 1e-14));
+  }
+  // r = 0 is the inner shape itself
+  const RoundedSdf same(sharp, 0.0);
+  EXPECT_DOUBLE_EQ(same.eval({1.0, 2.0, 3.0}).phi, sharp->eval({1.0, 2.0, 3.0}).phi);
+  EXPECT_THROW(RoundedSdf(nullptr, 1.0), std::invalid_argument);
+  EXPECT_THROW(RoundedSdf(sharp, -1.0), std::invalid_argument);
+  EXPECT_THROW(RoundedSdf(sharp, kInf), std::invalid_argument);
+}
+
 TEST(SdfHalfSpace, Substrate) {
   const HalfSpaceSdf s(Eigen::Vector3d(0.0, 0.0, 2.0), -1.5);  // z <= -1.5
   EXPECT_DOUBLE_EQ(s.eval({3.0, 4.0, 0.5}).phi, 2.0);
@@ -247,6 +277,13 @@ TEST(SdfDerivatives, ConeFinite) {
   const ConeSdf c(kPi / 4.0, 3.0);
   const auto n = fd_check_shape(c, {-6, -6, -3}, {6, 6, 6}, 3000, 0.2, 6);
   expect_features(n, {0, 1, 3, 4}, 50);
+}
+
+TEST(SdfDerivatives, ConeWithARoundedTip) {
+  const double beta = kPi / 5.0, r = 1.5;
+  const RoundedSdf c(std::make_shared<ConeSdf>(beta), r, Eigen::Vector3d(0.0, 0.0, r / std::sin(beta)));
+  const auto n = fd_check_shape(c, {-6, -6, -3}, {6, 6, 8}, 2000, 0.2, 8);
+  expect_features(n, {0, 3}, 100);
 }
 
 TEST(SdfDerivatives, HalfSpace) {
