@@ -208,6 +208,51 @@ TEST(FemNewton, ConvergesQuadraticallyOnASmoothNonlinearStep) {
   EXPECT_GE(checked, 1);
 }
 
+// The shell problems' stepping (fem/shell_run.cpp): full Newton steps with the residual search as
+// the fallback. Sze's cantilever in its 20 load steps: every step converges without a cut-back,
+// and its Newton tail does not crawl: once |F| is below 1e-6 of the step's first residual (the
+// secant predictor's), at most two iterations follow, as at Newton's quadratic rate
+// (measured: 4.99e-5 -> 1.12e-9 in one iteration; the residual norm is not monotone before
+// that, so the rate itself is not tested there). With bt on the potential the same steps crawl
+// at the rounding of the potential (docs/fem.md, "Line search of the shell problems": on the
+// 857-node mesh 14 iterations followed 8.7e-5 in one step). On this strip the test fails with
+// line_search = Potential (step 4: three iterations after; 125 in all against 105). The tip
+// follows Sze's table as in CantileverUnderEndShearMatchesSze2004.
+TEST(FemNewton, FullStepsEndEveryLoadStepOfTheCantileverWithoutACrawlingTail) {
+  const double L = 10, b = 1, h = 0.1, E = 1.2e6, Pmax = 4.0;
+  ShellParams p;
+  p.material = J2Material{E, 0.0, std::numeric_limits<double>::infinity()};
+  p.thickness = h;
+  std::vector<Support> sup{{"x0", SupportKind::Clamped, {}, 0.0}};
+  std::vector<Load> loads{{LoadKind::PointForce, "x1", Eigen::Vector3d(0, 0, Pmax), 0.0}};
+  ShellModel model(strip_mesh(L, b, 40, 2), p, sup, loads);
+  ShellSolverOptions o = quiet_options();
+  // |F| to 1e-7 (shell_run's rule, 16 x the rounding floor estimate E h eps max|X| sqrt(dofs),
+  // is 8e-8 here; at 1e-9 Newton would only stagnate on the floor)
+  o.newton.atol = 1e-7;
+  o.line_search = ShellSolverOptions::LineSearch::FullStep;
+  o.fallback_line_searches = {ShellSolverOptions::LineSearch::Residual};
+  ShellSolver solver(model, o);
+  const double W_ref = 6.698, U_ref = 3.286;  // at Pmax
+  int iterations = 0;
+  for (int k = 0; k < 20; ++k) {
+    const StepReport r = solver.advance(0.05 * (k + 1), 0.05);
+    ASSERT_TRUE(r.converged) << r.message;
+    EXPECT_EQ(r.cutbacks, 0) << "step " << k + 1;
+    iterations += r.newton_iterations;
+    const std::vector<double>& res = r.residuals;
+    std::size_t first = 0;
+    while (first < res.size() && !(res[first] < 1e-6 * res.front())) ++first;
+    ASSERT_LT(first, res.size()) << "step " << k + 1 << " never went below 1e-6 of its first residual";
+    EXPECT_LE(res.size() - 1 - first, 2u) << "step " << k + 1 << ": iterations after |F| < 1e-6 |F_0|";
+  }
+  const double W = group_mean(model, solver.x(), "x1", 2), U = -group_mean(model, solver.x(), "x1", 0);
+  std::printf("full Newton steps: %d iterations in 20 load steps; W %.4f (Sze %.3f), -U %.4f (Sze %.3f)\n", iterations,
+              W, W_ref, U, U_ref);
+  EXPECT_NEAR(W, W_ref, 0.015 * W_ref);
+  EXPECT_NEAR(U, U_ref, 0.015 * U_ref);
+}
+
 TEST(FemNewton, PetscJacobianTestAgreesWithTheAssembledHessian) {
   const double L = 4, b = 1, h = 0.1;
   ShellParams p;
