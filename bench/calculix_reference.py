@@ -34,7 +34,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from shell_time_to_accuracy import CANT_U, CANT_W, SLIT_A, SLIT_B, SLIT_L  # noqa: E402
+from shell_time_to_accuracy import CANT_U, CANT_W, SLIT_A, SLIT_B, SLIT_L, beyond_rounding  # noqa: E402
 
 
 def cantilever_deck(nx=10, ny=1):
@@ -58,9 +58,8 @@ def cantilever_deck(nx=10, ny=1):
     # the end shear as consistent nodal forces of the bilinear end edge
     w = [0.5 if j in (0, ny) else 1.0 for j in range(ny + 1)]
     lines += [f"{n}, 3, {P * wj / ny:.12g}" for n, wj in zip(tip, w)]
-    mid = tip[ny // 2] if ny % 2 == 0 else None
     lines += ["*NODE PRINT, NSET=TIP", "U", "*END STEP"]
-    return "\n".join(lines) + "\n", tip, mid
+    return "\n".join(lines) + "\n", tip
 
 
 def slit_deck(nr=3, nt=30):
@@ -126,10 +125,6 @@ def read_dat(path):
     return out
 
 
-def err_beyond_rounding(value, ref):
-    return max(0.0, abs(value / ref - 1) - 0.5e-3 / abs(ref))
-
-
 def run(ccx, name, deck, scratch):
     job = os.path.join(scratch, name)
     with open(job + ".inp", "w") as f:
@@ -147,7 +142,7 @@ def measure(ccx, name):
     """(elements, error, wall time [s]) of CalculiX on one benchmark, on this machine."""
     with tempfile.TemporaryDirectory(prefix="tearlab_ccx_") as scratch:
         if name == "cantilever":
-            deck, tip, _ = cantilever_deck()
+            deck, tip = cantilever_deck()
             res, wall = run(ccx, name, deck, scratch)
             worst = 0.0
             for k in range(20):
@@ -156,7 +151,7 @@ def measure(ccx, name):
                 if abs(t - lam) > 1e-6:
                     raise RuntimeError(f"cantilever: no output at load factor {lam}")
                 u = [sum(res[t][n][c] for n in tip) / len(tip) for c in (0, 2)]
-                worst = max(worst, err_beyond_rounding(u[1], CANT_W[k]), err_beyond_rounding(-u[0], CANT_U[k]))
+                worst = max(worst, beyond_rounding(u[1], CANT_W[k]), beyond_rounding(-u[0], CANT_U[k]))
             return "S4 10x1", worst, wall
         if name == "slit_plate":
             deck, A, B = slit_deck()
@@ -166,8 +161,8 @@ def measure(ccx, name):
                 t = min(res, key=lambda x: abs(x - lam))
                 if abs(t - lam) > 1e-6:
                     raise RuntimeError(f"slit plate: no output at load factor {lam}")
-                worst = max(worst, err_beyond_rounding(res[t][A][2], SLIT_A[k]),
-                            err_beyond_rounding(res[t][B][2], SLIT_B[k]))
+                worst = max(worst, beyond_rounding(res[t][A][2], SLIT_A[k]),
+                            beyond_rounding(res[t][B][2], SLIT_B[k]))
             return "S8R 3x30", worst, wall
     raise ValueError(f"calculix_reference: no deck for {name}")
 

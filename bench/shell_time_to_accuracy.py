@@ -66,6 +66,12 @@ def read_history(path):
     return [dict(zip(head, map(float, r))) for r in rows[1:]]
 
 
+def beyond_rounding(value, ref):
+    """Relative error of value against a table entry ref beyond the table's rounding (half a unit
+    of its third decimal, relative)."""
+    return max(0.0, abs(value / ref - 1) - 0.5e-3 / abs(ref))
+
+
 def table_error(hist, levels, columns, target):
     """Largest relative error beyond the table's rounding over the tabulated levels; the levels
     where the rounding itself exceeds the target (listed)."""
@@ -80,7 +86,7 @@ def table_error(hist, levels, columns, target):
                 rounding = 0.5e-3 / abs(r)
                 if rounding > target:
                     coarse.append(f"{name} at {level:g}")
-                worst = max(worst, max(0.0, abs(sign * row[col] / r - 1) - rounding))
+                worst = max(worst, beyond_rounding(sign * row[col], r))
     return worst, coarse
 
 

@@ -32,6 +32,17 @@ ShellSolverOptions quiet_options() {
   return o;
 }
 
+// Sze, Liu & Lo (2004) problem (i): L = 10, b = 1, h = 0.1, E = 1.2e6, nu = 0, clamped at x = 0,
+// the end shear P = 4 along z on the group x1; the 40 x 2 strip.
+ShellModel sze_end_shear_cantilever() {
+  ShellParams p;
+  p.material = J2Material{1.2e6, 0.0, std::numeric_limits<double>::infinity()};
+  p.thickness = 0.1;
+  std::vector<Support> sup{{"x0", SupportKind::Clamped, {}, 0.0}};
+  std::vector<Load> loads{{LoadKind::PointForce, "x1", Eigen::Vector3d(0, 0, 4.0), 0.0}};
+  return ShellModel(strip_mesh(10.0, 1.0, 40, 2), p, sup, loads);
+}
+
 // mean of a DOF component over a node group
 double group_mean(const ShellModel& m, const Eigen::VectorXd& x, const std::string& g, int c) {
   double s = 0;
@@ -110,13 +121,7 @@ TEST(FemBenchmark, CantileverRollsUpIntoACircleUnderEndMoment) {
 }
 
 TEST(FemBenchmark, CantileverUnderEndShearMatchesSze2004) {
-  const double L = 10, b = 1, h = 0.1, E = 1.2e6, Pmax = 4.0;
-  ShellParams p;
-  p.material = J2Material{E, 0.0, std::numeric_limits<double>::infinity()};
-  p.thickness = h;
-  std::vector<Support> sup{{"x0", SupportKind::Clamped, {}, 0.0}};
-  std::vector<Load> loads{{LoadKind::PointForce, "x1", Eigen::Vector3d(0, 0, Pmax), 0.0}};
-  ShellModel model(strip_mesh(L, b, 40, 2), p, sup, loads);
+  ShellModel model = sze_end_shear_cantilever();
   ShellSolver solver(model, quiet_options());
   // Sze et al. (2004) Table: tip W and -U at P/Pmax = 0.05 .. 1.00 (every second value tested)
   const double W_ref[] = {0.663, 1.309, 1.922, 2.493, 3.015, 3.488, 3.912, 4.292, 4.631, 4.933,
@@ -219,13 +224,7 @@ TEST(FemNewton, ConvergesQuadraticallyOnASmoothNonlinearStep) {
 // line_search = Potential (step 4: three iterations after; 125 in all against 105). The tip
 // follows Sze's table as in CantileverUnderEndShearMatchesSze2004.
 TEST(FemNewton, FullStepsEndEveryLoadStepOfTheCantileverWithoutACrawlingTail) {
-  const double L = 10, b = 1, h = 0.1, E = 1.2e6, Pmax = 4.0;
-  ShellParams p;
-  p.material = J2Material{E, 0.0, std::numeric_limits<double>::infinity()};
-  p.thickness = h;
-  std::vector<Support> sup{{"x0", SupportKind::Clamped, {}, 0.0}};
-  std::vector<Load> loads{{LoadKind::PointForce, "x1", Eigen::Vector3d(0, 0, Pmax), 0.0}};
-  ShellModel model(strip_mesh(L, b, 40, 2), p, sup, loads);
+  ShellModel model = sze_end_shear_cantilever();
   ShellSolverOptions o = quiet_options();
   // |F| to 1e-7 (shell_run's rule, 16 x the rounding floor estimate E h eps max|X| sqrt(dofs),
   // is 8e-8 here; at 1e-9 Newton would only stagnate on the floor)
