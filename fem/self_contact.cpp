@@ -119,7 +119,15 @@ SelfContactList SelfContact::search(const Eigen::VectorXd& x, double cutoff, boo
     const double ee = ev.squaredNorm(), qe = q.dot(ev);
     if (!(ee > 0)) continue;
     const double s = qe / ee, u = q.squaredNorm() - qe * qe / ee;
-    if (s > 0 && s < 1 && u < cutoff * cutoff) out.edges.push_back({p, a, b});
+    if (s > 0 && s < 1 && u < cutoff * cutoff) {
+      out.edges.push_back({p, a, b});
+    } else if (!exclude) {
+      // at rest: also a node within the cutoff of the segment's end (the closest point of the
+      // closed segment), whose pair with that end is excluded too; the weight w(s) that hands the
+      // term over to the pair terms there hands it over to nothing (fem/self_contact.hpp)
+      const double sc = std::clamp(s, 0.0, 1.0);
+      if ((q - sc * ev).squaredNorm() < cutoff * cutoff) out.edges.push_back({p, a, b});
+    }
   }
   std::sort(out.edges.begin(), out.edges.end());
   return out;

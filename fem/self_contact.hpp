@@ -12,7 +12,10 @@
 //
 // Excluded: a pair or a node-edge term that holds energy in the reference configuration (two nodes
 // closer than r_c, a node within r_c of an edge's line inside its span; so that the sheet at rest
-// holds none), any term with a node left without a face (an orphan, ShellModel::orphan()), and
+// holds none) or at an infinitesimal distance from it (a node within r_c of an edge's end, whose
+// pair with that end is excluded: there w(s) hands the term over to no pair term, and the term
+// has no energy at rest but a stiffness; the two sides of a slit of zero width are such nodes and
+// edges, each node at rest on its twin, an end of the other side's edges), any term with a node left without a face (an orphan, ShellModel::orphan()), and
 // edges of no alive face. Two nodes of one face are not excluded: a face of size 2 h stands for
 // several lattice sites that repel each other, and its nodes meeting is the face crushed.
 //

@@ -1,5 +1,6 @@
 // The shell's self-contact (fem/self_contact.hpp): the form's derivatives against finite
-// differences on a crumpled sheet, nothing at rest, and a cantilever bent onto a sheet below it,
+// differences on a crumpled sheet, nothing at rest, nothing when a slit's two sides slide along
+// each other, and a cantilever bent onto a sheet below it,
 // which without self-contact passes through it.
 #include <algorithm>
 #include <cmath>
@@ -11,6 +12,7 @@
 
 #include "fem/self_contact.hpp"
 #include "fem/shell_solver.hpp"
+#include "meshing/fem_mesh.hpp"
 #include "dense_sink.hpp"
 #include "strip_mesh.hpp"
 
@@ -106,6 +108,53 @@ TEST(FemSelfContact, FormGradientAndHessianMatchFiniteDifferences) {
 // than twice the gap. Without self-contact it passes through A; with it (range 0.3) it comes to
 // rest on A: every node of B stays 0.3 above A's plane to within the penalty's give, A carries
 // the load in its reactions, and the energy book closes.
+// A slit of zero width (meshing/fem_mesh.hpp: its nodes duplicated, each at rest on its twin, an
+// end of the other side's edges). Its two sides sliding along each other by a small fraction of
+// r_c bring no term into range: a node near its twin's edge is near that edge's end, where the
+// node-edge weight hands over to the pair of the twins, which is excluded. Before that exclusion
+// the nodes of one side met the other side's edges there at d ~ 0, a stiff term for every step
+// the cylinder opened the slit (the quick brittle cylinder's first 15 h of travel: 792 Newton
+// iterations with it, 374 without).
+TEST(FemSelfContact, ASlitsTwoSidesSlidingAlongEachOtherHoldNothing) {
+  tearlab::meshing::SheetGeometry g;
+  g.length = 20;
+  g.width = 10;
+  g.notch_length = 8;
+  tearlab::meshing::FemMeshOptions opt;
+  opt.size = 2.0;
+  const tearlab::meshing::TriMesh t = tearlab::meshing::make_fem_mesh(g, opt);
+  ShellMesh mesh;
+  mesh.X = t.V;
+  mesh.tris = t.F;
+  const ShellModel model(mesh, elastic_params(1.0), {}, {});
+  const SelfContactParams par{1.0, 10.0, 0.5};
+  const SelfContact sc(model, par);
+  const Eigen::VectorXd X = model.reference_positions();
+  ASSERT_TRUE(sc.list(X, par.range).empty());
+  // the side of the faces with centroid y > 0 (the slit's duplicates belong to it) slides by delta
+  std::vector<char> upper(static_cast<std::size_t>(model.nodes()), 0);
+  for (const auto& f : mesh.tris) {
+    const double yc = (X[3 * f[0] + 1] + X[3 * f[1] + 1] + X[3 * f[2] + 1]) / 3;
+    if (yc > 0)
+      for (int v : f) upper[static_cast<std::size_t>(v)] = 1;
+  }
+  int slid_on_slit = 0;
+  for (const double delta : {0.02, -0.05, 0.1}) {
+    Eigen::VectorXd x = X;
+    for (int v = 0; v < model.nodes(); ++v) {
+      // ahead of the slit's tip the nodes of y = 0 belong to both sides: they stay
+      if (!upper[static_cast<std::size_t>(v)] || (X[3 * v + 1] == 0 && X[3 * v] >= g.notch_length)) continue;
+      x[3 * v] += delta;
+      if (X[3 * v + 1] == 0) ++slid_on_slit;
+    }
+    const SelfContactList l = sc.list(x, par.range);
+    EXPECT_TRUE(l.empty()) << "delta " << delta << ": " << l.pairs.size() << " pairs, " << l.edges.size()
+                           << " node-edge terms in range";
+    EXPECT_EQ(sc.energy(x), 0.0) << "delta " << delta;
+  }
+  EXPECT_GE(slid_on_slit, 3 * 3);  // three slides of the slit's duplicates (at least 3 of them)
+}
+
 TEST(FemSelfContact, CantileverComesToRestOnTheSheetBelowInsteadOfPassingThrough) {
   const double t = 0.1, z0 = 0.45, rc = 0.3;
   const double EI = 1.0 * 1.0 * t * t * t / 12 / (1 - 0.3 * 0.3);
