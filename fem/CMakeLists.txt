@@ -2,6 +2,7 @@
 # section law, element, model bookkeeping, Forms, PETSc Newton, incremental solver, scenario driver.
 add_library(tearlab_fem
   shell_geometry.cpp
+  midedge_hessian.cpp
   bending_patch.cpp
   bending_shared_gradient.cpp
   material.cpp

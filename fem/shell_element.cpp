@@ -6,6 +6,7 @@
 #include <Eigen/LU>
 
 #include "fem/element_chain_rule.hpp"
+#include "fem/midedge_hessian.hpp"
 
 namespace tearlab::fem {
 
@@ -143,12 +144,36 @@ std::pair<Voigt, Voigt> face_strains(const FaceReference& ref, const StencilPosi
 
 namespace {
 
+// The mid-edge face's gradient and Hessian by the chain rule of the header, with the forms'
+// second derivatives contracted with dU/dq in closed form (fem/midedge_hessian.hpp):
+//   H = J_q^T d2U/dq2 J_q + d2(dU/dq . q)/dx2.
+void midedge_hessian(const FaceReference& ref, const J2Material& m, const ThicknessQuadrature& q,
+                     const StencilPositions& x, const std::array<EdgeBC, 3>& bc,
+                     const std::vector<PointState>& states, bool need_states, ElementResult& r) {
+  const MidEdgeFormsDerivatives f(x, bc);
+  const detail::FormDerivatives d = detail::section_at_forms(ref, m, q, f.a, f.b, states, true, need_states, r);
+  Eigen::Matrix<double, 6, kStencilDofs> Jq;
+  Jq.topRows<3>() = f.Ja;
+  Jq.bottomRows<3>() = f.Jb;
+  r.grad = Jq.transpose() * d.dUdq;
+  const Eigen::Matrix<double, 6, kStencilDofs> HJ = d.Hq * Jq;
+  r.hess.noalias() = Jq.transpose().lazyProduct(HJ);
+  r.hess += f.contracted_hessian(d.dUdq.head<3>(), d.dUdq.tail<3>());
+  for (int i = 0; i < kStencilDofs; ++i)
+    for (int j = i + 1; j < kStencilDofs; ++j) r.hess(i, j) = r.hess(j, i) = 0.5 * (r.hess(i, j) + r.hess(j, i));
+}
+
 // Gradient (Order 1) or gradient and Hessian (Order 2) of the face's energy, by the chain rule of
-// the header through the jets of a and b.
+// the header through the jets of a and b (the mid-edge face's Hessian: midedge_hessian).
 template <int Order>
 void element_derivatives(const FaceReference& ref, const J2Material& m, const ThicknessQuadrature& q,
                          const StencilPositions& x, const std::array<EdgeBC, 3>& bc,
                          const std::vector<PointState>& states, bool need_states, ElementResult& r) {
+  if constexpr (Order == 2)
+    if (ref.bending != Bending::QuadraticPatch) {
+      midedge_hessian(ref, m, q, x, bc, states, need_states, r);
+      return;
+    }
   const FundamentalFormsJetOf<Order> f = [&] {
     if (ref.bending == Bending::QuadraticPatch) return patch_forms_jet<Order>(x, bc, ref.W);
     if constexpr (Order == 2)

@@ -180,6 +180,17 @@ TEST(FemBenchmark, PlasticHingeOfACantileverStripAtMpOverL) {
   EXPECT_LT(std::abs(solver.energy().balance_error()), 0.01 * solver.energy().external_work);
 }
 
+// Exact Hessians: Newton's quadratic tail in four load steps to a large rotation (W ~ 3.5 of
+// L = 10, about 0.9 per step). In each step, once |F| is below 1e-6 of the step's first residual,
+// at most two iterations reach the rounding floor (E h eps max|X| sqrt(dofs) = 3.7e-9 here; a
+// linear rate of 0.1 would take five or more); with the shell problems' full steps. Measured:
+// 3.3e-4 -> 1.3e-4 -> 5.4e-10 in the last step (|F_0| = 978).
+// Not one step from the reference state: its far phase (twenty iterations and more, |F| up to
+// 2e3 from 0.58) depends on rounding. The jets' Hessian and the closed-form contraction
+// (fem/midedge_hessian.hpp), equal to 1e-16 of the assembled matrix, took that step in 34
+// iterations and in a cut-back and 108 with bt on the potential, and in 24 and 37 (an l2 tail)
+// with full steps; bt's own tail stops at the potential's rounding (docs/fem.md, "Line search of
+// the shell problems"). In these four steps the two give the same residuals to the digits printed.
 TEST(FemNewton, ConvergesQuadraticallyOnASmoothNonlinearStep) {
   const double L = 10, b = 1, h = 0.1, E = 1.2e6;
   ShellParams p;
@@ -191,26 +202,29 @@ TEST(FemNewton, ConvergesQuadraticallyOnASmoothNonlinearStep) {
   ShellSolverOptions o = quiet_options();
   o.newton.atol = 1e-13;
   o.newton.rtol = 1e-14;
+  o.line_search = ShellSolverOptions::LineSearch::FullStep;
+  o.fallback_line_searches = {ShellSolverOptions::LineSearch::Residual};
   ShellSolver solver(model, o);
-  const StepReport r = solver.advance(1.0, 1.0);  // one step to W ~ 3.5 (large rotation)
-  ASSERT_TRUE(r.converged) << r.message;
-  ASSERT_GE(r.residuals.size(), 4u);
-  std::printf("Newton residuals:");
-  for (double v : r.residuals) std::printf(" %.3e", v);
-  std::printf("\n");
-  // in the last iterations above the rounding floor: log r_{k+1} / log r_k relative to r_0 >= 1.8
-  const double r0 = r.residuals.front();
-  // rounding floor: 100 x the smallest residual reached
-  const double floor = 10 * *std::min_element(r.residuals.begin(), r.residuals.end()) / r0;
-  int checked = 0;
-  for (std::size_t k = 1; k + 1 < r.residuals.size(); ++k) {
-    const double a = r.residuals[k] / r0, c = r.residuals[k + 1] / r0;
-    if (a < 5e-2 && c > floor) {
-      EXPECT_GT(std::log(c) / std::log(a), 1.8) << "iteration " << k;
-      ++checked;
-    }
+  const double floor = E * h * 2.2e-16 * L * std::sqrt(static_cast<double>(model.dofs()));
+  for (int k = 1; k <= 4; ++k) {
+    const StepReport r = solver.advance(0.25 * k, 0.25);
+    ASSERT_TRUE(r.converged) << r.message;
+    EXPECT_EQ(r.cutbacks, 0) << "step " << k;
+    std::printf("step %d, Newton residuals:", k);
+    for (double v : r.residuals) std::printf(" %.3e", v);
+    std::printf("\n");
+    const std::vector<double>& res = r.residuals;
+    std::size_t first = 0;
+    while (first < res.size() && !(res[first] < 1e-6 * res.front())) ++first;
+    ASSERT_LT(first, res.size()) << "step " << k << " never below 1e-6 of its first residual";
+    std::size_t done = first;
+    while (done < res.size() && !(res[done] < floor)) ++done;
+    ASSERT_LT(done, res.size()) << "step " << k << " never reached the rounding floor " << floor;
+    EXPECT_LE(done - first, 2u) << "step " << k << ": iterations from |F| < 1e-6 |F_0| to the floor";
   }
-  EXPECT_GE(checked, 1);
+  const double W = group_mean(model, solver.x(), "x1", 2);
+  EXPECT_GT(W, 3.0);
+  EXPECT_LT(W, 4.0);
 }
 
 // The shell problems' stepping (fem/shell_run.cpp): full Newton steps with the residual search as

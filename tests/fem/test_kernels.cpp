@@ -11,6 +11,7 @@
 
 #include "fem/jet.hpp"
 #include "fem/material.hpp"
+#include "fem/midedge_hessian.hpp"
 #include "fem/shell_element.hpp"
 #include "fem/shell_geometry.hpp"
 #include "stencil_helpers.hpp"
@@ -52,6 +53,55 @@ TEST(FemJet, FundamentalFormsMatchFiniteDifferences) {
         EXPECT_NEAR(j.g[d], (a.v - b.v) / (2 * h), 1e-7) << "rule " << int(rule) << " q " << q << " d " << d;
         const StencilVector hd = (a.g - b.g) / (2 * h);
         EXPECT_LT((j.H.col(d) - hd).norm(), 1e-6 * (1 + hd.norm())) << "rule " << int(rule) << " q " << q;
+      }
+    }
+  }
+}
+
+// The closed-form contraction of the mid-edge forms' Hessians (fem/midedge_hessian.hpp) against
+// the second-order jets (themselves checked against finite differences above) and against central
+// differences of its own gradients, for every edge rule, on a bent stencil and on one turned by a
+// large rotation.
+TEST(FemMidEdgeHessian, ContractedHessianMatchesTheJetsAndFiniteDifferences) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> uw(-1.0, 1.0);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(2.1, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()).toRotationMatrix();
+  for (EdgeRule rule : {EdgeRule::Interior, EdgeRule::Free, EdgeRule::Clamped, EdgeRule::Symmetry}) {
+    for (int variant = 0; variant < 2; ++variant) {
+      std::array<EdgeBC, 3> bc = interior_bc();
+      bc[variant == 0 ? 1 : 2].rule = rule;
+      bc[variant == 0 ? 1 : 2].vec = rule == EdgeRule::Symmetry ? Eigen::Vector3d(1, 0.3, 0).normalized()
+                                                                : Eigen::Vector3d(0.1, -0.2, 1).normalized();
+      if (variant == 1) bc[0].rule = EdgeRule::Free;
+      StencilPositions x = perturbed(flat_stencil(), 0.15, 7 + variant);
+      if (variant == 1)
+        for (auto& p : x) p = R * p;
+      const MidEdgeFormsDerivatives d(x, bc);
+      const FundamentalFormsJet J = fundamental_forms_jet(x, bc);
+      const Eigen::Vector3d wa(uw(rng), uw(rng), uw(rng)), wb(uw(rng), uw(rng), uw(rng));
+      StencilMatrix Hj = StencilMatrix::Zero();
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_NEAR(d.a[k], J.a[k].v, 1e-14 * (1 + std::abs(J.a[k].v)));
+        EXPECT_NEAR(d.b[k], J.b[k].v, 1e-14 * (1 + std::abs(J.b[k].v)));
+        EXPECT_LT((d.Ja.row(k).transpose() - J.a[k].g).norm(), 1e-14 * (1 + J.a[k].g.norm()));
+        EXPECT_LT((d.Jb.row(k).transpose() - J.b[k].g).norm(), 1e-13 * (1 + J.b[k].g.norm()))
+            << "rule " << int(rule) << " k " << k;
+        Hj += wa[k] * J.a[k].H + wb[k] * J.b[k].H;
+      }
+      const StencilMatrix H = d.contracted_hessian(wa, wb);
+      EXPECT_LT((H - Hj).norm(), 1e-12 * (1 + Hj.norm())) << "rule " << int(rule) << " variant " << variant;
+      // central differences of the contracted gradient wa . Ja + wb . Jb
+      const StencilVector x0 = flatten(x);
+      const double h = 1e-6;
+      for (int c = 0; c < kStencilDofs; ++c) {
+        StencilVector xp = x0, xm = x0;
+        xp[c] += h;
+        xm[c] -= h;
+        const MidEdgeFormsDerivatives dp(unflatten(xp), bc), dm(unflatten(xm), bc);
+        const StencilVector fd = ((dp.Ja.transpose() * wa + dp.Jb.transpose() * wb) -
+                                  (dm.Ja.transpose() * wa + dm.Jb.transpose() * wb)) /
+                                 (2 * h);
+        EXPECT_LT((H.col(c) - fd).norm(), 1e-6 * (1 + fd.norm())) << "rule " << int(rule) << " dof " << c;
       }
     }
   }
