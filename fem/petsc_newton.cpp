@@ -502,6 +502,11 @@ PetscSession::PetscSession(const std::string& options) {
     owner_ = true;
   }
   if (!options.empty()) check(PetscOptionsInsertString(nullptr, options.c_str()), "PetscOptionsInsertString");
+  // -log_view given here (solver.fem.petsc_options) rather than on the command line: PETSc reads it
+  // at PetscInitialize to start its event log, and PetscFinalize refuses to print a log never begun
+  PetscBool log_view = PETSC_FALSE;
+  check(PetscOptionsHasName(nullptr, nullptr, "-log_view", &log_view), "PetscOptionsHasName");
+  if (log_view && owner_) check(PetscLogDefaultBegin(), "PetscLogDefaultBegin");
 }
 
 PetscSession::~PetscSession() {
