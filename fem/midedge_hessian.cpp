@@ -38,16 +38,27 @@ StencilJacobian normalise_jacobian(const Eigen::Vector3d& y, double r, const Ste
   return P * Js;
 }
 
-// H += J^T M J
-void add_jtmj(StencilMatrix& H, const StencilJacobian& J, const Eigen::Matrix3d& M) {
+// H += J^T M J for M symmetric, J nonzero on the face's 9 DOFs and, with q >= 0, on the 3 of
+// stencil node q (the node across an edge): only those blocks are formed.
+void add_jtmj(StencilMatrix& H, const StencilJacobian& J, const Eigen::Matrix3d& M, int q = -1) {
+  constexpr int F = 9;
   const StencilJacobian MJ = M * J;
-  H.noalias() += J.transpose().lazyProduct(MJ);
+  H.topLeftCorner<F, F>().noalias() += J.leftCols<F>().transpose().lazyProduct(MJ.leftCols<F>());
+  if (q < 0) return;
+  const int c = 3 * q;
+  const Eigen::Matrix<double, F, 3> B = J.leftCols<F>().transpose().lazyProduct(MJ.middleCols<3>(c));
+  H.block<F, 3>(0, c) += B;
+  H.block<3, F>(c, 0) += B.transpose();
+  H.block<3, 3>(c, c).noalias() += J.middleCols<3>(c).transpose().lazyProduct(MJ.middleCols<3>(c));
 }
 
-// H += A^T B + B^T A
-void add_symmetric_product(StencilMatrix& H, const StencilJacobian& A, const StencilJacobian& B) {
-  const StencilMatrix P = A.transpose().lazyProduct(B);
-  H += P + P.transpose();
+// H += J_n^T J_v + J_v^T J_n, J_v = [k0 I, k1 I, k2 I, 0, 0, 0] (v affine in the face's nodes).
+void add_v_product(StencilMatrix& H, const StencilJacobian& Jn, const double (&k)[3]) {
+  constexpr int F = 9;
+  Eigen::Matrix<double, kStencilDofs, F> P;
+  for (int n = 0; n < 3; ++n) P.middleCols<3>(3 * n) = k[n] * Jn.transpose();
+  H.leftCols<F>() += P;
+  H.topRows<F>() += P.transpose();
 }
 
 // H += H(p x q; u), p = sum_r cp_r x_r and q = sum_s cq_s x_s over the six stencil nodes.
@@ -177,17 +188,14 @@ StencilMatrix MidEdgeFormsDerivatives::contracted_hessian(const Eigen::Vector3d&
     if (bc_[i].rule == EdgeRule::Clamped) continue;  // n_i constant: v_i's Hessian is zero too
     const Edge& E = edge_[static_cast<std::size_t>(i)];
     const Eigen::Vector3d v = alpha[i] * e1_ + beta[i] * e2_;
-    StencilJacobian Jv = StencilJacobian::Zero();
-    Jv.block<3, 3>(0, 0).diagonal().setConstant(-(alpha[i] + beta[i]));
-    Jv.block<3, 3>(0, 3).diagonal().setConstant(alpha[i]);
-    Jv.block<3, 3>(0, 6).diagonal().setConstant(beta[i]);
-    add_symmetric_product(H, E.Jn, Jv);
+    const double kv[3] = {-(alpha[i] + beta[i]), alpha[i], beta[i]};  // J_v's node blocks
+    add_v_product(H, E.Jn, kv);
     switch (bc_[i].rule) {
       case EdgeRule::Interior: {
-        add_jtmj(H, E.Jm, normalise_curvature(v, E.n, E.rm));
+        add_jtmj(H, E.Jm, normalise_curvature(v, E.n, E.rm), E.nodes[2]);
         const Eigen::Vector3d u = pull_back(v, E.n, E.rm);  // on m = n_f + n_g
         uf += u;
-        add_jtmj(H, E.Jg, normalise_curvature(u, E.ng, E.rg));
+        add_jtmj(H, E.Jg, normalise_curvature(u, E.ng, E.rg), E.nodes[2]);
         std::array<double, 6> cp{}, cq{};
         cp[E.nodes[0]] = 1;
         cp[E.nodes[1]] = -1;

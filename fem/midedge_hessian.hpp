@@ -31,8 +31,9 @@
 // symmetry normalise((I - p p^T) n_f); n_f = normalise(e1 x e2) and
 // n_g = normalise((x_a - x_b) x (q_i - x_b)) with (a, b) = (v_{i+1}, v_{i+2}). H is linear in u,
 // so the weights that reach n_f from the three edges are summed and n_f's chain is walked once.
-// Cost: eleven products J^T M J of 3 x 18 Jacobians, against the jets' N x N Hessians through some
-// thirty vector operations. Checked against the jets and finite differences
+// Cost: eleven products J^T M J of 3 x 18 Jacobians, each formed only on the blocks where J is
+// nonzero (the face's 9 DOFs and the node across the edge), against the jets' N x N Hessians
+// through some thirty vector operations. Checked against the jets and finite differences
 // (tests/fem/test_kernels.cpp, FemMidEdgeHessian.*).
 
 #include <array>
