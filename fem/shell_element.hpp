@@ -14,7 +14,8 @@
 //   eps_m = T 1/2 (a - abar),  kappa = T (b - bbar),  U = A0 W_section(eps_m, kappa)
 // Chain rule to the 18 stencil DOFs (q = (a, b), 6 components with exact jets):
 //   dU/dx = sum_k dU/dq_k dq_k/dx,
-//   d2U/dx2 = (dq/dx)^T d2U/dq2 (dq/dx) + sum_k dU/dq_k d2q_k/dx2.
+//   d2U/dx2 = (dq/dx)^T d2U/dq2 (dq/dx) + sum_k dU/dq_k d2q_k/dx2,
+// the last sum, for the mid-edge face, contracted in closed form (fem/midedge_hessian.hpp).
 // Units: lengths [h], U [E h^3].
 
 #include <array>
