@@ -42,6 +42,23 @@ FormDerivatives section_at_forms(const Ref& ref, const J2Material& m, const Thic
   return d;
 }
 
+/// H = (H + H^T)/2, entry by entry.
+template <class M>
+void symmetrise(M& H) {
+  for (int i = 0; i < H.rows(); ++i)
+    for (int j = i + 1; j < H.cols(); ++j) H(i, j) = H(j, i) = 0.5 * (H(i, j) + H(j, i));
+}
+
+/// The chain rule's terms through the forms' gradients J_q (6 x N): r.grad = J_q^T dU/dq and, with
+/// `tangent`, r.hess = J_q^T d2U/dq2 J_q (the forms' own second derivatives are the caller's).
+template <int N, class R>
+void first_order_terms(const Eigen::Matrix<double, 6, N>& Jq, const FormDerivatives& d, bool tangent, R& r) {
+  r.grad = Jq.transpose() * d.dUdq;
+  if (!tangent) return;
+  const Eigen::Matrix<double, 6, N> HJ = d.Hq * Jq;
+  r.hess.noalias() = Jq.transpose().lazyProduct(HJ);
+}
+
 /// R: a result with U, elastic, dissipation, eps_m, kappa, updated, grad (N) and hess (N x N).
 template <int Order, int N, class R, class Ref>
 void chain_rule(const Ref& ref, const J2Material& m, const ThicknessQuadrature& q,
@@ -49,20 +66,18 @@ void chain_rule(const Ref& ref, const J2Material& m, const ThicknessQuadrature& 
                 R& r) {
   const Eigen::Vector3d a(f.a[0].v, f.a[1].v, f.a[2].v), b(f.b[0].v, f.b[1].v, f.b[2].v);
   const FormDerivatives d = section_at_forms(ref, m, q, a, b, states, Order == 2, need_states, r);
-  const Eigen::Matrix<double, 6, 1>& dUdq = d.dUdq;
   Eigen::Matrix<double, 6, N> Jq;
   for (int k = 0; k < 3; ++k) {
     Jq.row(k) = f.a[k].g.transpose();
     Jq.row(3 + k) = f.b[k].g.transpose();
   }
-  r.grad = Jq.transpose() * dUdq;
+  first_order_terms(Jq, d, Order == 2, r);
   if constexpr (Order == 2) {
-    r.hess = Jq.transpose() * d.Hq * Jq;
     for (int k = 0; k < 3; ++k) {
-      r.hess += dUdq[k] * f.a[k].H;
-      r.hess += dUdq[3 + k] * f.b[k].H;
+      r.hess += d.dUdq[k] * f.a[k].H;
+      r.hess += d.dUdq[3 + k] * f.b[k].H;
     }
-    r.hess = 0.5 * (r.hess + r.hess.transpose()).eval();
+    symmetrise(r.hess);
   }
 }
 

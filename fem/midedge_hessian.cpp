@@ -103,7 +103,7 @@ MidEdgeFormsDerivatives::MidEdgeFormsDerivatives(const StencilPositions& x, cons
   Jc_.block<3, 3>(0, 0) = S2 - S1;
   Jc_.block<3, 3>(0, 3) = -S2;
   Jc_.block<3, 3>(0, 6) = S1;
-  Jnf_ = normalise_jacobian(nf_, rc_, Jc_);
+  const StencilJacobian Jnf = normalise_jacobian(nf_, rc_, Jc_);
 
   for (int i = 0; i < 3; ++i) {
     Edge& E = edge_[static_cast<std::size_t>(i)];
@@ -123,13 +123,13 @@ MidEdgeFormsDerivatives::MidEdgeFormsDerivatives(const StencilPositions& x, cons
         const Eigen::Vector3d m = nf_ + E.ng;
         E.rm = m.norm();
         E.n = m / E.rm;
-        E.Jm = Jnf_ + normalise_jacobian(E.ng, E.rg, E.Jg);
+        E.Jm = Jnf + normalise_jacobian(E.ng, E.rg, E.Jg);
         E.Jn = normalise_jacobian(E.n, E.rm, E.Jm);
         break;
       }
       case EdgeRule::Free:
         E.n = nf_;
-        E.Jn = Jnf_;
+        E.Jn = Jnf;
         break;
       case EdgeRule::Clamped:
         E.n = bc[i].vec;
@@ -139,7 +139,7 @@ MidEdgeFormsDerivatives::MidEdgeFormsDerivatives(const StencilPositions& x, cons
         const Eigen::Vector3d s = nf_ - nf_.dot(pv) * pv;
         E.rs = s.norm();
         E.n = s / E.rs;
-        E.Js = (Eigen::Matrix3d::Identity() - pv * pv.transpose()) * Jnf_;
+        E.Js = (Eigen::Matrix3d::Identity() - pv * pv.transpose()) * Jnf;
         E.Jn = normalise_jacobian(E.n, E.rs, E.Js);
         break;
       }

@@ -31,9 +31,11 @@
 // symmetry normalise((I - p p^T) n_f); n_f = normalise(e1 x e2) and
 // n_g = normalise((x_a - x_b) x (q_i - x_b)) with (a, b) = (v_{i+1}, v_{i+2}). H is linear in u,
 // so the weights that reach n_f from the three edges are summed and n_f's chain is walked once.
-// Cost: eleven products J^T M J of 3 x 18 Jacobians, each formed only on the blocks where J is
-// nonzero (the face's 9 DOFs and the node across the edge), against the jets' N x N Hessians
-// through some thirty vector operations. Checked against the jets and finite differences
+// Cost: at most seven products J^T M J of 3 x 18 Jacobians (two per interior edge, one per
+// symmetry edge, one for n_f), each formed only on the blocks where J is nonzero (the face's 9
+// DOFs and the node across the edge), and three J_n^T J_v; the jets carry N x N Hessians through
+// every cross product, normalisation, sum and dot product of the forms. Checked against the jets
+// and finite differences
 // (tests/fem/test_kernels.cpp, FemMidEdgeHessian.*).
 
 #include <array>
@@ -64,7 +66,7 @@ class MidEdgeFormsDerivatives {
   // face normal n_f = c/|c|, c = e1 x e2
   Eigen::Vector3d nf_;
   double rc_ = 0;
-  StencilJacobian Jc_, Jnf_;
+  StencilJacobian Jc_;
   struct Edge {
     Eigen::Vector3d n = Eigen::Vector3d::Zero();  ///< the mid-edge normal n_i
     StencilJacobian Jn = StencilJacobian::Zero();

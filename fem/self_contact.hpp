@@ -15,8 +15,8 @@
 // holds none) or at an infinitesimal distance from it (a node within r_c of an edge's end, whose
 // pair with that end is excluded: there w(s) hands the term over to no pair term, and the term
 // has no energy at rest but a stiffness; the two sides of a slit of zero width are such nodes and
-// edges, each node at rest on its twin, an end of the other side's edges), any term with a node left without a face (an orphan, ShellModel::orphan()), and
-// edges of no alive face. Two nodes of one face are not excluded: a face of size 2 h stands for
+// edges, each node at rest on its twin, an end of the other side's edges), any term with a node
+// left without a face (an orphan, ShellModel::orphan()), and edges of no alive face. Two nodes of one face are not excluded: a face of size 2 h stands for
 // several lattice sites that repel each other, and its nodes meeting is the face crushed.
 //
 // Why the FEM needs it: nothing else keeps the shell from passing through itself or from crushing

@@ -73,9 +73,7 @@ void wide_hessian(const FaceReference& ref, const WideWeights& W, const J2Materi
     Jq.row(k).head<F>() = f.ga[k].transpose();
     Jq.row(3 + k) = f.gb[k].transpose();
   }
-  r.grad = Jq.transpose() * dUdq;
-  const Eigen::Matrix<double, 6, kWideDofs> HJ = d.Hq * Jq;
-  r.hess.noalias() = Jq.transpose() * HJ;
+  detail::first_order_terms(Jq, d, true, r);
   Eigen::Matrix<double, F, F> hff = Eigen::Matrix<double, F, F>::Zero();
   for (int k = 0; k < 3; ++k) hff += dUdq[k] * f.Ha[k] + dUdq[3 + k] * f.Hb[k];
   r.hess.topLeftCorner<F, F>() += hff;
@@ -86,8 +84,7 @@ void wide_hessian(const FaceReference& ref, const WideWeights& W, const J2Materi
     r.hess.block<3, F>(3 * j, 0) += blk;
     r.hess.block<F, 3>(0, 3 * j) += blk.transpose();
   }
-  for (int i = 0; i < kWideDofs; ++i)
-    for (int j = i + 1; j < kWideDofs; ++j) r.hess(i, j) = r.hess(j, i) = 0.5 * (r.hess(i, j) + r.hess(j, i));
+  detail::symmetrise(r.hess);
 }
 
 }  // namespace
@@ -155,33 +152,24 @@ void midedge_hessian(const FaceReference& ref, const J2Material& m, const Thickn
   Eigen::Matrix<double, 6, kStencilDofs> Jq;
   Jq.topRows<3>() = f.Ja;
   Jq.bottomRows<3>() = f.Jb;
-  r.grad = Jq.transpose() * d.dUdq;
-  const Eigen::Matrix<double, 6, kStencilDofs> HJ = d.Hq * Jq;
-  r.hess.noalias() = Jq.transpose().lazyProduct(HJ);
+  detail::first_order_terms(Jq, d, true, r);
   r.hess += f.contracted_hessian(d.dUdq.head<3>(), d.dUdq.tail<3>());
-  for (int i = 0; i < kStencilDofs; ++i)
-    for (int j = i + 1; j < kStencilDofs; ++j) r.hess(i, j) = r.hess(j, i) = 0.5 * (r.hess(i, j) + r.hess(j, i));
+  detail::symmetrise(r.hess);
 }
 
 // Gradient (Order 1) or gradient and Hessian (Order 2) of the face's energy, by the chain rule of
-// the header through the jets of a and b (the mid-edge face's Hessian: midedge_hessian).
+// the header: through the jets of a and b, except the mid-edge face's Hessian (midedge_hessian).
 template <int Order>
 void element_derivatives(const FaceReference& ref, const J2Material& m, const ThicknessQuadrature& q,
                          const StencilPositions& x, const std::array<EdgeBC, 3>& bc,
                          const std::vector<PointState>& states, bool need_states, ElementResult& r) {
-  if constexpr (Order == 2)
-    if (ref.bending != Bending::QuadraticPatch) {
-      midedge_hessian(ref, m, q, x, bc, states, need_states, r);
-      return;
-    }
-  const FundamentalFormsJetOf<Order> f = [&] {
-    if (ref.bending == Bending::QuadraticPatch) return patch_forms_jet<Order>(x, bc, ref.W);
-    if constexpr (Order == 2)
-      return fundamental_forms_jet(x, bc);
-    else
-      return fundamental_forms_gradient(x, bc);
-  }();
-  detail::chain_rule<Order, kStencilDofs>(ref, m, q, f, states, need_states, r);
+  if (ref.bending == Bending::QuadraticPatch) {
+    detail::chain_rule<Order, kStencilDofs>(ref, m, q, patch_forms_jet<Order>(x, bc, ref.W), states, need_states, r);
+  } else if constexpr (Order == 2) {
+    midedge_hessian(ref, m, q, x, bc, states, need_states, r);
+  } else {
+    detail::chain_rule<Order, kStencilDofs>(ref, m, q, fundamental_forms_gradient(x, bc), states, need_states, r);
+  }
 }
 
 }  // namespace

@@ -77,6 +77,8 @@ struct FundamentalForms {
   Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
 };
 
+/// With their six Hessians: the reference that the element's closed-form contraction
+/// (fem/midedge_hessian.hpp) is checked against; the element itself does not call it.
 FundamentalFormsJet fundamental_forms_jet(const StencilPositions& x, const std::array<EdgeBC, 3>& bc);
 /// The same values and gradients without the Hessians (the residual's evaluation).
 FundamentalFormsGradient fundamental_forms_gradient(const StencilPositions& x, const std::array<EdgeBC, 3>& bc);

@@ -33,14 +33,21 @@ ShellSolverOptions quiet_options() {
 }
 
 // Sze, Liu & Lo (2004) problem (i): L = 10, b = 1, h = 0.1, E = 1.2e6, nu = 0, clamped at x = 0,
-// the end shear P = 4 along z on the group x1; the 40 x 2 strip.
-ShellModel sze_end_shear_cantilever() {
+// the end shear P (4 in the paper) along z on the group x1; the cells x 2 strip (40 x 2 here).
+ShellModel sze_end_shear_cantilever(int cells = 40, double P = 4.0) {
   ShellParams p;
   p.material = J2Material{1.2e6, 0.0, std::numeric_limits<double>::infinity()};
   p.thickness = 0.1;
   std::vector<Support> sup{{"x0", SupportKind::Clamped, {}, 0.0}};
-  std::vector<Load> loads{{LoadKind::PointForce, "x1", Eigen::Vector3d(0, 0, 4.0), 0.0}};
-  return ShellModel(strip_mesh(10.0, 1.0, 40, 2), p, sup, loads);
+  std::vector<Load> loads{{LoadKind::PointForce, "x1", Eigen::Vector3d(0, 0, P), 0.0}};
+  return ShellModel(strip_mesh(10.0, 1.0, cells, 2), p, sup, loads);
+}
+
+// Index of the first of a step's residuals below `bound` (res.size() if none).
+std::size_t first_below(const std::vector<double>& res, double bound, std::size_t from = 0) {
+  std::size_t k = from;
+  while (k < res.size() && !(res[k] < bound)) ++k;
+  return k;
 }
 
 // mean of a DOF component over a node group
@@ -192,13 +199,8 @@ TEST(FemBenchmark, PlasticHingeOfACantileverStripAtMpOverL) {
 // with full steps; bt's own tail stops at the potential's rounding (docs/fem.md, "Line search of
 // the shell problems"). In these four steps the two give the same residuals to the digits printed.
 TEST(FemNewton, ConvergesQuadraticallyOnASmoothNonlinearStep) {
-  const double L = 10, b = 1, h = 0.1, E = 1.2e6;
-  ShellParams p;
-  p.material = J2Material{E, 0.0, std::numeric_limits<double>::infinity()};
-  p.thickness = h;
-  std::vector<Support> sup{{"x0", SupportKind::Clamped, {}, 0.0}};
-  std::vector<Load> loads{{LoadKind::PointForce, "x1", Eigen::Vector3d(0, 0, 1.0), 0.0}};
-  ShellModel model(strip_mesh(L, b, 20, 2), p, sup, loads);
+  const double L = 10, h = 0.1, E = 1.2e6;  // those of sze_end_shear_cantilever
+  ShellModel model = sze_end_shear_cantilever(20, 1.0);
   ShellSolverOptions o = quiet_options();
   o.newton.atol = 1e-13;
   o.newton.rtol = 1e-14;
@@ -214,11 +216,9 @@ TEST(FemNewton, ConvergesQuadraticallyOnASmoothNonlinearStep) {
     for (double v : r.residuals) std::printf(" %.3e", v);
     std::printf("\n");
     const std::vector<double>& res = r.residuals;
-    std::size_t first = 0;
-    while (first < res.size() && !(res[first] < 1e-6 * res.front())) ++first;
+    const std::size_t first = first_below(res, 1e-6 * res.front());
     ASSERT_LT(first, res.size()) << "step " << k << " never below 1e-6 of its first residual";
-    std::size_t done = first;
-    while (done < res.size() && !(res[done] < floor)) ++done;
+    const std::size_t done = first_below(res, floor, first);
     ASSERT_LT(done, res.size()) << "step " << k << " never reached the rounding floor " << floor;
     EXPECT_LE(done - first, 2u) << "step " << k << ": iterations from |F| < 1e-6 |F_0| to the floor";
   }
@@ -254,8 +254,7 @@ TEST(FemNewton, FullStepsEndEveryLoadStepOfTheCantileverWithoutACrawlingTail) {
     EXPECT_EQ(r.cutbacks, 0) << "step " << k + 1;
     iterations += r.newton_iterations;
     const std::vector<double>& res = r.residuals;
-    std::size_t first = 0;
-    while (first < res.size() && !(res[first] < 1e-6 * res.front())) ++first;
+    const std::size_t first = first_below(res, 1e-6 * res.front());
     ASSERT_LT(first, res.size()) << "step " << k + 1 << " never went below 1e-6 of its first residual";
     EXPECT_LE(res.size() - 1 - first, 2u) << "step " << k + 1 << ": iterations after |F| < 1e-6 |F_0|";
   }
