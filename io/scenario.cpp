@@ -171,6 +171,7 @@ std::vector<KeyDef> make_keys() {
       E("solver.kind", "lattice", {"lattice", "fem"}, "which solver runs the scenario"),
       D("solver.lattice.dt_factor", 0.5, Dim::Ratio, 0, 1, true, false, "time step as a fraction of the Gershgorin bound 2/omega_max (measured stability limit: 1.5-2 times the bound)"),
       NonNeg("solver.lattice.damping", 0.01, Dim::Ratio, "viscous damping rate gamma, in units of c/h (about twice the frequency of the slowest flexural mode that matters, a wave of length ~2D: critical damping of the sheet's response to the tool)"),
+      D("solver.lattice.bond_damping", 0, Dim::Ratio, 0, 0.1, false, false, "dashpot rate gamma_b on the deformation rate of every intact bond (relative velocity less the pair's rigid motion, and relative rotation rate), in units of c/h: an isolated pair's relative motion decays at gamma_b; unlike solver.lattice.damping it does not resist the rigid motion of the sheet or a flap (lattice/dynamics.hpp). 0: none"),
       Pos("solver.lattice.repulsion_stiffness", 1, Dim::Ratio, "self-avoidance stiffness between non-bonded sites, in units of E h"),
       D("solver.lattice.skin", 0.6, Dim::Ratio, 0, 10, true, false, "Verlet skin of the self-contact neighbour list, as a fraction of h (a rebuild when a site has moved skin/2; the pairs found do not depend on it, only the cost: docs/results.md)"),
       D("solver.lattice.contact_radius", 0.5, Dim::Ratio, 0, 5, true, false, "radius of a site for tool and substrate contact, as a fraction of h"),
@@ -599,6 +600,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.solver_kind = r.get_string("solver.kind");
   s.lattice.dt_factor = r.get_double("solver.lattice.dt_factor");
   s.lattice.damping = r.get_double("solver.lattice.damping");
+  s.lattice.bond_damping = r.get_double("solver.lattice.bond_damping");
   s.lattice.repulsion_stiffness = r.get_double("solver.lattice.repulsion_stiffness");
   s.lattice.skin = r.get_double("solver.lattice.skin");
   s.lattice.contact_radius = r.get_double("solver.lattice.contact_radius");

@@ -86,7 +86,7 @@ struct ShellProblemParams {
 };
 
 struct LatticeSolverParams {
-  double dt_factor = 0, damping = 0, repulsion_stiffness = 0, skin = 0;
+  double dt_factor = 0, damping = 0, bond_damping = 0, repulsion_stiffness = 0, skin = 0;
   double contact_radius = 0;
   bool plastic_transverse_shear = false;  // else only in-plane sway yields (lattice/beam_bond.hpp)
   std::string bond_kernel = "vector";     // vector | scalar (lattice/bond_block.hpp)

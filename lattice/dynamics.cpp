@@ -1,5 +1,7 @@
 #include "lattice/dynamics.hpp"
 
+#include "lattice/bond_dashpot.hpp"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -62,6 +64,21 @@ Dynamics::Dynamics(Model& m, DynamicsParams p)
       excl_(contact::ExclusionList::from_pairs(m.n, intact_bond_pairs(m))),
       verlet_(m.material.h, p_.skin) {
   if (!(p_.dt > 0)) throw std::invalid_argument("time step must be positive");
+  if (!(p_.bond_damping >= 0)) throw std::invalid_argument("bond damping must be >= 0");
+  if (p_.bond_damping > 0) {
+    std::vector<int> z(static_cast<std::size_t>(m.n), 0);
+    for (const BondRecord& b : m.bonds) {
+      ++z[static_cast<std::size_t>(b.i)];
+      ++z[static_cast<std::size_t>(b.j)];
+    }
+    const int z_max = z.empty() ? 0 : *std::max_element(z.begin(), z.end());
+    if (!(p_.bond_damping * p_.dt * z_max < 1))
+      throw std::invalid_argument("bond damping " + std::to_string(p_.bond_damping) + " is unstable with dt = " +
+                                  std::to_string(p_.dt) + " and sites of " + std::to_string(z_max) +
+                                  " bonds: it needs bond_damping dt z_max < 1");
+    dV_ = Eigen::Matrix3Xd::Zero(3, m.n);
+    dW_ = Eigen::Matrix3Xd::Zero(3, m.n);
+  }
   ws_.scalar_kernel = p_.scalar_kernel;
   if (!bonds_in_owner_order(m_.bonds))
     throw std::invalid_argument("the bonds must be sorted by their first site, with i < j (as build_model makes them)");
@@ -253,11 +270,51 @@ void Dynamics::kick_last_loads() {
   }
 }
 
+void Dynamics::bond_damping_kick() {
+  // Serial in bond order (the same sums for any thread count); the velocities are those after the
+  // closing half-kick, read for every bond before any changes (dV_, dW_ collect the impulses).
+  const double dt = p_.dt, g = p_.bond_damping;
+  dV_.setZero();
+  dW_.setZero();
+  for (const BondRecord& b : m_.bonds) {
+    if (b.broken()) continue;
+    const auto i = static_cast<std::size_t>(b.i), j = static_cast<std::size_t>(b.j);
+    const bool fi = m_.fixed[i] != 0, fj = m_.fixed[j] != 0;
+    if (fi && fj) continue;
+    const DashpotPair pair{(fi ? 0 : 1 / m_.mass[b.i]) + (fj ? 0 : 1 / m_.mass[b.j]),
+                           (fi ? 0 : 1 / m_.inertia[b.i]) + (fj ? 0 : 1 / m_.inertia[b.j])};
+    const DashpotLoad l = dashpot_load(g, pair, m_.X.col(b.j) - m_.X.col(b.i), m_.V.col(b.i), m_.V.col(b.j),
+                                       m_.W.col(b.i), m_.W.col(b.j));
+    dV_.col(b.i) += dt * l.f_i;
+    dV_.col(b.j) += dt * l.f_j;
+    dW_.col(b.i) += dt * l.tau_i;
+    dW_.col(b.j) += dt * l.tau_j;
+  }
+  double lost = 0;
+  for (int k = 0; k < m_.n; ++k) {
+    if (m_.fixed[static_cast<std::size_t>(k)]) continue;
+    const Vec3 dv = dV_.col(k) / m_.mass[k], dw = dW_.col(k) / m_.inertia[k];
+    // the exact change of kinetic energy: m (V.dv + |dv|^2/2) + I (W.dw + |dw|^2/2)
+    lost -= m_.mass[k] * (m_.V.col(k).dot(dv) + 0.5 * dv.squaredNorm()) +
+            m_.inertia[k] * (m_.W.col(k).dot(dw) + 0.5 * dw.squaredNorm());
+    m_.V.col(k) += dv;
+    m_.W.col(k) += dw;
+  }
+  damping_ += lost;
+}
+
 void Dynamics::advance(int count) {
   if (count < 1) throw std::invalid_argument("Dynamics::advance: count must be >= 1");
   const auto bonds = static_cast<std::int64_t>(m_.bonds.size());
+  // with bond dashpots the closing half-kick, the dashpots and the next opening half-kick are
+  // three passes (the dashpots need every site's closed velocity); without, one fused pass
+  const bool dashpots = p_.bond_damping > 0;
   for (int i = 0; i < count; ++i) {
-    const double max2 = drift_pass(i > 0);
+    if (dashpots && i > 0) {
+      closing_kick();
+      bond_damping_kick();
+    }
+    const double max2 = drift_pass(i > 0 && !dashpots);
     t_ += p_.dt;
     ++steps_;
     evaluate_forces(max2, true);
@@ -265,6 +322,7 @@ void Dynamics::advance(int count) {
     intact_evaluations_ += bonds - broken_total_;
   }
   closing_kick();
+  if (dashpots) bond_damping_kick();
 }
 
 EnergyBudget Dynamics::budget() const {

@@ -17,6 +17,13 @@
 // critical damping of the sheet's response to the tool; the paper-scale scenarios use 0.0025).
 // The energy it removes is booked exactly (the drop of kinetic energy).
 //
+// Bond damping (solver.lattice.bond_damping, gamma_b, 0 by default): a dashpot on the deformation
+// rate of every intact bond (lattice/bond_dashpot.hpp) instead of, or besides, the drag on the
+// sites' absolute motion; it does not resist a rigid motion of the sheet or of a flap. Its loads
+// act as an impulse dt F after each closing half-kick (before the next opening one: an operator
+// split, first order in dt like the site damping's), from the velocities then, and the kinetic
+// energy it removes is booked exactly in W_damping. Explicit: stable for gamma_b dt z_max < 1
+// (z_max the largest number of bonds of a site), which the constructor checks.
 // Energy budget (all cumulative from t = 0, [E h^3]):
 //   tool work W_tool (+ substrate work, 0 for the static substrate)
 //                    = E_elastic (bonds + repulsion + contact springs) + E_kinetic
@@ -42,6 +49,7 @@ void half_angle_rotation(double x, double dt, double& c, double& s);
 struct DynamicsParams {
   double dt = 0.1;
   double damping = 0.05;         ///< gamma [1/time]
+  double bond_damping = 0;       ///< gamma_b [1/time]: dashpots on the bonds' deformation rates (file comment)
   double k_rep = 1.0;            ///< repulsion stiffness [force/length]
   double skin = 0.6;             ///< Verlet skin [length] (the scenario default, solver.lattice.skin)
   double contact_radius = 0.5;   ///< site radius against tools [length]
@@ -154,6 +162,8 @@ class Dynamics {
   void closing_kick();
   /// The loads of the bonds that broke or flowed, in the closing half-kick (the comment in advance()).
   void kick_last_loads();
+  /// The bond dashpots' impulse (file comment), after a closing half-kick; booked in damping_.
+  void bond_damping_kick();
 
   Model& m_;
   DynamicsParams p_;
@@ -172,6 +182,7 @@ class Dynamics {
   /// Per-thread partial sums of the site passes (drift_pass, closing_kick), kept between steps so
   /// that a step allocates nothing.
   std::vector<double> partial_, moved_;
+  Eigen::Matrix3Xd dV_, dW_;  ///< the bond dashpots' velocity changes (bond_damping > 0 only)
 };
 
 }  // namespace tearlab::lattice

@@ -49,6 +49,7 @@ DynamicsParams dynamics_from_scenario(const io::Scenario& s, const Model& m) {
   p.skin = s.lattice.skin * h;
   p.contact_radius = s.lattice.contact_radius * h;
   p.damping = s.lattice.damping * c / h;
+  p.bond_damping = s.lattice.bond_damping * c / h;
   p.scalar_kernel = s.lattice.bond_kernel == "scalar";
 
   p.tool = contact::scenario_tool(s);
@@ -347,9 +348,9 @@ LatticeRunResult run_lattice(const io::Scenario& s, meshing::Lattice lat, const 
                        "memory {:.0f} MB (peak {:.0f} MB)",
                        m.n, m.bonds.size(), std::count(m.fixed.begin(), m.fixed.end(), 1), s.material.nu, m.r_ratio,
                        io::current_resident_bytes() / 1e6, io::peak_resident_bytes() / 1e6));
-  log.info(fmt::format("time step dt = {:.4g} {} ({} x the stability limit), damping {:.3g} c/h, {} steps for a "
+  log.info(fmt::format("time step dt = {:.4g} {} ({} x the stability limit), damping {:.3g} c/h (bonds {:.3g} c/h), {} steps for a "
                        "tool travel of {} at {} c",
-                       p.dt * c / h, u_time(s), s.lattice.dt_factor, s.lattice.damping, total_steps, s.tool.travel,
+                       p.dt * c / h, u_time(s), s.lattice.dt_factor, s.lattice.damping, s.lattice.bond_damping, total_steps, s.tool.travel,
                        s.tool.speed / c));
   log.info(fmt::format("OpenMP threads: {}", omp_get_max_threads()));
   if (fault.kind != FaultInjection::Kind::none)
