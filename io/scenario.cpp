@@ -114,6 +114,7 @@ std::vector<KeyDef> make_keys() {
         "minimum distance between lattice sites, as a fraction of h"),
       NonNeg("sheet.imperfection", 0.02, Dim::Ratio,
              "amplitude of a seeded random out-of-plane offset of each lattice site and FEM node, as a fraction of h (stress-free); breaks the up-down symmetry so that compressed regions can buckle"),
+      L("sheet.cuts", {}, {}, "straight cuts \"x0, y0, x1, y1\" (reference positions in the sheet's plane) made before the run, besides the notch: the lattice leaves out every bond whose chord crosses one, as if broken at rest (e.g. radial cuts fixing the petal number under a cone); lattice solver only"),
       S("sheet.mesh_file", "", "optional gmsh .geo or .msh sheet replacing the rectangle (path relative to the scenario file)"),
 
       Pos("material.E", 1, Dim::Stress, "Young's modulus E"),
@@ -598,6 +599,20 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.substrate.friction = r.get_double("substrate.friction");
 
   s.solver_kind = r.get_string("solver.kind");
+  for (const std::string& c : r.get_list("sheet.cuts")) {
+    std::array<double, 4> x{};
+    std::string t = c;
+    std::replace(t.begin(), t.end(), ',', ' ');
+    std::istringstream in(t);
+    std::string rest;
+    if (!(in >> x[0] >> x[1] >> x[2] >> x[3]) || (in >> rest) ||
+        !std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }))
+      throw err(s, "sheet.cuts", fmt::format("cut '{}' is not four finite numbers \"x0, y0, x1, y1\"", c));
+    if (x[0] == x[2] && x[1] == x[3]) throw err(s, "sheet.cuts", fmt::format("cut '{}' has no length", c));
+    s.sheet.cuts.push_back(x);
+  }
+  if (!s.sheet.cuts.empty() && s.solver_kind != "lattice")
+    throw err(s, "sheet.cuts", "cuts are made by the lattice solver only (solver.kind = \"lattice\")");
   s.lattice.dt_factor = r.get_double("solver.lattice.dt_factor");
   s.lattice.damping = r.get_double("solver.lattice.damping");
   s.lattice.bond_damping = r.get_double("solver.lattice.bond_damping");

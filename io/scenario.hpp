@@ -32,6 +32,7 @@ struct SheetParams {
   double min_spacing = 0.7;          // [h] minimum site distance of the random lattice
   double imperfection = 0.02;        // [h] random out-of-plane offset amplitude of the lattice
   std::string mesh_file;             // optional user sheet (.geo/.msh), absolute path
+  std::vector<std::array<double, 4>> cuts;  // sheet.cuts: segments x0, y0, x1, y1 cut at t = 0 (lattice)
 };
 
 struct MaterialParams {

@@ -105,6 +105,37 @@ std::uint64_t splitmix64(std::uint64_t x) {
 }
 }  // namespace
 
+std::size_t cut_bonds(Model& m, const std::vector<Cut>& cuts) {
+  if (cuts.empty()) return 0;
+  // orientation of c relative to the line a -> b (twice the signed area)
+  auto orient = [](double ax, double ay, double bx, double by, double cx, double cy) {
+    return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
+  };
+  auto crosses = [&](const Cut& c, double px, double py, double qx, double qy) {
+    const double o1 = orient(c.x0, c.y0, c.x1, c.y1, px, py), o2 = orient(c.x0, c.y0, c.x1, c.y1, qx, qy);
+    if (!(o1 * o2 < 0)) return false;
+    const double o3 = orient(px, py, qx, qy, c.x0, c.y0), o4 = orient(px, py, qx, qy, c.x1, c.y1);
+    return o3 * o4 <= 0;
+  };
+  std::vector<BondRecord> kept;
+  kept.reserve(m.bonds.size());
+  std::size_t removed = 0;
+  for (const BondRecord& b : m.bonds) {
+    const double px = m.X_ref(0, b.i), py = m.X_ref(1, b.i), qx = m.X_ref(0, b.j), qy = m.X_ref(1, b.j);
+    bool cut = false;
+    for (const Cut& c : cuts) cut = cut || crosses(c, px, py, qx, qy);
+    if (!cut) {
+      kept.push_back(b);
+      continue;
+    }
+    ++removed;
+    const double r = (m.X.col(b.i) - m.X.col(b.j)).norm();
+    if (r < m.material.h) m.reduced_range[Model::pair_key(b.i, b.j)] = r;
+  }
+  m.bonds = std::move(kept);
+  return removed;
+}
+
 void apply_imperfection(Model& m, double amplitude, std::uint64_t seed) {
   if (amplitude <= 0) return;
   const std::uint64_t base = splitmix64(seed ^ 0x696D70657266ull);

@@ -183,6 +183,19 @@ Model build_model(const meshing::Lattice& lat, const SheetMaterial& mat, std::ui
 /// imperfect sheet is stress-free.
 void apply_imperfection(Model& m, double amplitude, std::uint64_t seed);
 
+/// A straight cut in the sheet's plane, from (x0, y0) to (x1, y1) (sheet.cuts).
+struct Cut {
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+
+/// Leaves out every bond whose chord, projected on the sheet's plane in the reference state,
+/// crosses a cut: its ends lie strictly on opposite sides of the cut's line and the cut's ends do
+/// not lie strictly on the same side of the chord. The two sites then repel like those of a bond
+/// broken at rest: with the range reduced to their distance where that is below h (the rule of a
+/// break, Dynamics), so that the cut's faces start in contact without load. Keeps the bonds' order.
+/// Returns the number of bonds removed.
+std::size_t cut_bonds(Model& m, const std::vector<Cut>& cuts);
+
 /// Rotation matrix (body -> world) of site k, from its quaternion.
 inline Mat3 rotation_of(const Model& m, int k) {
   const QuatRotation q = rotation_from_quaternion(m.Q(0, k), m.Q(1, k), m.Q(2, k), m.Q(3, k));

@@ -37,6 +37,9 @@ Model model_from_scenario(const io::Scenario& s, const meshing::Lattice& lat) {
   for (const auto& e : s.sheet.clamped) mask |= meshing::edge_bit_from_name(e);
   Model m = build_model(lat, mat, mask);
   apply_imperfection(m, s.sheet.imperfection * s.sheet.thickness, s.sheet.seed);
+  std::vector<Cut> cuts;
+  for (const auto& c : s.sheet.cuts) cuts.push_back({c[0], c[1], c[2], c[3]});
+  cut_bonds(m, cuts);
   return m;
 }
 

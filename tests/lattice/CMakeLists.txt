@@ -1,5 +1,5 @@
 tearlab_add_test(test_lattice
-  SOURCES test_beam_bond.cpp test_bond_block.cpp test_bond_dashpot.cpp test_dynamics.cpp test_calibration.cpp test_toughness.cpp test_checkpoint.cpp test_guards.cpp
+  SOURCES test_beam_bond.cpp test_bond_block.cpp test_bond_dashpot.cpp test_cuts.cpp test_dynamics.cpp test_calibration.cpp test_toughness.cpp test_checkpoint.cpp test_guards.cpp
   LIBS tearlab::lattice
   LABELS lattice)
 
