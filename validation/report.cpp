@@ -374,11 +374,14 @@ ValidationReport build_report(const Plan& plan, const std::vector<std::string>& 
   }
   {
     TableRow force{"perforation force F/(Γ h), brittle cone", "5.66 (n = 4)", "± 15 %", {}};
+    // the paper's law with the run's own number of cracks (its 5.66 is the law at its n = 4)
+    TableRow law{"perforation law F/(Γ h) = n/cos(π/n) at the run's n, brittle cone", "n/cos(π/n)", "± 15 %", {}};
     const auto cones = select([](const CaseSpec& c) { return c.kind == CaseKind::cone && std::isinf(c.yield_ratio); });
     for (std::size_t s = 0; s < ns; ++s) {
       const RunMetrics* m = cones.empty() ? nullptr : metrics_of(*cones.front(), s);
       if (!m) {
         force.cells.push_back(not_run_cell(cones, s));
+        law.cells.push_back(not_run_cell(cones, s));
         continue;
       }
       const SolverOutcome& o = cones.front()->solvers[s];
@@ -401,8 +404,17 @@ ValidationReport build_report(const Plan& plan, const std::vector<std::string>& 
           ratio_ref, 5.66, 0.15 * 5.66,
           fmt::format("(Γ = 2.26 E h γ_s²; with the run's Γ = {} E h: {}; {} cracks, n/cos(π/n) = {})",
                       g3(m->toughness.Gamma), g3(ratio_run), n, g3(n_rule))));
+      if (n >= 3) {
+        law.cells.push_back(numeric_cell(ratio_ref, n_rule, 0.15 * n_rule,
+                                         fmt::format("({} cracks: n/cos(π/n) = {})", n, g3(n_rule))));
+      } else {
+        TableCell c{fmt::format("{} ({} crack(s))", g3(ratio_ref), n), "no", ""};
+        c.miss = fmt::format("{} crack(s): the law (a polygonal hole of n >= 3 corners) has no finite value", n);
+        law.cells.push_back(std::move(c));
+      }
     }
     r.table.push_back(std::move(force));
+    r.table.push_back(std::move(law));
   }
 
   // ---- brittle cylinder numbers
