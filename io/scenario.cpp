@@ -211,6 +211,18 @@ std::vector<KeyDef> make_keys() {
   };
 }
 
+/// Exactly N finite numbers in `text`, separated by commas and/or spaces ("x, y, z").
+template <std::size_t N>
+bool finite_numbers(const std::string& text, std::array<double, N>& x) {
+  std::string t = text;
+  std::replace(t.begin(), t.end(), ',', ' ');
+  std::istringstream in(t);
+  for (double& v : x)
+    if (!(in >> v) || !std::isfinite(v)) return false;
+  std::string rest;
+  return !(in >> rest);
+}
+
 SpecError err(const Scenario& s, const std::string& key, const std::string& why) {
   return SpecError(s.source_file, s.resolved.line(key), key, why);
 }
@@ -601,12 +613,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.solver_kind = r.get_string("solver.kind");
   for (const std::string& c : r.get_list("sheet.cuts")) {
     std::array<double, 4> x{};
-    std::string t = c;
-    std::replace(t.begin(), t.end(), ',', ' ');
-    std::istringstream in(t);
-    std::string rest;
-    if (!(in >> x[0] >> x[1] >> x[2] >> x[3]) || (in >> rest) ||
-        !std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }))
+    if (!finite_numbers(c, x))
       throw err(s, "sheet.cuts", fmt::format("cut '{}' is not four finite numbers \"x0, y0, x1, y1\"", c));
     if (x[0] == x[2] && x[1] == x[3]) throw err(s, "sheet.cuts", fmt::format("cut '{}' has no length", c));
     s.sheet.cuts.push_back(x);
@@ -695,12 +702,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
     sp.pressure = r.get_double("shell.pressure");
     for (const std::string& p : r.get_list("shell.probes")) {
       std::array<double, 3> x{};
-      std::string t = p;
-      std::replace(t.begin(), t.end(), ',', ' ');
-      std::istringstream in(t);
-      std::string rest;
-      if (!(in >> x[0] >> x[1] >> x[2]) || (in >> rest) || !std::isfinite(x[0]) || !std::isfinite(x[1]) ||
-          !std::isfinite(x[2]))
+      if (!finite_numbers(p, x))
         throw err(s, "shell.probes", fmt::format("probe '{}' is not three finite numbers \"x, y, z\"", p));
       sp.probes.push_back(x);
     }

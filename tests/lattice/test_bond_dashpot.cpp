@@ -103,6 +103,16 @@ Momenta momenta(const Model& m) {
   return o;
 }
 
+// Dashpots at 0.05 c/h, no site drag, half the time step bound.
+DynamicsParams dashpots_only(const Model& m) {
+  DynamicsParams p;
+  p.damping = 0;
+  p.bond_damping = 0.05;
+  p.k_rep = 1;
+  p.dt = 0.5 * critical_time_step(m, 6 * p.k_rep);
+  return p;
+}
+
 }  // namespace
 
 // A free sheet (nothing clamped) in a rigid motion (translation and spin about the normal, on a
@@ -116,11 +126,7 @@ TEST(BondDashpot, ASheetsRigidMotionKeepsItsKineticEnergy) {
     m.W.col(k) = w;
   }
   const double ke0 = momenta(m).kinetic;
-  DynamicsParams p;
-  p.damping = 0;
-  p.bond_damping = 0.05;
-  p.k_rep = 1;
-  p.dt = 0.5 * critical_time_step(m, 6 * p.k_rep);
+  const DynamicsParams p = dashpots_only(m);
   Dynamics d(m, p);
   d.advance(400);
   const EnergyBudget b = d.budget();
@@ -143,11 +149,7 @@ TEST(BondDashpot, ASheetsVibrationDecaysWithMomentaKeptAndTheBookClosed) {
     m.W.col(k) = 1e-3 * Vec3(N(g), N(g), N(g));
   }
   const Momenta before = momenta(m);
-  DynamicsParams p;
-  p.damping = 0;
-  p.bond_damping = 0.05;
-  p.k_rep = 1;
-  p.dt = 0.5 * critical_time_step(m, 6 * p.k_rep);
+  const DynamicsParams p = dashpots_only(m);
   Dynamics d(m, p);
   d.advance(2000);
   const Momenta after = momenta(m);
