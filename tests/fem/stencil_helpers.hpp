@@ -30,6 +30,18 @@ inline std::array<EdgeBC, 3> interior_bc() {
   return bc;
 }
 
+/// The central-difference pairs of a DOF vector: visit(c, x0 + h e_c, x0 - h e_c) for every DOF c
+/// (the caller differences whatever it evaluates at the two points by 2h).
+template <class Vec, class Visit>
+void for_each_central_pair(const Vec& x0, double h, Visit&& visit) {
+  for (int c = 0; c < static_cast<int>(x0.size()); ++c) {
+    Vec xp = x0, xm = x0;
+    xp[c] += h;
+    xm[c] -= h;
+    visit(c, xp, xm);
+  }
+}
+
 inline StencilPositions perturbed(const StencilPositions& x, double amp, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-amp, amp);

@@ -449,14 +449,11 @@ TEST(FemSharedGradient, ElementGradientAndHessianMatchFiniteDifferences) {
     const WideElementResult r = wide_shell_element(ref, W, mat, q, x, bc, st, EvalLevel::Hessian);
     const WideVector x0 = flatten_wide(x);
     const double h = 1e-6;
-    for (int d = 0; d < kWideDofs; ++d) {
-      WideVector xp = x0, xm = x0;
-      xp[d] += h;
-      xm[d] -= h;
+    for_each_central_pair(x0, h, [&](int d, const WideVector& xp, const WideVector& xm) {
       const WideElementResult rp = wide_shell_element(ref, W, mat, q, unflatten_wide(xp), bc, st, EvalLevel::Gradient);
       const WideElementResult rm = wide_shell_element(ref, W, mat, q, unflatten_wide(xm), bc, st, EvalLevel::Gradient);
       EXPECT_NEAR(r.grad[d], (rp.U - rm.U) / (2 * h), 1e-6 * r.grad.norm()) << "d " << d;
       EXPECT_LT((r.hess.col(d) - (rp.grad - rm.grad) / (2 * h)).norm(), 2e-5 * r.hess.norm()) << "d " << d;
-    }
+    });
   }
 }

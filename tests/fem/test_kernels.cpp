@@ -93,16 +93,13 @@ TEST(FemMidEdgeHessian, ContractedHessianMatchesTheJetsAndFiniteDifferences) {
       // central differences of the contracted gradient wa . Ja + wb . Jb
       const StencilVector x0 = flatten(x);
       const double h = 1e-6;
-      for (int c = 0; c < kStencilDofs; ++c) {
-        StencilVector xp = x0, xm = x0;
-        xp[c] += h;
-        xm[c] -= h;
+      for_each_central_pair(x0, h, [&](int c, const StencilVector& xp, const StencilVector& xm) {
         const MidEdgeFormsDerivatives dp(unflatten(xp), bc), dm(unflatten(xm), bc);
         const StencilVector fd = ((dp.Ja.transpose() * wa + dp.Jb.transpose() * wb) -
                                   (dm.Ja.transpose() * wa + dm.Jb.transpose() * wb)) /
                                  (2 * h);
         EXPECT_LT((H.col(c) - fd).norm(), 1e-6 * (1 + fd.norm())) << "rule " << int(rule) << " dof " << c;
-      }
+      });
     }
   }
 }
