@@ -9,11 +9,14 @@
 //
 // ductile_cylinder_small (Fig. 2c at 1/4 scale), first 150 h of travel: two crack fronts with the
 // tongue between them.
+//
+// perforation_cone_small (Fig. 4b) with four radial cuts started: four petals along them.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -83,6 +86,35 @@ TEST(PaperScenario, DuctileCylinderSmallTearsTwoCracksAndATongue) {
               m["morphology"]["reason"].get<std::string>().c_str(), w,
               static_cast<double>(m["concertina"]["fold_wavelength"]),
               static_cast<double>(m["concertina"]["c_lambda"]), static_cast<double>(m["toughness"]["Gamma"]));
+  fs::remove_all(out);
+}
+
+// perforation_cone_small (Fig. 4b, sigma_y/E = gamma_s/20) with four radial cuts of 5 h started
+// from the cone's axis (sheet.cuts): four petals, one along each cut, that run well beyond the
+// cuts. Without cuts the lattice tears three (the count is set at nucleation under the apex); with
+// four started it tears the paper's four, at the least force of the counts tried (docs/results.md).
+TEST(PaperScenario, DuctileConeWithFourStartedCracksTearsFourPetals) {
+  const fs::path out = fs::temp_directory_path() / ("tearlab_scenario_cone_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/perforation_cone_small.toml";
+  const std::string cuts = "'sheet.cuts=[\"50, 0, 55, 0\", \"50, 0, 50, 5\", \"50, 0, 45, 0\", \"50, 0, 50, -5\"]'";
+  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " run " + sc + " --set " + cuts + " --threads 1 --quiet --out " + out.string()),
+            0);
+  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " analyse " + out.string() + " --quiet"), 0);
+  const auto summary = tearlab::io::read_json_file(out / "summary.json");
+  const auto m = tearlab::io::read_json_file(out / "metrics.json");
+  EXPECT_EQ(summary["exit_status"], "ok");
+  EXPECT_LT(static_cast<double>(summary["energy"]["balance_error_relative"]), 0.01);
+  const auto& p = m["petals"];
+  ASSERT_EQ(static_cast<int>(p["count"]), 4) << p.dump();
+  for (std::size_t k = 0; k < 4; ++k) {
+    // each petal along one cut (0, 90, 180, 270 degrees), its tip far beyond the cut's 5 h
+    const double a = p["angles_deg"][k], off = std::remainder(a, 90.0);
+    EXPECT_LT(std::abs(off), 15.0) << "petal at " << a << " degrees";
+    EXPECT_GT(static_cast<double>(p["tip_radius"][k]), 15.0) << p.dump();
+  }
+  std::printf("perforation_cone_small with four cuts: petals at %s degrees, tips at %s h\n", p["angles_deg"].dump().c_str(),
+              p["tip_radius"].dump().c_str());
   fs::remove_all(out);
 }
 
