@@ -31,16 +31,36 @@ int sh(const std::string& cmd) {
   const int st = std::system(cmd.c_str());
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
+
+// One paper scenario run on one thread (the reproducible trajectory of docs/results.md) and
+// analysed as a user would: `tearlab run SCENARIO ARGS`, then `tearlab analyse`. The directory is
+// private to the process and removed by the destructor.
+struct AnalysedRun {
+  fs::path out;
+  nlohmann::json summary, metrics;
+  bool ok = false;
+
+  AnalysedRun(const std::string& tag, const std::string& scenario, const std::string& args = "")
+      : out(fs::temp_directory_path() / ("tearlab_scenario_" + tag + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(out);
+    const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/" + scenario;
+    if (sh(std::string(TEARLAB_BIN) + " run " + sc + args + " --threads 1 --quiet --out " + out.string()) != 0) return;
+    if (sh(std::string(TEARLAB_BIN) + " analyse " + out.string() + " --quiet") != 0) return;
+    summary = tearlab::io::read_json_file(out / "summary.json");
+    metrics = tearlab::io::read_json_file(out / "metrics.json");
+    ok = true;
+  }
+  ~AnalysedRun() { fs::remove_all(out); }
+  AnalysedRun(const AnalysedRun&) = delete;
+  AnalysedRun& operator=(const AnalysedRun&) = delete;
+};
 }  // namespace
 
 TEST(PaperScenario, BrittleCylinderSmallTearsOneOscillatingCrack) {
-  const fs::path out = fs::temp_directory_path() / ("tearlab_scenario_brittle_" + std::to_string(::getpid()));
-  fs::remove_all(out);
-  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/brittle_cylinder_small.toml";
-  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " run " + sc + " --threads 1 --quiet --out " + out.string()), 0);
-  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " analyse " + out.string() + " --quiet"), 0);
-  const auto summary = tearlab::io::read_json_file(out / "summary.json");
-  const auto m = tearlab::io::read_json_file(out / "metrics.json");
+  const AnalysedRun run("brittle", "brittle_cylinder_small.toml");
+  ASSERT_TRUE(run.ok);
+  const auto& summary = run.summary;
+  const auto& m = run.metrics;
   EXPECT_EQ(summary["exit_status"], "ok");
   EXPECT_LT(static_cast<double>(summary["energy"]["balance_error_relative"]), 0.01);
   EXPECT_EQ(static_cast<int>(m["cracks"]["count"]), 1) << m["cracks"].dump();
@@ -53,22 +73,16 @@ TEST(PaperScenario, BrittleCylinderSmallTearsOneOscillatingCrack) {
               static_cast<double>(m["oscillation"]["wavelength_over_D"]),
               static_cast<double>(m["oscillation"]["amplitude_over_D"]),
               static_cast<double>(m["toughness"]["Gamma"]));
-  fs::remove_all(out);
 }
 
 // ductile_cylinder_small (Fig. 2c at 1/4 scale, sigma_y/E = gamma_s/40) over its first 150 h of
 // travel: two crack fronts, parallel, with the tongue between them (folded ahead of the tool, in
 // a concertina when the force is periodic); dissipation mostly plastic. One thread, as above.
 TEST(PaperScenario, DuctileCylinderSmallTearsTwoCracksAndATongue) {
-  const fs::path out = fs::temp_directory_path() / ("tearlab_scenario_ductile_" + std::to_string(::getpid()));
-  fs::remove_all(out);
-  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/ductile_cylinder_small.toml";
-  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " run " + sc + " --set tool.travel=150 --threads 1 --quiet --out " +
-               out.string()),
-            0);
-  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " analyse " + out.string() + " --quiet"), 0);
-  const auto summary = tearlab::io::read_json_file(out / "summary.json");
-  const auto m = tearlab::io::read_json_file(out / "metrics.json");
+  const AnalysedRun run("ductile", "ductile_cylinder_small.toml", " --set tool.travel=150");
+  ASSERT_TRUE(run.ok);
+  const auto& summary = run.summary;
+  const auto& m = run.metrics;
   EXPECT_EQ(summary["exit_status"], "ok");
   // measured 1.1 % on this run (the brittle run: 0.4 %)
   EXPECT_LT(static_cast<double>(summary["energy"]["balance_error_relative"]), 0.02);
@@ -86,7 +100,6 @@ TEST(PaperScenario, DuctileCylinderSmallTearsTwoCracksAndATongue) {
               m["morphology"]["reason"].get<std::string>().c_str(), w,
               static_cast<double>(m["concertina"]["fold_wavelength"]),
               static_cast<double>(m["concertina"]["c_lambda"]), static_cast<double>(m["toughness"]["Gamma"]));
-  fs::remove_all(out);
 }
 
 // perforation_cone_small (Fig. 4b, sigma_y/E = gamma_s/20) with four radial cuts of 5 h started
@@ -94,15 +107,11 @@ TEST(PaperScenario, DuctileCylinderSmallTearsTwoCracksAndATongue) {
 // cuts. Without cuts the lattice tears three (the count is set at nucleation under the apex); with
 // four started it tears the paper's four, at the least force of the counts tried (docs/results.md).
 TEST(PaperScenario, DuctileConeWithFourStartedCracksTearsFourPetals) {
-  const fs::path out = fs::temp_directory_path() / ("tearlab_scenario_cone_" + std::to_string(::getpid()));
-  fs::remove_all(out);
-  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/perforation_cone_small.toml";
   const std::string cuts = "'sheet.cuts=[\"50, 0, 55, 0\", \"50, 0, 50, 5\", \"50, 0, 45, 0\", \"50, 0, 50, -5\"]'";
-  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " run " + sc + " --set " + cuts + " --threads 1 --quiet --out " + out.string()),
-            0);
-  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " analyse " + out.string() + " --quiet"), 0);
-  const auto summary = tearlab::io::read_json_file(out / "summary.json");
-  const auto m = tearlab::io::read_json_file(out / "metrics.json");
+  const AnalysedRun run("cone", "perforation_cone_small.toml", " --set " + cuts);
+  ASSERT_TRUE(run.ok);
+  const auto& summary = run.summary;
+  const auto& m = run.metrics;
   EXPECT_EQ(summary["exit_status"], "ok");
   EXPECT_LT(static_cast<double>(summary["energy"]["balance_error_relative"]), 0.01);
   const auto& p = m["petals"];
@@ -115,7 +124,6 @@ TEST(PaperScenario, DuctileConeWithFourStartedCracksTearsFourPetals) {
   }
   std::printf("perforation_cone_small with four cuts: petals at %s degrees, tips at %s h\n", p["angles_deg"].dump().c_str(),
               p["tip_radius"].dump().c_str());
-  fs::remove_all(out);
 }
 
 // The FEM solver on the same experiment at a tiny size (60h x 24h sheet, D = 8h, 24h of travel,
