@@ -33,6 +33,33 @@ double now_s() {
 
 struct PetscNewton::Impl {
   bool line_search_named = false;  ///< the options database names one: set_line_search keeps it
+  bool iterative = false;          ///< GMRES + ILU(1) set by the constructor (LinearSolver::IluGmres)
+  int linear_fallbacks = 0;        ///< solves redone with LU
+
+  // The two linear solvers of NewtonOptions::linear, set on the SNES's KSP.
+  void set_lu() {
+    KSP ksp = nullptr;
+    PC pc = nullptr;
+    check(SNESGetKSP(snes, &ksp), "SNESGetKSP");
+    check(KSPSetType(ksp, KSPPREONLY), "KSPSetType");
+    check(KSPGetPC(ksp, &pc), "KSPGetPC");
+    check(PCSetType(pc, PCLU), "PCSetType");
+    check(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS), "PCFactorSetMatSolverType");
+  }
+  void set_ilu_gmres() {
+    KSP ksp = nullptr;
+    PC pc = nullptr;
+    check(SNESGetKSP(snes, &ksp), "SNESGetKSP");
+    check(KSPSetType(ksp, KSPGMRES), "KSPSetType");
+    // right preconditioning: the tolerance is on the true residual |J p + F| (left preconditioning
+    // tests the ILU-preconditioned one, which can be small while the direction is poor)
+    check(KSPSetPCSide(ksp, PC_RIGHT), "KSPSetPCSide");
+    check(KSPSetTolerances(ksp, 1e-6, PETSC_DEFAULT, PETSC_DEFAULT, 200), "KSPSetTolerances");
+    check(KSPGetPC(ksp, &pc), "KSPGetPC");
+    check(PCSetType(pc, PCILU), "PCSetType");
+    check(PCFactorSetMatSolverType(pc, MATSOLVERPETSC), "PCFactorSetMatSolverType");
+    check(PCFactorSetLevels(pc, 1), "PCFactorSetLevels");
+  }
   MPI_Comm comm = PETSC_COMM_SELF;
   int rank = 0, size = 1, n = 0;
   std::vector<int> owned_lo_hi{0, 0};
@@ -361,13 +388,14 @@ PetscNewton::PetscNewton(bool distributed, int nodes, const std::vector<std::vec
   SNESLineSearch ls = nullptr;
   check(SNESGetLineSearch(m.snes, &ls), "SNESGetLineSearch");
   check(SNESLineSearchSetType(ls, SNESLINESEARCHBT), "SNESLineSearchSetType");
-  KSP ksp = nullptr;
-  PC pc = nullptr;
-  check(SNESGetKSP(m.snes, &ksp), "SNESGetKSP");
-  check(KSPSetType(ksp, KSPPREONLY), "KSPSetType");
-  check(KSPGetPC(ksp, &pc), "KSPGetPC");
-  check(PCSetType(pc, PCLU), "PCSetType");
-  check(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS), "PCFactorSetMatSolverType");
+  PetscBool ksp_named = PETSC_FALSE, pc_named = PETSC_FALSE;
+  check(PetscOptionsHasName(nullptr, opt.prefix.c_str(), "-ksp_type", &ksp_named), "PetscOptionsHasName");
+  check(PetscOptionsHasName(nullptr, opt.prefix.c_str(), "-pc_type", &pc_named), "PetscOptionsHasName");
+  m.iterative = opt.linear == LinearSolver::IluGmres && m.size == 1 && !ksp_named && !pc_named;
+  if (m.iterative)
+    m.set_ilu_gmres();
+  else
+    m.set_lu();
   check(SNESSetTolerances(m.snes, opt.atol, opt.rtol, 1e-14, opt.max_it, 10000), "SNESSetTolerances");
   check(SNESSetObjective(m.snes, Impl::objective, &m), "SNESSetObjective");
   check(SNESSetFunction(m.snes, m.r, Impl::function, &m), "SNESSetFunction");
@@ -425,6 +453,11 @@ bool PetscNewton::set_extra_couplings(std::vector<std::pair<int, int>> pairs) {
   return true;
 }
 
+LinearSolver PetscNewton::linear_solver() const {
+  return impl_->iterative ? LinearSolver::IluGmres : LinearSolver::Lu;
+}
+int PetscNewton::linear_fallbacks() const { return impl_->linear_fallbacks; }
+
 int PetscNewton::rank() const { return impl_->rank; }
 int PetscNewton::size() const { return impl_->size; }
 
@@ -445,10 +478,29 @@ NewtonReport PetscNewton::solve(NonlinearProblem& p, Eigen::VectorXd& x) {
   std::vector<PetscReal> hist(static_cast<std::size_t>(m.n > 0 ? 256 : 1));
   check(SNESSetConvergenceHistory(m.snes, hist.data(), nullptr, static_cast<PetscInt>(hist.size()), PETSC_TRUE),
         "SNESSetConvergenceHistory");
-  const PetscErrorCode ierr = SNESSolve(m.snes, nullptr, m.x);
+  PetscErrorCode ierr = SNESSolve(m.snes, nullptr, m.x);
   SNESConvergedReason reason = SNES_CONVERGED_ITERATING;
   SNESGetConvergedReason(m.snes, &reason);
   if (ierr != 0) reason = SNES_DIVERGED_FUNCTION_DOMAIN;
+  if (m.iterative && reason == SNES_DIVERGED_LINEAR_SOLVE) {
+    // GMRES did not converge (or ILU met a zero pivot): the same solve again from its start with
+    // the LU, whose iterations are the ones reported; the next solve tries GMRES again
+    PetscInt its0 = 0;
+    SNESGetIterationNumber(m.snes, &its0);
+    ++m.linear_fallbacks;
+    rep.lu_fallback_iterations = static_cast<int>(its0);
+    for (PetscInt i = lo; i < hi; ++i) check(VecSetValue(m.x, i, x[i], INSERT_VALUES), "VecSetValue");
+    check(VecAssemblyBegin(m.x), "VecAssemblyBegin");
+    check(VecAssemblyEnd(m.x), "VecAssemblyEnd");
+    m.set_lu();
+    ierr = SNESSolve(m.snes, nullptr, m.x);
+    SNESGetConvergedReason(m.snes, &reason);
+    if (ierr != 0) reason = SNES_DIVERGED_FUNCTION_DOMAIN;
+    m.set_ilu_gmres();
+    KSP ksp = nullptr;
+    check(SNESGetKSP(m.snes, &ksp), "SNESGetKSP");
+    check(KSPSetFromOptions(ksp), "KSPSetFromOptions");  // the user's -<prefix>ksp_rtol etc. again
+  }
   PetscInt its = 0, lits = 0, nh = 0;
   SNESGetIterationNumber(m.snes, &its);
   SNESGetLinearSolveIterations(m.snes, &lits);

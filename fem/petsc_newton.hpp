@@ -6,7 +6,8 @@
 //   the step length is chosen on the energy, not on |F|^2), function F = dPi/dx on free DOFs and
 //   F_c = x_c - (the value x_c had when the solve started) on constrained ones, Jacobian = its exact
 //   derivative: the assembled Hessian with constrained rows replaced by identity rows (columns kept,
-//   so J is not symmetric); KSP preonly + LU through MUMPS by default.
+//   so J is not symmetric); KSP preonly + LU through MUMPS by default, or (NewtonOptions::linear,
+//   serial runs) GMRES preconditioned by ILU(1), a solve whose linear solve fails redone with LU.
 //   Every knob through the options database under the prefix (default "fem_"), e.g.
 //   -fem_snes_rtol 1e-10, -fem_snes_monitor, -fem_snes_test_jacobian, -fem_pc_factor_mat_solver_type superlu.
 //   Defaults (set before SNESSetFromOptions, so options override them): rtol 1e-9, atol from the
@@ -56,11 +57,26 @@ class NonlinearProblem {
   virtual void before_hessian(const NewtonProgress&) {}
 };
 
+/// The linear solver of each Newton iteration.
+///  - Lu: MUMPS' LU (KSP preonly).
+///  - IluGmres: restarted GMRES(30) preconditioned by PETSc's ILU(1) in its natural ordering,
+///    relative tolerance 1e-6, at most 200 iterations. A Newton solve in which a linear solve fails
+///    (GMRES not converged, a zero pivot) is redone from its start with LU, and the next solve
+///    tries GMRES again (PetscNewton::linear_fallbacks counts them). Serial runs only: on several
+///    ranks the LU is used. Measured (docs/fem.md, "The linear solver"): the dynamic tearing runs'
+///    matrices (inertia and damping on the diagonal, sheets one thickness per element or two)
+///    converge in about 20 iterations and the runs are about 20 % faster; the thin quasi-static shell
+///    problems' matrices do not converge in 200 (every solve falls back), so they keep the LU.
+/// A KSP or PC type named in the options database (-<prefix>ksp_type, -<prefix>pc_type) is the
+/// user's: then neither default is set over it and nothing falls back.
+enum class LinearSolver { Lu, IluGmres };
+
 struct NewtonOptions {
   std::string prefix = "fem_";
   double atol = 1e-10;  ///< absolute |F| tolerance [force]
   double rtol = 1e-9;
   int max_it = 40;
+  LinearSolver linear = LinearSolver::Lu;
 };
 
 struct NewtonReport {
@@ -69,6 +85,9 @@ struct NewtonReport {
   std::string reason_text;
   int iterations = 0;
   int linear_iterations = 0;
+  /// LinearSolver::IluGmres: the Newton iterations of a try whose linear solve failed, before the
+  /// solve was redone with LU (not counted in `iterations`, which are the LU solve's); 0 otherwise
+  int lu_fallback_iterations = 0;
   std::vector<double> residuals;  ///< |F| per Newton iteration, from the initial one
   double assembly_s = 0, solve_s = 0, total_s = 0;
 };
@@ -108,6 +127,11 @@ class PetscNewton {
   /// (-<prefix>snes_linesearch_type) is kept: this does nothing.
   enum class LineSearch { Potential, Residual, FullStep };
   void set_line_search(LineSearch ls);
+
+  /// The linear solver in use (LinearSolver::Lu on several ranks), and how many Newton solves of
+  /// this object were redone with LU after a failed iterative linear solve.
+  LinearSolver linear_solver() const;
+  int linear_fallbacks() const;
 
   int rank() const;
   int size() const;

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "fem/failure.hpp"
+#include "fem/petsc_newton.hpp"
 #include "fem/shell_model.hpp"
 #include "io/csv_writer.hpp"
 #include "io/scenario.hpp"
@@ -45,6 +46,14 @@ inline ShellParams shell_params(const io::Scenario& s) {
                 : b == "shared_gradient" ? Bending::SharedGradient
                                          : Bending::MidEdgeAverage;
   return par;
+}
+
+/// solver.fem.linear_solver: auto is GMRES + ILU(1) for dynamic runs (inertia and damping on the
+/// matrix's diagonal), the LU for quasi-static ones (fem/petsc_newton.hpp LinearSolver).
+inline LinearSolver linear_solver(const std::string& key, bool dynamic) {
+  if (key == "lu") return LinearSolver::Lu;
+  if (key == "ilu_gmres") return LinearSolver::IluGmres;
+  return dynamic ? LinearSolver::IluGmres : LinearSolver::Lu;
 }
 
 /// The mesh as a ShellMesh, with the stress-free out-of-plane imperfection of the lattice:

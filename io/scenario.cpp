@@ -182,6 +182,7 @@ std::vector<KeyDef> make_keys() {
       Pos("solver.fem.band_size", 2, Dim::Length, "element size in the refined band along the expected crack path (a Kirchhoff element spans two thicknesses or more; the crack band rule keeps the fracture energy per length)"),
       NonNeg("solver.fem.band_halfwidth", 0, Dim::Length, "half-width of the refined band (0: the tool diameter)"),
       I("solver.fem.layers", 5, 5, 99, "integration layers through the thickness"),
+      E("solver.fem.linear_solver", "auto", {"auto", "lu", "ilu_gmres"}, "linear solver of each Newton iteration: lu: MUMPS' LU; ilu_gmres: GMRES preconditioned by ILU(1) to a relative 1e-6, a Newton solve whose linear solve fails redone with the LU (serial runs; several ranks take the LU); auto: ilu_gmres for dynamic tearing runs (inertia and damping on the diagonal: about 20 GMRES iterations, the runs about 20 % faster, docs/fem.md), lu for quasi-static runs and shell problems (thin shells' matrices are beyond ILU(1)). A -fem_ksp_type or -fem_pc_type in solver.fem.petsc_options overrides both"),
       S("solver.fem.petsc_options", "", "extra PETSc options database entries (solver prefix fem_), e.g. \"-fem_snes_monitor -fem_snes_rtol 1e-10\""),
       E("solver.fem.bending", "auto", {"auto", "shared_gradient", "midedge_average", "quadratic_patch"}, "bending discretisation of the rotation-free triangle: auto: shared_gradient for shell problems ([shell]), midedge_average for tearing runs (half the assembly time on a small tearing run, within a few % on their Frontal-Delaunay meshes); midedge_average: mid-edge normals averaged across each edge (passes the patch test; exact on point-symmetric patches only); quadratic_patch: curvature of the quadratic interpolant over the face and its three neighbours (exact for quadratic surfaces on any patch, fails the patch test: wrong limits on alternating and criss-cross grids); shared_gradient: mid-side gradients of a least-squares quadratic per edge, shared by its two faces (both properties; a 12-node stencil); docs/fem.md"),
       E("solver.fem.quadrature", "simpson", {"simpson", "gauss", "midpoint"}, "rule through the thickness (simpson: odd layers, exact elastic bending and fully plastic moment when layers - 1 is a multiple of 4)"),
@@ -633,6 +634,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.fem.band_halfwidth = r.get_double("solver.fem.band_halfwidth");
   s.fem.layers = r.get_int("solver.fem.layers");
   s.fem.petsc_options = r.get_string("solver.fem.petsc_options");
+  s.fem.linear_solver = r.get_string("solver.fem.linear_solver");
   s.fem.quadrature = r.get_string("solver.fem.quadrature");
   s.fem.bending = r.get_string("solver.fem.bending");
   s.fem.step = r.get_double("solver.fem.step");

@@ -97,6 +97,7 @@ struct FemSolverParams {
   double mesh_size = 0, band_size = 0, band_halfwidth = 0;
   std::int64_t layers = 5;
   std::string petsc_options;
+  std::string linear_solver = "auto";  ///< auto | lu | ilu_gmres (fem/petsc_newton.hpp LinearSolver)
   std::string quadrature = "simpson", failure_regularisation = "crack_band";
   std::string bending = "auto";  ///< auto | shared_gradient | midedge_average | quadratic_patch
   double step = 0.5, min_step = 1e-4, regularisation = 1e-6, contact_scale = 10;

@@ -43,7 +43,9 @@ const std::string kTiny = std::string(TEARLAB_SOURCE_DIR) +
                           "sheet.width=24 --set sheet.notch_length=10 --set tool.diameter=8 --set "
                           "tool.start=[-4.5,0,0] --set tool.travel=3.5 --set solver.fem.mesh_size=3 --set "
                           "solver.fem.band_size=1.5 --set output.frame_interval=2 --set solver.fem.step=0.25 "
-                          "--threads 1 --quiet";
+                          // the LU in both layouts (several ranks always take it; a serial dynamic run would take
+                          // GMRES + ILU(1)): the test compares the layouts, not the linear solvers
+                          "--set solver.fem.linear_solver=lu --threads 1 --quiet";
 
 // The serial and the 2-rank run of `args` write the same directory (see the comments below).
 void expect_two_ranks_equal_the_serial_run(const std::string& args) {

@@ -23,6 +23,8 @@ tearlab_add_fem_test(test_fem_bending_patch SOURCES test_bending_patch.cpp)
 tearlab_add_fem_test(test_fem_benchmarks SOURCES test_benchmarks.cpp)
 # The Newton driver's Hessian hook and the hybrid (projected, then exact) strategy.
 tearlab_add_fem_test(test_fem_newton SOURCES test_newton.cpp)
+# The two linear solvers of a Newton iteration (LU; GMRES + ILU(1) with its fallback to the LU).
+tearlab_add_fem_test(test_fem_linear_solver SOURCES test_linear_solver.cpp)
 
 # Serial vs 2 ranks: the binary runs under mpiexec -n 2 (root and oversubscription allowed).
 tearlab_add_fem_test(test_fem_mpi SOURCES test_mpi.cpp)
