@@ -116,12 +116,14 @@ def rollup_error(hist, target):
     return worst, []
 
 
-# name: (scenario, how the mesh is set, ladder, error function, last load factor expected)
+# name: (scenario, how the mesh is set, ladder, error function). The rungs are spaced by about
+# 2^(-1/4) to 2^(-1/2) near where each benchmark crosses 1 % (a coarser ladder reports the time of
+# a finer mesh than the target needs: the roll-up's 0.125 rung took 14.7 s, its 0.21 rung 3.3 s).
 BENCHMARKS = {
-    "cantilever": ("shell_cantilever_shear.toml", "mesh_size", [0.5, 0.25, 0.125, 0.0625], cantilever_error),
+    "cantilever": ("shell_cantilever_shear.toml", "mesh_size", [0.7, 0.6, 0.5, 0.35, 0.25, 0.125], cantilever_error),
     "slit_plate": ("shell_slit_annular_plate.toml", "geo", [0.7, 0.5, 0.35], slit_error),
-    "hemisphere": ("shell_pinched_hemisphere.toml", "geo", [0.7, 0.5, 0.35, 0.25], hemi_error),
-    "rollup": ("shell_cantilever_moment.toml", "mesh_size_frontal", [0.5, 0.25, 0.125], rollup_error),
+    "hemisphere": ("shell_pinched_hemisphere.toml", "geo", [0.7, 0.6, 0.5, 0.45, 0.35, 0.25], hemi_error),
+    "rollup": ("shell_cantilever_moment.toml", "mesh_size_frontal", [0.5, 0.35, 0.25, 0.21, 0.177, 0.125], rollup_error),
 }
 
 
