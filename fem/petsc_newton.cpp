@@ -81,8 +81,16 @@ struct PetscNewton::Impl {
   std::vector<PetscInt> row_ptr;
   std::vector<int> node_ptr, node_nbr;
   std::vector<char> full_row;  // the row holds the node adjacency's columns (else its diagonal only)
+  // CsrSink's memo: the k-th whole-node block of the last assembly, its first DOFs per node (-1:
+  // none) and its node pairs' offsets in their rows; emptied with the pattern
+  struct BlockMemo {
+    std::vector<int> nodes;
+    std::vector<PetscInt> off;
+  };
+  std::vector<BlockMemo> memo;
 
   void build_pattern(const std::vector<char>& mask) {
+    memo.clear();
     std::vector<PetscInt> cols;
     row_ptr.assign(static_cast<std::size_t>(n) + 1, 0);
     full_row.assign(static_cast<std::size_t>(n), 0);
@@ -109,6 +117,7 @@ struct PetscNewton::Impl {
   std::vector<std::pair<int, int>> extra;  // couplings beyond base_adj (set_extra_couplings)
   void create_matrix() {
     if (J != nullptr) MatDestroy(&J);
+    memo.clear();
     row_ptr.clear();
     node_ptr.clear();
     node_nbr.clear();
@@ -233,15 +242,16 @@ struct PetscNewton::Impl {
   // writes) costs one search per node pair; any other block one per entry.
   class CsrSink : public HessianSink {
    public:
-    CsrSink(const Impl& m, double* val, const std::vector<char>& mask) : m_(m), val_(val), mask_(mask) {}
+    CsrSink(Impl& m, double* val, const std::vector<char>& mask) : m_(m), val_(val), mask_(mask) {}
     void add(const int* dofs, int n, const double* block) override {
       if (n % 3 == 0 && whole_nodes(dofs, n)) {
+        const PetscInt* off = node_pair_offsets(dofs, n);
+        const int nn = n / 3;
         for (int i = 0; i < n; i += 3) {
           if (dofs[i] < 0) continue;
-          const int v = dofs[i] / 3;
           for (int j = 0; j < n; j += 3) {
             if (dofs[j] < 0) continue;
-            const PetscInt p = 3 * slot(v, dofs[j] / 3);
+            const PetscInt p = off[(i / 3) * nn + j / 3];
             for (int a = 0; a < 3; ++a) {
               const int r = dofs[i] + a;
               if (mask_[r]) continue;
@@ -288,6 +298,26 @@ struct PetscNewton::Impl {
       }
       return true;
     }
+    // The offsets 3 slot(v, w) of a whole-node block's node pairs (-1 where a slot is empty), from
+    // the memo of the block that came at the same place in the previous assembly when it had the
+    // same nodes: the forms add the same blocks in the same order from one assembly to the next,
+    // so the searches are made once per block and pattern (a deletion or a new contact pair
+    // changes the blocks at and after it, which are searched again).
+    const PetscInt* node_pair_offsets(const int* dofs, int n) {
+      const int nn = n / 3;
+      if (calls_ >= m_.memo.size()) m_.memo.resize(calls_ + 1);
+      Impl::BlockMemo& b = m_.memo[calls_++];
+      bool same = static_cast<int>(b.nodes.size()) == nn;
+      for (int k = 0; same && k < nn; ++k) same = b.nodes[k] == dofs[3 * k];
+      if (same) return b.off.data();
+      b.nodes.resize(static_cast<std::size_t>(nn));
+      b.off.resize(static_cast<std::size_t>(nn) * nn);
+      for (int k = 0; k < nn; ++k) b.nodes[k] = dofs[3 * k];
+      for (int i = 0; i < nn; ++i)
+        for (int j = 0; j < nn; ++j)
+          b.off[i * nn + j] = dofs[3 * i] < 0 || dofs[3 * j] < 0 ? -1 : 3 * slot(dofs[3 * i] / 3, dofs[3 * j] / 3);
+      return b.off.data();
+    }
     // position of node w among the sorted neighbours of node v
     PetscInt slot(int v, int w) const {
       const int* b = m_.node_nbr.data() + m_.node_ptr[v];
@@ -298,9 +328,10 @@ struct PetscNewton::Impl {
                                  ", outside the matrix's pattern (node adjacency)");
       return static_cast<PetscInt>(it - b);
     }
-    const Impl& m_;
+    Impl& m_;
     double* val_;
     const std::vector<char>& mask_;
+    std::size_t calls_ = 0;  // whole-node blocks added so far in this assembly
   };
 
   static PetscErrorCode jacobian(SNES snes, Vec X, Mat, Mat P, void* ctx) {

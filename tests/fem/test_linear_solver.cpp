@@ -6,6 +6,9 @@
 //    sum_nodes m/2 |x - x_prev|^2 - f . x, one edge of the net held; on a net ILU(1) is not the
 //    exact factorisation it is on a chain): GMRES converges (more linear than Newton iterations, no fallback) to
 //    the LU's solution within the Newton tolerance.
+//    The serial assembly keeps each block's node-pair offsets from one assembly to the next
+//    (PetscNewton's CsrSink memo): after springs are removed, so that the blocks that follow come
+//    on other nodes, a solve with the same PetscNewton equals, bit for bit, one with a new one.
 // 2. A saddle with a zero diagonal at the start (Pi = x0 x1 + x2^2/2 + eps/4 sum x_i^4 - f . x, one
 //    node): ILU in its natural ordering meets a zero pivot at the first iteration, the solve is
 //    redone with the LU (one fallback) and ends where the LU alone ends, to the last digits.
@@ -83,6 +86,13 @@ class SpringNet : public NonlinearProblem {
       const int dof[3] = {3 * v, 3 * v + 1, 3 * v + 2};
       s.add(dof, 3, M.data());
     }
+  }
+  /// Every k-th spring removed (the later blocks of an assembly shift to other nodes).
+  void drop_every(int k) {
+    std::vector<std::pair<int, int>> kept;
+    for (std::size_t e = 0; e < edges_.size(); ++e)
+      if (e % static_cast<std::size_t>(k) != 0) kept.push_back(edges_[e]);
+    edges_ = kept;
   }
   std::vector<std::vector<int>> adjacency() const {
     std::vector<std::vector<int>> adj(static_cast<std::size_t>(n_));
@@ -192,4 +202,24 @@ TEST(FemLinearSolver, AFailedIluGmresSolveIsRedoneWithTheLu) {
   ASSERT_TRUE(it.solve(p, x2).converged);
   EXPECT_EQ(it.linear_fallbacks(), 2);
   EXPECT_EQ(it.linear_solver(), LinearSolver::IluGmres);
+}
+
+TEST(FemLinearSolver, BlocksThatMoveBetweenAssembliesAreAddedWhereTheyBelong) {
+  SpringNet p(12);
+  const auto adj = p.adjacency();  // the full net's pattern, kept after the springs go
+  PetscNewton warm(false, p.nodes(), adj, options("fem_test_ls_warm_", LinearSolver::Lu));
+  Eigen::VectorXd x = p.reference();
+  ASSERT_TRUE(warm.solve(p, x).converged);
+  p.drop_every(5);
+  PetscNewton fresh(false, p.nodes(), adj, options("fem_test_ls_fresh_", LinearSolver::Lu));
+  Eigen::VectorXd x_warm = x, x_fresh = x;
+  const NewtonReport rw = warm.solve(p, x_warm);
+  const NewtonReport rf = fresh.solve(p, x_fresh);
+  ASSERT_TRUE(rw.converged) << rw.reason_text;
+  ASSERT_TRUE(rf.converged) << rf.reason_text;
+  EXPECT_GE(rw.iterations, 2);  // the net moved again: assembled more than once after the change
+  EXPECT_EQ(rw.iterations, rf.iterations);
+  EXPECT_EQ(rw.residuals, rf.residuals);
+  EXPECT_EQ((x_warm - x_fresh).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT((x_warm - x).cwiseAbs().maxCoeff(), 1e-3);
 }
