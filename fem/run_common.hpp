@@ -56,6 +56,13 @@ inline LinearSolver linear_solver(const std::string& key, bool dynamic) {
   return dynamic ? LinearSolver::IluGmres : LinearSolver::Lu;
 }
 
+/// The log line of a run's end: the linear solver used and the Newton solves redone with the LU.
+inline std::string linear_solver_summary(const PetscNewton& n) {
+  if (n.linear_solver() != LinearSolver::IluGmres) return "linear solver: LU (MUMPS)";
+  return "linear solver: GMRES + ILU(1); " + std::to_string(n.linear_fallbacks()) +
+         " Newton solve(s) redone with the LU after a failed linear solve";
+}
+
 /// The mesh as a ShellMesh, with the stress-free out-of-plane imperfection of the lattice:
 /// z += sheet.imperfection h u, u uniform in [-1, 1], seeded by sheet.seed.
 inline ShellMesh shell_mesh(const io::Scenario& s, const meshing::TriMesh& mesh) {

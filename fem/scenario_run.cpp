@@ -402,11 +402,7 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
                        "linear solves {:.1f} s, wall {:.1f} s",
                        res.steps, res.newton_iterations, res.cutbacks, res.deleted, res.assembly_s, res.solve_s,
                        res.wall_s));
-  log.info(solver.newton().linear_solver() == LinearSolver::IluGmres
-               ? fmt::format("linear solver: GMRES + ILU(1); {} Newton solve(s) redone with the LU after a failed "
-                             "linear solve",
-                             solver.newton().linear_fallbacks())
-               : std::string("linear solver: LU (MUMPS)"));
+  log.info(detail::linear_solver_summary(solver.newton()));
   log.info(fmt::format("energy: tool work {:.6g}, elastic {:.6g}, plastic {:.6g}, deleted/fracture {:.6g}, contact "
                        "{:.6g}, friction {:.6g}, regularisation {:.6g}, damping {:.6g}, numerical {:.6g}, kinetic {:.6g}; balance "
                        "error {:.3g} ({:.2f} % of the input){}",

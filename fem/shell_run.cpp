@@ -370,11 +370,7 @@ ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, co
                        "linear solves {:.2f} s, wall {:.2f} s",
                        res.steps, res.newton_iterations, res.cutbacks, res.deleted, res.assembly_s, res.solve_s,
                        res.wall_s));
-  log.info(solver.newton().linear_solver() == LinearSolver::IluGmres
-               ? fmt::format("linear solver: GMRES + ILU(1); {} Newton solve(s) redone with the LU after a failed "
-                             "linear solve",
-                             solver.newton().linear_fallbacks())
-               : std::string("linear solver: LU (MUMPS)"));
+  log.info(detail::linear_solver_summary(solver.newton()));
   for (std::size_t k = 0; k < res.probe_nodes.size(); ++k)
     log.info(fmt::format("probe {} (node {}): displacement ({:.6g}, {:.6g}, {:.6g}) {}", k + 1, res.probe_nodes[k],
                          res.probe_displacement[k][0], res.probe_displacement[k][1], res.probe_displacement[k][2], ul));

@@ -13,44 +13,53 @@
 // perforation_cone_small (Fig. 4b) with four radial cuts started: four petals along them.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <string>
+#include <system_error>
 
+#include "cli_harness.hpp"
 #include "io/json_summary.hpp"
 
 namespace fs = std::filesystem;
+using tearlab::test::run_cli;
 
 namespace {
-int sh(const std::string& cmd) {
-  const int st = std::system(cmd.c_str());
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
+std::string scenario_path(const std::string& file) { return std::string(TEARLAB_SOURCE_DIR) + "/scenarios/" + file; }
 
 // One paper scenario run on one thread (the reproducible trajectory of docs/results.md) and
-// analysed as a user would: `tearlab run SCENARIO ARGS`, then `tearlab analyse`. The directory is
-// private to the process and removed by the destructor.
+// analysed as a user would: `tearlab run SCENARIO ARGS`, then `tearlab analyse` (through the CLI
+// harness). The scratch directory is removed by the destructor; `error` holds the failing
+// command's stderr.
 struct AnalysedRun {
   fs::path out;
   nlohmann::json summary, metrics;
   bool ok = false;
+  std::string error;
 
   AnalysedRun(const std::string& tag, const std::string& scenario, const std::string& args = "")
-      : out(fs::temp_directory_path() / ("tearlab_scenario_" + tag + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(out);
-    const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/" + scenario;
-    if (sh(std::string(TEARLAB_BIN) + " run " + sc + args + " --threads 1 --quiet --out " + out.string()) != 0) return;
-    if (sh(std::string(TEARLAB_BIN) + " analyse " + out.string() + " --quiet") != 0) return;
-    summary = tearlab::io::read_json_file(out / "summary.json");
-    metrics = tearlab::io::read_json_file(out / "metrics.json");
+      : out(tearlab::test::scratch_dir("scenario", tag)) {
+    const auto run = run_cli("run " + scenario_path(scenario) + args + " --threads 1 --quiet --out " +
+                                 (out / "run").string(),
+                             out);
+    if (run.code != 0) {
+      error = "tearlab run: exit " + std::to_string(run.code) + ": " + run.err;
+      return;
+    }
+    const auto an = run_cli("analyse " + (out / "run").string() + " --quiet", out);
+    if (an.code != 0) {
+      error = "tearlab analyse: exit " + std::to_string(an.code) + ": " + an.err;
+      return;
+    }
+    summary = tearlab::io::read_json_file(out / "run" / "summary.json");
+    metrics = tearlab::io::read_json_file(out / "run" / "metrics.json");
     ok = true;
   }
-  ~AnalysedRun() { fs::remove_all(out); }
+  ~AnalysedRun() {
+    fs::remove_all(out);
+    std::error_code ec;
+    fs::remove(out.parent_path(), ec);  // the suite's directory, if nothing else is left in it
+  }
   AnalysedRun(const AnalysedRun&) = delete;
   AnalysedRun& operator=(const AnalysedRun&) = delete;
 };
@@ -58,7 +67,7 @@ struct AnalysedRun {
 
 TEST(PaperScenario, BrittleCylinderSmallTearsOneOscillatingCrack) {
   const AnalysedRun run("brittle", "brittle_cylinder_small.toml");
-  ASSERT_TRUE(run.ok);
+  ASSERT_TRUE(run.ok) << run.error;
   const auto& summary = run.summary;
   const auto& m = run.metrics;
   EXPECT_EQ(summary["exit_status"], "ok");
@@ -80,7 +89,7 @@ TEST(PaperScenario, BrittleCylinderSmallTearsOneOscillatingCrack) {
 // a concertina when the force is periodic); dissipation mostly plastic. One thread, as above.
 TEST(PaperScenario, DuctileCylinderSmallTearsTwoCracksAndATongue) {
   const AnalysedRun run("ductile", "ductile_cylinder_small.toml", " --set tool.travel=150");
-  ASSERT_TRUE(run.ok);
+  ASSERT_TRUE(run.ok) << run.error;
   const auto& summary = run.summary;
   const auto& m = run.metrics;
   EXPECT_EQ(summary["exit_status"], "ok");
@@ -109,7 +118,7 @@ TEST(PaperScenario, DuctileCylinderSmallTearsTwoCracksAndATongue) {
 TEST(PaperScenario, DuctileConeWithFourStartedCracksTearsFourPetals) {
   const std::string cuts = "'sheet.cuts=[\"50, 0, 55, 0\", \"50, 0, 50, 5\", \"50, 0, 45, 0\", \"50, 0, 50, -5\"]'";
   const AnalysedRun run("cone", "perforation_cone_small.toml", " --set " + cuts);
-  ASSERT_TRUE(run.ok);
+  ASSERT_TRUE(run.ok) << run.error;
   const auto& summary = run.summary;
   const auto& m = run.metrics;
   EXPECT_EQ(summary["exit_status"], "ok");
@@ -131,14 +140,15 @@ TEST(PaperScenario, DuctileConeWithFourStartedCracksTearsFourPetals) {
 // ahead of the tool, and writes the lattice's output formats (crack_path.csv, history.csv,
 // series.pvd, summary.json with its energy book).
 TEST(FemScenario, TinyBrittleCylinderRunsToTheEndAndTears) {
-  const fs::path out = fs::temp_directory_path() / ("tearlab_scenario_fem_" + std::to_string(::getpid()));
-  fs::remove_all(out);
-  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/brittle_cylinder_small.toml";
+  const fs::path scratch = tearlab::test::scratch_dir("scenario", "fem");
+  const fs::path out = scratch / "run";
+  const std::string sc = scenario_path("brittle_cylinder_small.toml");
   const std::string sets =
       " --set solver.kind=fem --set sheet.length=60 --set sheet.width=24 --set sheet.notch_length=10"
       " --set tool.diameter=8 --set tool.start=[-4.5,0,0] --set tool.travel=24 --set solver.fem.mesh_size=3"
       " --set solver.fem.band_size=1.5 --set output.frame_interval=5";
-  ASSERT_EQ(sh(std::string(TEARLAB_BIN) + " run " + sc + sets + " --threads 1 --quiet --out " + out.string()), 0);
+  const auto r = run_cli("run " + sc + sets + " --threads 1 --quiet --out " + out.string(), scratch);
+  ASSERT_EQ(r.code, 0) << r.err;
   const auto summary = tearlab::io::read_json_file(out / "summary.json");
   EXPECT_EQ(summary["exit_status"], "ok");
   EXPECT_EQ(summary["solver"], "fem");
@@ -172,5 +182,5 @@ TEST(FemScenario, TinyBrittleCylinderRunsToTheEndAndTears) {
               static_cast<double>(en["friction"]), static_cast<double>(en["damping"]),
               static_cast<double>(en["numerical_dissipation"]), static_cast<double>(en["elastic"]),
               static_cast<double>(en["kinetic"]), 100 * static_cast<double>(en["balance_error_relative"]));
-  fs::remove_all(out);
+  fs::remove_all(scratch.parent_path());
 }
