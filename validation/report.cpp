@@ -92,26 +92,35 @@ TableCell numeric_cell(double v, double paper, double tol, const std::string& ex
 
 double tan_deg(double deg) { return std::tan(deg * kPi / 180.0); }
 
-/// The labels of one phase-diagram cell over its seeds: "straight" when every run agrees, else
-/// "oscillatory 2, straight 1" (most frequent first), with the runs that did not finish counted
-/// by their status.
-std::string phase_cell_text(const std::vector<const CaseOutcome*>& cell, std::size_t s) {
+/// Labels counted, most frequent first: "straight" when all agree ("straight 3" for several),
+/// else "oscillatory 2, straight 1".
+std::string label_counts_text(const std::vector<std::string>& labels) {
   std::vector<std::pair<std::string, int>> counts;
-  for (const auto* c : cell) {
-    const RunMetrics* m = metrics_of(*c, s);
-    const std::string l = m ? to_string(m->morphology.label)
-                            : std::string(s < c->solvers.size() ? status_text(c->solvers[s].status) : "not run");
+  for (const auto& l : labels) {
     auto it = std::find_if(counts.begin(), counts.end(), [&](const auto& p) { return p.first == l; });
     if (it == counts.end())
       counts.emplace_back(l, 1);
     else
       ++it->second;
   }
+  if (counts.empty()) return "—";
   std::stable_sort(counts.begin(), counts.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
-  if (counts.size() == 1) return cell.size() == 1 ? counts[0].first : fmt::format("{} {}", counts[0].first, counts[0].second);
+  if (counts.size() == 1) return labels.size() == 1 ? counts[0].first : fmt::format("{} {}", counts[0].first, counts[0].second);
   std::string t;
   for (const auto& [l, k] : counts) t += (t.empty() ? "" : ", ") + fmt::format("{} {}", l, k);
   return t;
+}
+
+/// The labels of one phase-diagram cell over its seeds (label_counts_text), with the runs that
+/// did not finish counted by their status.
+std::string phase_cell_text(const std::vector<const CaseOutcome*>& cell, std::size_t s) {
+  std::vector<std::string> labels;
+  for (const auto* c : cell) {
+    const RunMetrics* m = metrics_of(*c, s);
+    labels.push_back(m ? to_string(m->morphology.label)
+                       : std::string(s < c->solvers.size() ? status_text(c->solvers[s].status) : "not run"));
+  }
+  return label_counts_text(labels);
 }
 
 /// "m ± sd" of the finite values (sd: sample standard deviation; "m" alone for one value; "—" for none).
@@ -458,6 +467,48 @@ ValidationReport build_report(const Plan& plan, const std::vector<std::string>& 
     derived_solvers[solvers[s]]["phase_diagram"] = cells;
   }
   r.derived = {{"solvers", derived_solvers}};
+
+  // ---- seed ensembles: each seed-1 case with its copies <id>_seed<k>
+  for (const auto& base : r.cases) {
+    if (base.spec.seed != 1) continue;
+    std::vector<const CaseOutcome*> members;
+    for (const auto& c : r.cases)
+      if (case_matches(c.spec, base.spec.id)) members.push_back(&c);
+    if (members.size() < 2) continue;
+    std::stable_sort(members.begin(), members.end(),
+                     [](const CaseOutcome* a, const CaseOutcome* b) { return a->spec.seed < b->spec.seed; });
+    SeedEnsemble e;
+    e.case_id = base.spec.id;
+    std::vector<std::vector<const RunMetrics*>> runs(ns);
+    // mean path distance in h; NaN for runs of different thickness (not comparable)
+    auto distance = [](const RunMetrics& a, const RunMetrics& b) {
+      const double ha = a.setup.thickness, hb = b.setup.thickness;
+      if (!(std::abs(ha - hb) <= 1e-9 * std::max(std::abs(ha), std::abs(hb))) || !(ha > 0.0)) return kNaN;
+      return path_distance(crack_trace(a), crack_trace(b), 0.1 * ha).mean / ha;
+    };
+    for (std::size_t s = 0; s < ns; ++s) {
+      SolverEnsemble se;
+      se.solver = solvers[s];
+      for (const CaseOutcome* c : members)
+        if (const RunMetrics* m = metrics_of(*c, s)) {
+          runs[s].push_back(m);
+          se.seeds.push_back(c->spec.seed);
+          se.labels.push_back(to_string(m->morphology.label));
+          se.mean_force.push_back(m->force.mean_push);
+          se.peak_force.push_back(m->force.peak_push);
+          se.dissipated.push_back(m->toughness.dissipated);
+        }
+      for (std::size_t i = 0; i < runs[s].size(); ++i)
+        for (std::size_t j = i + 1; j < runs[s].size(); ++j) se.path_pairs.push_back(distance(*runs[s][i], *runs[s][j]));
+      e.solvers.push_back(std::move(se));
+    }
+    const auto il = std::find(solvers.begin(), solvers.end(), "lattice") - solvers.begin();
+    const auto ifem = std::find(solvers.begin(), solvers.end(), "fem") - solvers.begin();
+    if (static_cast<std::size_t>(il) < ns && static_cast<std::size_t>(ifem) < ns)
+      for (const RunMetrics* a : runs[static_cast<std::size_t>(il)])
+        for (const RunMetrics* b : runs[static_cast<std::size_t>(ifem)]) e.cross_pairs.push_back(distance(*a, *b));
+    r.ensembles.push_back(std::move(e));
+  }
   return r;
 }
 
@@ -471,6 +522,23 @@ json report_json(const ValidationReport& r) {
   for (double x : r.plan.phase_ratio) pr.push_back(std::isinf(x) ? json("inf") : json(x));
   j["phase_ratio"] = pr;
   j["seeds"] = r.plan.seeds;
+  if (!r.ensembles.empty()) {
+    auto nums = [](const std::vector<double>& v) {
+      json a = json::array();
+      for (double x : v) a.push_back(num(x));
+      return a;
+    };
+    json ens = json::array();
+    for (const auto& e : r.ensembles) {
+      json js = json::object();
+      for (const auto& se : e.solvers)
+        js[se.solver] = {{"seeds", se.seeds},          {"labels", se.labels},
+                         {"mean_force", nums(se.mean_force)}, {"peak_force", nums(se.peak_force)},
+                         {"dissipated", nums(se.dissipated)}, {"path_pairs", nums(se.path_pairs)}};
+      ens.push_back({{"case", e.case_id}, {"solvers", js}, {"cross_pairs", nums(e.cross_pairs)}});
+    }
+    j["ensembles"] = ens;
+  }
   json cases = json::array();
   for (const auto& c : r.cases) {
     json jc = {{"id", c.spec.id},
@@ -807,6 +875,79 @@ std::string report_markdown(const ValidationReport& r, const std::vector<std::pa
            "| case | morphology, lattice / FEM | path distance, mean / Hausdorff [h] | mean force | peak force | "
            "dissipated energy | wall time [s], lattice / FEM |\n|---|---|---|---|---|---|---|\n" +
            rows + "\n";
+  }
+
+  // seed to seed
+  if (!r.ensembles.empty()) {
+    auto mean_of = [](const std::vector<double>& v) {
+      double m = 0.0;
+      int n = 0;
+      for (double x : v)
+        if (std::isfinite(x)) {
+          m += x;
+          ++n;
+        }
+      return n ? m / n : kNaN;
+    };
+    const bool cross = std::any_of(r.ensembles.begin(), r.ensembles.end(), [](const SeedEnsemble& e) { return !e.cross_pairs.empty(); });
+    s += "## Seed to seed\n\n"
+         "Each case on its sheet seeds, each solver against itself: how far apart two runs of one solver are when "
+         "only the seed differs (the lattice's seed draws its sites, the FEM's its out-of-plane imperfection) is the "
+         "floor below which a distance between the two solvers says nothing. Path distance: the mean path distance "
+         "[h] over every pair of seeds (mean ± standard deviation over the pairs); lattice against FEM over every "
+         "lattice seed and every FEM seed. Forces [E h²] and dissipated energy [E h³]: mean ± standard deviation "
+         "over the seeds; the ratio is FEM / lattice of the means.\n\n";
+    std::string head = "| case |", rule = "|---|";
+    for (const auto& sv : r.solvers) {
+      head += fmt::format(" labels, {} | path, {} to {} |", solver_title(sv), solver_title(sv), solver_title(sv));
+      rule += "---|---|";
+    }
+    if (cross) {
+      head += " path, lattice to FEM |";
+      rule += "---|";
+    }
+    s += head + "\n" + rule + "\n";
+    for (const auto& e : r.ensembles) {
+      s += "| " + e.case_id + " |";
+      for (const auto& se : e.solvers)
+        s += fmt::format(" {} | {} |", md_escape(label_counts_text(se.labels)), mean_sd_text(se.path_pairs));
+      if (cross) s += fmt::format(" {} |", mean_sd_text(e.cross_pairs));
+      s += "\n";
+    }
+    s += "\n";
+    std::string h2 = "| case |", r2 = "|---|";
+    const char* qn[] = {"mean force", "peak force", "dissipated energy"};
+    for (const char* q : qn) {
+      for (const auto& sv : r.solvers) {
+        h2 += fmt::format(" {}, {} |", q, solver_title(sv));
+        r2 += "---|";
+      }
+      if (cross) {
+        h2 += " ratio |";
+        r2 += "---|";
+      }
+    }
+    s += h2 + "\n" + r2 + "\n";
+    for (const auto& e : r.ensembles) {
+      s += "| " + e.case_id + " |";
+      for (int q = 0; q < 3; ++q) {
+        auto values = [q](const SolverEnsemble& se) -> const std::vector<double>& {
+          return q == 0 ? se.mean_force : q == 1 ? se.peak_force : se.dissipated;
+        };
+        const SolverEnsemble *lat = nullptr, *fem = nullptr;
+        for (const auto& se : e.solvers) {
+          s += fmt::format(" {} |", mean_sd_text(values(se)));
+          if (se.solver == "lattice") lat = &se;
+          if (se.solver == "fem") fem = &se;
+        }
+        if (cross) {
+          const double a = lat ? mean_of(values(*lat)) : kNaN, b = fem ? mean_of(values(*fem)) : kNaN;
+          s += fmt::format(" {} |", std::isfinite(a) && std::isfinite(b) && a != 0.0 ? g3(b / a) : std::string("—"));
+        }
+      }
+      s += "\n";
+    }
+    s += "\n";
   }
 
   // golden references

@@ -93,18 +93,43 @@ struct TableRow {
   std::vector<TableCell> cells;  ///< per solver
 };
 
+/// One solver's runs of a case on several sheet seeds (the case and its copies <id>_seed<k>).
+struct SolverEnsemble {
+  std::string solver;
+  std::vector<int> seeds;                  ///< the seeds whose run finished, ascending
+  std::vector<std::string> labels;         ///< morphology label per seed
+  std::vector<double> mean_force, peak_force, dissipated;  ///< per seed [E h^2, E h^2, E h^3]
+  std::vector<double> path_pairs;          ///< mean path distance [h] of every pair of seeds i < j
+};
+
+/// A case of the plan run on several seeds (--seeds N >= 2), each solver against itself and the
+/// lattice against the FEM: the spread of one solver from seed to seed is the floor below which a
+/// distance between the two solvers says nothing (docs/validation.md, "Seed to seed").
+///  - within a solver: the mean path distance (comparison.hpp) of each pair of its seeds;
+///  - across: the mean path distance of the lattice's run on seed i and the FEM's on seed j, for
+///    every i and j (the two solvers' seeds share no randomness: the lattice's draws the sites,
+///    the FEM's the out-of-plane imperfection, so seed i of one is not paired with seed i of the
+///    other); empty unless the report has both solvers.
+struct SeedEnsemble {
+  std::string case_id;                     ///< the seed-1 case
+  std::vector<SolverEnsemble> solvers;     ///< in the order of ValidationReport::solvers
+  std::vector<double> cross_pairs;         ///< lattice seed i against FEM seed j [h]
+};
+
 struct ValidationReport {
   Plan plan;
   std::vector<std::string> solvers;
   std::vector<CaseOutcome> cases;
   std::vector<TableRow> table;
   nlohmann::json derived;  ///< fits and per-solver derived numbers (report.json "derived")
+  std::vector<SeedEnsemble> ensembles;  ///< the cases with >= 2 seeds (plan.seeds >= 2)
 };
 
 /// Build the table and the derived numbers from the outcomes (rules above).
 ValidationReport build_report(const Plan& plan, const std::vector<std::string>& solvers, std::vector<CaseOutcome> cases);
 
-/// report.json: plan, cases (status, reason, directory, metrics summary), table, derived.
+/// report.json: plan, cases (status, reason, directory, metrics summary), table, derived,
+/// ensembles (when the plan has several seeds).
 nlohmann::json report_json(const ValidationReport& r);
 
 /// The role of a case's rendered last frame in report_markdown's `figures`: "render/CASE/SOLVER".

@@ -597,5 +597,91 @@ TEST_F(ComparisonTest, ReportPairsTheLatticeAndTheFemRunOfACase) {
   EXPECT_FALSE(report_json(r2)["cases"][0].contains("paired"));
 }
 
+// A case on three seeds: the lattice's three runs offset by 0, 1 and 2 h, the FEM's by 4 and 6 h
+// (its third seed failed). Each solver's seed-to-seed distances are those of its own offsets, the
+// lattice-to-FEM distances those of every lattice seed against every FEM seed, forces and
+// energies are listed per seed. A plan of one seed has no ensemble.
+TEST_F(ComparisonTest, ReportSetsEachSolversSeedsAgainstEachOther) {
+  PlanOptions po;
+  po.seeds = 3;
+  const Plan plan = validation_plan(true, po);
+  std::vector<CaseOutcome> cases;
+  const double lat_offset[] = {0.0, 1.0, 2.0}, lat_push[] = {1.0, 1.2, 1.4};
+  for (const auto& spec : plan.cases) {
+    if (!case_matches(spec, "cylinder_D12_rinf")) continue;
+    const int k = spec.seed - 1;
+    CaseOutcome co;
+    co.spec = spec;
+    SolverOutcome lat, fem;
+    lat.solver = "lattice";
+    lat.status = SolverOutcome::Status::ok;
+    lat.run = load_run(write_run(spec.id + "_lat", "lattice", lat_offset[k], lat_push[k], 30.0, 10.0, 10 + spec.seed));
+    fem.solver = "fem";
+    if (spec.seed < 3) {
+      fem.status = SolverOutcome::Status::ok;
+      fem.run = load_run(write_run(spec.id + "_fem", "fem", 4.0 + 2.0 * k, 1.8, 20.0, 40.0, 20 + spec.seed));
+    } else {
+      fem.status = SolverOutcome::Status::failed;
+      fem.reason = "exit status 1";
+    }
+    co.solvers = {lat, fem};
+    cases.push_back(std::move(co));
+  }
+  ASSERT_EQ(cases.size(), 3u);
+  std::swap(cases[0], cases[2]);  // the report orders the seeds itself
+  const ValidationReport r = build_report(plan, {"lattice", "fem"}, cases);
+  ASSERT_EQ(r.ensembles.size(), 1u);
+  const SeedEnsemble& e = r.ensembles[0];
+  EXPECT_EQ(e.case_id, "cylinder_D12_rinf");
+  ASSERT_EQ(e.solvers.size(), 2u);
+  const SolverEnsemble& l = e.solvers[0];
+  const SolverEnsemble& f = e.solvers[1];
+  EXPECT_EQ(l.solver, "lattice");
+  EXPECT_EQ(l.seeds, (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(f.seeds, (std::vector<int>{1, 2}));
+  EXPECT_EQ(l.labels, (std::vector<std::string>{"oscillatory", "oscillatory", "oscillatory"}));
+  ASSERT_EQ(l.mean_force.size(), 3u);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(l.mean_force[k], lat_push[k], 1e-9) << k;
+  EXPECT_NEAR(f.dissipated[1], 60.0, 1e-9);
+  // offsets 0-1, 0-2, 1-2 (OffsetCrackAndScaledForces: an offset d reads as 0.79 d .. d, plus
+  // ~0.3 h of the band medians' noise)
+  ASSERT_EQ(l.path_pairs.size(), 3u);
+  const double lat_d[] = {1.0, 2.0, 1.0};
+  for (int p = 0; p < 3; ++p) {
+    EXPECT_GT(l.path_pairs[p], 0.7 * lat_d[p]) << p;
+    EXPECT_LT(l.path_pairs[p], lat_d[p] + 0.4) << p;
+  }
+  ASSERT_EQ(f.path_pairs.size(), 1u);
+  EXPECT_GT(f.path_pairs[0], 1.4);
+  EXPECT_LT(f.path_pairs[0], 2.4);
+  // lattice 0, 1, 2 against FEM 4, 6: offsets 4, 6, 3, 5, 2, 4
+  ASSERT_EQ(e.cross_pairs.size(), 6u);
+  const double cross_d[] = {4.0, 6.0, 3.0, 5.0, 2.0, 4.0};
+  for (int p = 0; p < 6; ++p) {
+    EXPECT_GT(e.cross_pairs[p], 0.7 * cross_d[p]) << p;
+    EXPECT_LT(e.cross_pairs[p], cross_d[p] + 0.4) << p;
+  }
+
+  const std::string md = report_markdown(r, {}, {});
+  EXPECT_NE(md.find("## Seed to seed"), std::string::npos) << md;
+  EXPECT_NE(md.find("| cylinder_D12_rinf | oscillatory 3 | "), std::string::npos) << md;
+  // mean forces 1.2 ± 0.2 (lattice) and 1.8 (FEM, two equal seeds: sd 0): FEM / lattice 1.5
+  EXPECT_NE(md.find("| 1.2 ± 0.2 | 1.8 ± 0 | 1.5 |"), std::string::npos) << md;
+  const json j = report_json(r);
+  ASSERT_TRUE(j.contains("ensembles"));
+  EXPECT_EQ(j["ensembles"][0]["case"], "cylinder_D12_rinf");
+  EXPECT_EQ(j["ensembles"][0]["solvers"]["fem"]["seeds"], (std::vector<int>{1, 2}));
+  EXPECT_EQ(j["ensembles"][0]["cross_pairs"].size(), 6u);
+
+  // one seed: no ensemble, no section
+  std::vector<CaseOutcome> one;
+  for (const auto& c : cases)
+    if (c.spec.seed == 1) one.push_back(c);
+  const ValidationReport r1 = build_report(plan, {"lattice", "fem"}, one);
+  EXPECT_TRUE(r1.ensembles.empty());
+  EXPECT_EQ(report_markdown(r1, {}, {}).find("## Seed to seed"), std::string::npos);
+  EXPECT_FALSE(report_json(r1).contains("ensembles"));
+}
+
 }  // namespace
 }  // namespace tearlab::validation
