@@ -54,7 +54,8 @@ add_test(NAME paraview_view
 set_tests_properties(paraview_view PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "app;render")
 
 # `tearlab toughness`: the trouser tear of validation/toughness.hpp (lattice, seconds; the FEM
-# pair is a disabled test of a known defect).
+# pair is a disabled test of a known defect), and the calibrated pair on the quick brittle
+# cylinder (one pair through `tearlab compare`, three seeds of each through `tearlab validate`).
 tearlab_add_test(test_app_toughness
   SOURCES test_toughness.cpp
   LIBS tearlab::io tearlab::validation

@@ -23,7 +23,9 @@
 //     targets). Measured (docs/validation.md, "One material"): at the calibration's factor 1.55
 //     Gamma_FEM 0.206 against 0.207 E h, mean force 1.09, peak 1.13, dissipated energy 0.95;
 //     without it (solver.fem.failure_calibration = none) Gamma_FEM / Gamma_lattice = 0.46, mean
-//     force 0.57, peak 0.63, dissipated 0.46.
+//     force 0.57, peak 0.63, dissipated 0.46. The mean force is asserted on the seed means of
+//     three seeds of each solver (`tearlab validate --seeds 3`), the peak force is a disabled
+//     test of a known defect.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -148,25 +150,50 @@ TEST(ToughnessCli, CalibratedFemTearsTheQuickBrittleCylinderWithTheLatticesTough
   EXPECT_NEAR(p.dissipated, 1.0, 0.15);
 }
 
-// Known defect (docs/validation.md, "Both solvers on the quick plan"): the mean pushing force of
-// the pair follows the FEM crack's path, and the path follows the FEM's round-off. Two builds
-// whose arithmetic differs only in the order of the Hessian's sums gave 1.14 (3c29c81) and 1.251
-// (6865771, the Jacobian products by blocks: a crack of 83.1 h against the lattice's 74.3 h, the
-// tool's work 91.6 against 74.6 E h^3); before the slit's self-contact terms were excluded it was
-// 1.088 (6c79f0d). Gamma stayed at 0.995-1.007 of the lattice's. One run cannot hold 15 %;
-// enabled once the FEM's crack path stops depending on rounding, or the comparison is made over
-// perturbed runs.
-TEST(ToughnessCli, DISABLED_CalibratedFemMeanForceIsTheLatticesWithinFifteenPercent) {
-  const CalibratedPair p = run_calibrated_pair("calibration_mean");
-  EXPECT_NEAR(p.mean, 1.0, 0.15);
+// The mean pushing force of the pair over three seeds. On one run it follows the FEM crack's path,
+// and the path follows the FEM's round-off: two builds whose arithmetic differs only in the order
+// of the Hessian's sums gave 1.14 (3c29c81) and 1.251 (6865771), so one pair cannot hold 15 %
+// (docs/validation.md, "One material"). Over the sheet seeds 1-3 of each solver (the lattice's
+// sites, the FEM's out-of-plane imperfection; `tearlab validate --seeds 3`, report.json's
+// "ensembles") the ratio of the seed means is the material's, not one path's: measured 1.10
+// (lattice 0.940 +- 0.018, FEM 1.03 +- 0.02 E h^2), dissipated energy 0.96 (docs/validation.md,
+// "The quick plan with GMRES, and on three seeds").
+TEST(ToughnessCli, CalibratedFemMeanForceOverThreeSeedsIsTheLatticesWithinFifteenPercent) {
+  const fs::path d = scratch_dir("toughness", "calibration_seeds");
+  const auto r = run_cli("validate --quick --cases cylinder_D12_rinf --seeds 3 -j 2 -t 1 --no-plots -q -o " +
+                             (d / "out").string(),
+                         d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(d / "out" / "report.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_TRUE(j.contains("ensembles")) << "no seed ensemble in report.json";
+  const nlohmann::json& e = j.at("ensembles").at(0);
+  EXPECT_EQ(e.at("case"), "cylinder_D12_rinf");
+  auto mean = [&](const char* solver, const char* key) {
+    const nlohmann::json& v = e.at("solvers").at(solver).at(key);
+    EXPECT_EQ(v.size(), 3u) << solver << " " << key << ": not every seed finished";
+    double m = 0;
+    for (const auto& x : v) m += x.get<double>();
+    return v.empty() ? 0.0 : m / static_cast<double>(v.size());
+  };
+  const double force = mean("fem", "mean_force") / mean("lattice", "mean_force");
+  const double dissipated = mean("fem", "dissipated") / mean("lattice", "dissipated");
+  std::printf("three seeds, FEM / lattice of the seed means: mean force %.3f, dissipated energy %.3f\n", force,
+              dissipated);
+  EXPECT_NEAR(force, 1.0, 0.15);
+  EXPECT_NEAR(dissipated, 1.0, 0.15);
 }
 
 // Known defect (docs/validation.md, "One material"): the peak pushing force of the pair. The FEM's
 // peak is the initiation at the slit tip (2.17 E h^2 at 21.6 h of travel, where the lattice's
 // crack starts at 1.52), the lattice's a burst of the running crack (1.86 at 33 h); their ratio
 // was 1.135 on an AVX-512 host and is 1.166 on an AMD EPYC (AVX2), the same code, so it sits on the
-// 15 % of the target and follows the round-off of the FEM's path. Enabled once the FEM's
-// initiation at a sharp slit matches the lattice's.
+// 15 % of the target and follows the round-off of the FEM's path. Over three seeds it is 1.33
+// (lattice 1.88 +- 0.09, FEM 2.49 +- 0.22 E h^2, docs/validation.md "The quick plan with GMRES, and
+// on three seeds"): beyond both solvers' scatter. On every seed the FEM's peak is its first
+// deletion at the slit (u = 21.6 +- 0.4 h), where the lattice breaks its first bonds earlier under
+// 0.7 E h^2; the running crack's largest force, from 10 h after the first break, is 0.86 of the
+// lattice's. Enabled once the FEM's initiation at a sharp slit matches the lattice's.
 TEST(ToughnessCli, DISABLED_CalibratedFemPeakForceIsTheLatticesWithinFifteenPercent) {
   const CalibratedPair p = run_calibrated_pair("calibration_peak");
   EXPECT_NEAR(p.peak, 1.0, 0.15);
