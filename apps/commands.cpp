@@ -171,6 +171,7 @@ int run_lattice_in(const io::Scenario& s, const std::filesystem::path& dir, io::
 int cmd_mesh(const io::Scenario& s, const RunDirOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   std::optional<meshing::TriMesh> shell_mesh;
+  check_fem_mesh_jitter(s);
   if (s.shell.enabled) {  // a shell problem has no lattice; its node groups are checked first
     shell_mesh = make_scenario_fem_mesh(s);
     fem::check_shell_groups(s, *shell_mesh);
@@ -367,6 +368,7 @@ int cmd_run(const io::Scenario& s, const RunDirOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   if (s.shell.enabled) {
     check_lattice_scenario(s);
+    check_fem_mesh_jitter(s);
     // the mesh first: the node groups that [shell] names are checked before the directory exists
     const meshing::TriMesh mesh = make_scenario_fem_mesh(s);
     fem::check_shell_groups(s, mesh);
@@ -375,6 +377,7 @@ int cmd_run(const io::Scenario& s, const RunDirOptions& opt) {
   }
   if (s.solver_kind == "fem") {
     check_lattice_scenario(s);
+    check_fem_mesh_jitter(s);
     // under mpirun every rank runs this; rank 0 makes the directory and writes the files. The hash
     // is that of the text RunDir writes as scenario.resolved.toml (the other ranks need not read it).
     RunDir dir = RunDir::for_launch(s, opt, "run");

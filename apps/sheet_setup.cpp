@@ -5,8 +5,10 @@
 #include <omp.h>
 
 #include <chrono>
+#include <stdexcept>
 
 #include "meshing/fem_mesh.hpp"
+#include "meshing/mesh_jitter.hpp"
 #include "meshing/random_lattice.hpp"
 #include "meshing/stats.hpp"
 
@@ -57,7 +59,23 @@ meshing::TriMesh build_fem_mesh(const io::Scenario& s, io::RunLog& log) {
   const meshing::TriMesh mesh = make_scenario_fem_mesh(s);
   log.info(fmt::format("FEM mesh: {} nodes, {} triangles in {:.2f} s", mesh.num_nodes(), mesh.num_elements(),
                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
+  if (s.fem.mesh_jitter > 0)
+    log.info(fmt::format("FEM mesh jitter {} of the shortest edge, seed {}: interior nodes moved in the plane "
+                         "(solver.fem.mesh_jitter)",
+                         s.fem.mesh_jitter, s.sheet.seed));
   return mesh;
+}
+
+void check_fem_mesh_jitter(const io::Scenario& s) {
+  if (!(s.fem.mesh_jitter > 0) || s.sheet.mesh_file.empty()) return;
+  const KeepThreads keep;
+  const meshing::TriMesh mesh = meshing::load_mesh_file(s.sheet.mesh_file);
+  const double extent = (mesh.V.rowwise().maxCoeff() - mesh.V.rowwise().minCoeff()).maxCoeff();
+  if (mesh.V.row(2).maxCoeff() - mesh.V.row(2).minCoeff() > 1e-9 * extent)
+    throw io::SpecError(s.source_file, s.resolved.line("solver.fem.mesh_jitter"), "solver.fem.mesh_jitter",
+                        fmt::format("{} needs a planar sheet, and {} is curved (the jitter moves nodes in the "
+                                    "sheet's plane)",
+                                    s.fem.mesh_jitter, s.sheet.mesh_file));
 }
 
 meshing::TriMesh make_scenario_fem_mesh(const io::Scenario& s) {
@@ -72,6 +90,14 @@ meshing::TriMesh make_scenario_fem_mesh(const io::Scenario& s) {
     mesh = meshing::make_fem_mesh(sheet_geometry(s), opt);
   } else {
     mesh = meshing::load_mesh_file(s.sheet.mesh_file);
+  }
+  if (s.fem.mesh_jitter > 0) {
+    try {
+      meshing::jitter_interior_nodes(mesh, s.fem.mesh_jitter, s.sheet.seed);
+    } catch (const std::invalid_argument& e) {  // a curved mesh (check_fem_mesh_jitter says so first)
+      throw io::SpecError(s.source_file, s.resolved.line("solver.fem.mesh_jitter"), "solver.fem.mesh_jitter",
+                          fmt::format("{} needs a planar sheet ({})", s.fem.mesh_jitter, e.what()));
+    }
   }
   return mesh;
 }

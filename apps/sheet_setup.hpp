@@ -16,6 +16,10 @@ meshing::Lattice build_lattice(const io::Scenario& s, io::RunLog& log);
 /// sheet.mesh_file); build_fem_mesh also logs its size and time.
 meshing::TriMesh make_scenario_fem_mesh(const io::Scenario& s);
 meshing::TriMesh build_fem_mesh(const io::Scenario& s, io::RunLog& log);
+/// solver.fem.mesh_jitter on a sheet.mesh_file that is not planar is bad input: throws
+/// io::SpecError naming the key (the file is loaded to see; generated sheets are planar). Called
+/// before a run directory is made.
+void check_fem_mesh_jitter(const io::Scenario& s);
 
 /// The lattice in its reference configuration: sites with area, edge flags and clamp flags,
 /// bonds as line cells with length and dual (Voronoi facet) length.

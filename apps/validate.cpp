@@ -40,7 +40,8 @@ std::string join(const std::vector<std::string>& v, const char* sep) {
 const std::vector<std::pair<std::string, std::string>> kFigures = {
     {"morphologies", "figures/morphologies.png"},           {"forces", "figures/forces.png"},
     {"phase_diagram", "figures/phase_diagram.png"},         {"concertina_lambda_w", "figures/concertina_lambda_w.png"},
-    {"concertina_w_x", "figures/concertina_w_x.png"},       {"perforation", "figures/perforation.png"}};
+    {"concertina_w_x", "figures/concertina_w_x.png"},       {"perforation", "figures/perforation.png"},
+    {"seed_ensembles", "figures/seed_ensembles.png"}};
 
 /// `s` padded with spaces to `width` characters (UTF-8 code points, not bytes).
 std::string pad(const std::string& s, std::size_t width) {

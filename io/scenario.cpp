@@ -181,6 +181,7 @@ std::vector<KeyDef> make_keys() {
       Pos("solver.fem.mesh_size", 4, Dim::Length, "target element size away from the crack band"),
       Pos("solver.fem.band_size", 2, Dim::Length, "element size in the refined band along the expected crack path (a Kirchhoff element spans two thicknesses or more; the crack band rule keeps the fracture energy per length)"),
       NonNeg("solver.fem.band_halfwidth", 0, Dim::Length, "half-width of the refined band (0: the tool diameter)"),
+      D("solver.fem.mesh_jitter", 0, Dim::Ratio, 0, 0.3, false, false, "random in-plane move of every interior FEM node, up to this fraction of its shortest edge, seeded by sheet.seed (boundary and slit nodes stay): each seed gets its own mesh, as each lattice seed its own sites, so that an ensemble over seeds samples the element rows an element-deletion crack runs along (meshing/mesh_jitter.hpp; docs/validation.md). Planar sheets only. 0: the mesh as gmsh makes it"),
       I("solver.fem.layers", 5, 5, 99, "integration layers through the thickness"),
       E("solver.fem.linear_solver", "auto", {"auto", "lu", "ilu_gmres"}, "linear solver of each Newton iteration: lu: MUMPS' LU; ilu_gmres: GMRES preconditioned by ILU(1) to a relative 1e-6, a Newton solve whose linear solve fails redone with the LU (serial runs; several ranks take the LU); auto: ilu_gmres for dynamic tearing runs (inertia and damping on the diagonal: about 20 GMRES iterations, the runs about 20 % faster, docs/fem.md), lu for quasi-static runs and shell problems (thin shells' matrices are beyond ILU(1)). A -fem_ksp_type or -fem_pc_type in solver.fem.petsc_options overrides both"),
       S("solver.fem.petsc_options", "", "extra PETSc options database entries (solver prefix fem_), e.g. \"-fem_snes_monitor -fem_snes_rtol 1e-10\""),
@@ -632,6 +633,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.fem.mesh_size = r.get_double("solver.fem.mesh_size");
   s.fem.band_size = r.get_double("solver.fem.band_size");
   s.fem.band_halfwidth = r.get_double("solver.fem.band_halfwidth");
+  s.fem.mesh_jitter = r.get_double("solver.fem.mesh_jitter");
   s.fem.layers = r.get_int("solver.fem.layers");
   s.fem.petsc_options = r.get_string("solver.fem.petsc_options");
   s.fem.linear_solver = r.get_string("solver.fem.linear_solver");

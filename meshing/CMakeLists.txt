@@ -3,6 +3,7 @@ add_library(tearlab_meshing
   types.cpp
   random_lattice.cpp
   fem_mesh.cpp
+  mesh_jitter.cpp
   stats.cpp
   detail/gmsh_session.cpp
 )

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Figures of a validation report (tearlab validate): crack paths and forces of the morphology
-cases, the phase diagram of the cylinder cases, the concertina scaling laws (Fig. 3d, 3e) and the
-perforation petals, for each solver.
+cases, the phase diagram of the cylinder cases, the concertina scaling laws (Fig. 3d, 3e), the
+perforation petals, and (with --seeds) each solver's crack fronts over the seeds of a case.
 
 usage: plot_validation.py OUTDIR   (reads OUTDIR/report.json; writes OUTDIR/figures/*.png)
 """
@@ -229,6 +229,47 @@ def main():
                     ax.plot([x0, x0 + R * math.cos(t)], [y0, y0 + R * math.sin(t)], ":", color="tab:purple", lw=0.8)
                 ax.set_title(f"{c['id']} ({s}): {run['petals']} petals", fontsize=8)
         save(fig, out, "perforation.png")
+    # each solver's crack fronts over the seeds of a case (report.json "ensembles")
+    ens = rep.get("ensembles", [])
+    if ens:
+        by_id = {c["id"]: c for c in cases}
+        fig, axes = plt.subplots(len(ens), len(solvers), figsize=(5.5 * len(solvers), 2.4 * len(ens)),
+                                 squeeze=False)
+        colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+        for i, e in enumerate(ens):
+            for j, s in enumerate(solvers):
+                ax = axes[i][j]
+                se = e["solvers"].get(s, {})
+                seeds = se.get("seeds", [])
+                if not seeds:
+                    ax.text(0.5, 0.5, "no finished run", ha="center", va="center", fontsize=7, transform=ax.transAxes)
+                    ax.set_xticks([])
+                    ax.set_yticks([])
+                    continue
+                drawn_sheet = False
+                for k, seed in enumerate(seeds):
+                    case = by_id.get(e["case"] if seed == 1 else f"{e['case']}_seed{seed}")
+                    run = case["runs"][s] if case else None
+                    if not run or run["status"] != "ok":
+                        continue
+                    if not drawn_sheet:
+                        sh = scenario(run["dir"])["sheet"]
+                        L, W = sh["length"], sh["width"]
+                        ax.plot([0, L, L, 0, 0], [-W / 2, -W / 2, W / 2, W / 2, -W / 2], "k-", lw=0.8)
+                        drawn_sheet = True
+                    col = colours[k % len(colours)]
+                    for n, line in enumerate(run.get("fronts", [])):
+                        xy = np.array(line, dtype=float).reshape(-1, 2)
+                        ax.plot(xy[:, 0], xy[:, 1], "-", color=col, lw=0.9,
+                                label=f"seed {seed}: {run.get('morphology', '')}" if n == 0 else None)
+                pairs = [d for d in se.get("path_pairs", []) if d is not None]
+                spread = f"; seed to seed {np.mean(pairs):.2f} h" if pairs else ""
+                ax.set_title(f"{e['case']} ({s}){spread}", fontsize=8)
+                ax.set_aspect("equal")
+                ax.tick_params(labelsize=7)
+                if ax.has_data():
+                    ax.legend(fontsize=6, loc="upper left")
+        save(fig, out, "seed_ensembles.png")
     print(f"wrote the figures in {out / 'figures'}")
 
 

@@ -897,6 +897,7 @@ std::string report_markdown(const ValidationReport& r, const std::vector<std::pa
          "[h] over every pair of seeds (mean ± standard deviation over the pairs); lattice against FEM over every "
          "lattice seed and every FEM seed. Forces [E h²] and dissipated energy [E h³]: mean ± standard deviation "
          "over the seeds; the ratio is FEM / lattice of the means.\n\n";
+    s += figure("seed_ensembles", "each solver's crack fronts over the seeds of a case");
     std::string head = "| case |", rule = "|---|";
     for (const auto& sv : r.solvers) {
       head += fmt::format(" labels, {} | path, {} to {} |", solver_title(sv), solver_title(sv), solver_title(sv));

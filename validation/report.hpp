@@ -137,7 +137,7 @@ std::string render_role(const std::string& case_id, const std::string& solver);
 
 /// report.md. `figures`: file names (relative to the report) that exist, keyed by role
 /// ("morphologies", "forces", "phase_diagram", "concertina_lambda_w", "concertina_w_x",
-/// "perforation", and render_role(case, solver) for the pictures of `tearlab render`, shown in a
+/// "perforation", "seed_ensembles", and render_role(case, solver) for the pictures of `tearlab render`, shown in a
 /// table of the cases beside the crack-path figure); `header`: lines placed under the title
 /// (command, date, wall time).
 std::string report_markdown(const ValidationReport& r, const std::vector<std::pair<std::string, std::string>>& figures,

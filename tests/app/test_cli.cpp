@@ -118,6 +118,43 @@ TEST(Cli, MeshWritesTheLayoutAndParaViewFiles) {
   EXPECT_EQ(r.code, 0) << r.err;
 }
 
+// solver.fem.mesh_jitter reaches the FEM mesh that `mesh` writes: the same nodes, most of them
+// moved in the plane, none by more than 0.2 of the largest element size (the rule itself:
+// tests/meshing/test_mesh_jitter.cpp).
+TEST(Cli, MeshJitterMovesTheInteriorNodesOfTheFemMesh) {
+  const fs::path scratch = scratch_dir("mesh_jitter");
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/brittle_cylinder_small.toml";
+  Result r = run_cli("mesh " + sc + " --quiet --out " + (scratch / "plain").string(), scratch);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run_cli("mesh " + sc + " --quiet --set solver.fem.mesh_jitter=0.2 --out " + (scratch / "jit").string(), scratch);
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto points = [](const fs::path& f) {
+    vtkNew<vtkXMLUnstructuredGridReader> rd;
+    rd->SetFileName(f.c_str());
+    rd->Update();
+    std::vector<std::array<double, 3>> p(static_cast<std::size_t>(rd->GetOutput()->GetNumberOfPoints()));
+    for (std::size_t k = 0; k < p.size(); ++k) rd->GetOutput()->GetPoint(static_cast<vtkIdType>(k), p[k].data());
+    return p;
+  };
+  const auto a = points(scratch / "plain" / "fem_mesh.vtu"), b = points(scratch / "jit" / "fem_mesh.vtu");
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 100u);
+  std::size_t moved = 0;
+  double largest = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const double d = std::hypot(b[k][0] - a[k][0], b[k][1] - a[k][1]);
+    EXPECT_EQ(a[k][2], b[k][2]) << k;
+    moved += d > 0;
+    largest = std::max(largest, d);
+  }
+  EXPECT_GT(moved, a.size() / 2);
+  EXPECT_GT(largest, 0.0);
+  EXPECT_LT(largest, 0.2 * 4.0);  // solver.fem.mesh_size = 4 h away from the band
+  std::ifstream log(scratch / "jit" / "log.txt");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("FEM mesh jitter 0.2"), std::string::npos);
+}
+
 // The two bond kernels (solver.lattice.bond_kernel: vector, the default, and the scalar
 // reference) tear the tiny sheet alike: the same broken bonds in the same order, and histories
 // equal to rounding (they differ by the compiler's contraction of multiply-adds, ~1e-13 after
