@@ -155,6 +155,27 @@ TEST(Cli, MeshJitterMovesTheInteriorNodesOfTheFemMesh) {
   EXPECT_NE(text.find("FEM mesh jitter 0.2"), std::string::npos);
 }
 
+// solver.fem.mesh_jitter on a curved user mesh is bad input found once the mesh is read (so not in
+// tests/data/bad, whose files fail at parsing): one line naming the key and the file, exit code 2,
+// no output directory, for `run` and `mesh`.
+TEST(Cli, MeshJitterOnACurvedMeshIsOneErrorAndNoDirectory) {
+  const fs::path scratch = scratch_dir("mesh_jitter_curved");
+  const fs::path sc = scratch / "curved_jitter.toml";
+  std::ofstream(sc) << "[sheet]\nmesh_file = \"" << TEARLAB_SOURCE_DIR
+                    << "/scenarios/meshes/hemisphere_quarter.geo\"\nlength = 10.0\nwidth = 10.0\nthickness = 0.04\n"
+                       "notch_length = 0.0\n[solver]\nkind = \"fem\"\n[solver.fem]\nmesh_jitter = 0.1\n";
+  for (const char* cmd : {"run", "mesh"}) {
+    SCOPED_TRACE(cmd);
+    const fs::path out = scratch / (std::string("out_") + cmd);
+    const Result r = run_cli(std::string(cmd) + " " + sc.string() + " --out " + out.string(), scratch);
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("solver.fem.mesh_jitter"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("curved_jitter.toml"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << "a half-made output directory was left behind";
+  }
+}
+
 // The two bond kernels (solver.lattice.bond_kernel: vector, the default, and the scalar
 // reference) tear the tiny sheet alike: the same broken bonds in the same order, and histories
 // equal to rounding (they differ by the compiler's contraction of multiply-adds, ~1e-13 after
