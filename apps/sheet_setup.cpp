@@ -67,15 +67,8 @@ meshing::TriMesh build_fem_mesh(const io::Scenario& s, io::RunLog& log) {
 }
 
 void check_fem_mesh_jitter(const io::Scenario& s) {
-  if (!(s.fem.mesh_jitter > 0) || s.sheet.mesh_file.empty()) return;
-  const KeepThreads keep;
-  const meshing::TriMesh mesh = meshing::load_mesh_file(s.sheet.mesh_file);
-  const double extent = (mesh.V.rowwise().maxCoeff() - mesh.V.rowwise().minCoeff()).maxCoeff();
-  if (mesh.V.row(2).maxCoeff() - mesh.V.row(2).minCoeff() > 1e-9 * extent)
-    throw io::SpecError(s.source_file, s.resolved.line("solver.fem.mesh_jitter"), "solver.fem.mesh_jitter",
-                        fmt::format("{} needs a planar sheet, and {} is curved (the jitter moves nodes in the "
-                                    "sheet's plane)",
-                                    s.fem.mesh_jitter, s.sheet.mesh_file));
+  // a generated sheet is planar; a user's mesh is made (and jittered) once here to see
+  if (s.fem.mesh_jitter > 0 && !s.sheet.mesh_file.empty()) (void)make_scenario_fem_mesh(s);
 }
 
 meshing::TriMesh make_scenario_fem_mesh(const io::Scenario& s) {
@@ -94,9 +87,11 @@ meshing::TriMesh make_scenario_fem_mesh(const io::Scenario& s) {
   if (s.fem.mesh_jitter > 0) {
     try {
       meshing::jitter_interior_nodes(mesh, s.fem.mesh_jitter, s.sheet.seed);
-    } catch (const std::invalid_argument& e) {  // a curved mesh (check_fem_mesh_jitter says so first)
+    } catch (const std::invalid_argument& e) {  // a curved mesh: the jitter moves nodes in the sheet's plane
       throw io::SpecError(s.source_file, s.resolved.line("solver.fem.mesh_jitter"), "solver.fem.mesh_jitter",
-                          fmt::format("{} needs a planar sheet ({})", s.fem.mesh_jitter, e.what()));
+                          fmt::format("{} needs a planar sheet, and {} is not ({})", s.fem.mesh_jitter,
+                                      s.sheet.mesh_file.empty() ? std::string("the sheet") : s.sheet.mesh_file,
+                                      e.what()));
     }
   }
   return mesh;

@@ -17,8 +17,9 @@ meshing::Lattice build_lattice(const io::Scenario& s, io::RunLog& log);
 meshing::TriMesh make_scenario_fem_mesh(const io::Scenario& s);
 meshing::TriMesh build_fem_mesh(const io::Scenario& s, io::RunLog& log);
 /// solver.fem.mesh_jitter on a sheet.mesh_file that is not planar is bad input: throws
-/// io::SpecError naming the key (the file is loaded to see; generated sheets are planar). Called
-/// before a run directory is made.
+/// io::SpecError naming the key (make_scenario_fem_mesh's, which is called to see: the file is
+/// read once more when the run makes its mesh; generated sheets are planar and cost nothing here).
+/// Called before a run directory is made.
 void check_fem_mesh_jitter(const io::Scenario& s);
 
 /// The lattice in its reference configuration: sites with area, edge flags and clamp flags,

@@ -247,8 +247,8 @@ def main():
                     ax.set_yticks([])
                     continue
                 drawn_sheet = False
-                for k, seed in enumerate(seeds):
-                    case = by_id.get(e["case"] if seed == 1 else f"{e['case']}_seed{seed}")
+                for k, (seed, case_id) in enumerate(zip(seeds, se.get("cases", []))):
+                    case = by_id.get(case_id)
                     run = case["runs"][s] if case else None
                     if not run or run["status"] != "ok":
                         continue

@@ -123,15 +123,27 @@ std::string phase_cell_text(const std::vector<const CaseOutcome*>& cell, std::si
   return label_counts_text(labels);
 }
 
-/// "m ± sd" of the finite values (sd: sample standard deviation; "m" alone for one value; "—" for none).
-std::string mean_sd_text(const std::vector<double>& v) {
+/// The finite values of v.
+std::vector<double> finite_values(const std::vector<double>& v) {
   std::vector<double> x;
   for (double a : v)
     if (std::isfinite(a)) x.push_back(a);
-  if (x.empty()) return "—";
+  return x;
+}
+
+/// Mean of the finite values of v; NaN for none.
+double finite_mean(const std::vector<double>& v) {
+  const std::vector<double> x = finite_values(v);
   double m = 0.0;
   for (double a : x) m += a;
-  m /= static_cast<double>(x.size());
+  return x.empty() ? kNaN : m / static_cast<double>(x.size());
+}
+
+/// "m ± sd" of the finite values (sd: sample standard deviation; "m" alone for one value; "—" for none).
+std::string mean_sd_text(const std::vector<double>& v) {
+  const std::vector<double> x = finite_values(v);
+  if (x.empty()) return "—";
+  const double m = finite_mean(x);
   if (x.size() == 1) return g3(m);
   double q = 0.0;
   for (double a : x) q += (a - m) * (a - m);
@@ -479,34 +491,39 @@ ValidationReport build_report(const Plan& plan, const std::vector<std::string>& 
                      [](const CaseOutcome* a, const CaseOutcome* b) { return a->spec.seed < b->spec.seed; });
     SeedEnsemble e;
     e.case_id = base.spec.id;
-    std::vector<std::vector<const RunMetrics*>> runs(ns);
-    // mean path distance in h; NaN for runs of different thickness (not comparable)
-    auto distance = [](const RunMetrics& a, const RunMetrics& b) {
-      const double ha = a.setup.thickness, hb = b.setup.thickness;
-      if (!(std::abs(ha - hb) <= 1e-9 * std::max(std::abs(ha), std::abs(hb))) || !(ha > 0.0)) return kNaN;
-      return path_distance(crack_trace(a), crack_trace(b), 0.1 * ha).mean / ha;
+    // each finished run's crack trace, formed once, and its thickness
+    struct Trace {
+      std::vector<Polyline> lines;
+      double h;
+    };
+    std::vector<std::vector<Trace>> runs(ns);
+    // mean path distance in h (comparison.hpp); NaN for runs of different thickness (not comparable)
+    auto distance = [](const Trace& a, const Trace& b) {
+      if (!(std::abs(a.h - b.h) <= 1e-9 * std::max(std::abs(a.h), std::abs(b.h))) || !(a.h > 0.0)) return kNaN;
+      return path_distance(a.lines, b.lines, 0.1 * a.h).mean / a.h;
     };
     for (std::size_t s = 0; s < ns; ++s) {
       SolverEnsemble se;
       se.solver = solvers[s];
       for (const CaseOutcome* c : members)
         if (const RunMetrics* m = metrics_of(*c, s)) {
-          runs[s].push_back(m);
+          runs[s].push_back({crack_trace(*m), m->setup.thickness});
           se.seeds.push_back(c->spec.seed);
+          se.cases.push_back(c->spec.id);
           se.labels.push_back(to_string(m->morphology.label));
           se.mean_force.push_back(m->force.mean_push);
           se.peak_force.push_back(m->force.peak_push);
           se.dissipated.push_back(m->toughness.dissipated);
         }
       for (std::size_t i = 0; i < runs[s].size(); ++i)
-        for (std::size_t j = i + 1; j < runs[s].size(); ++j) se.path_pairs.push_back(distance(*runs[s][i], *runs[s][j]));
+        for (std::size_t j = i + 1; j < runs[s].size(); ++j) se.path_pairs.push_back(distance(runs[s][i], runs[s][j]));
       e.solvers.push_back(std::move(se));
     }
     const auto il = std::find(solvers.begin(), solvers.end(), "lattice") - solvers.begin();
     const auto ifem = std::find(solvers.begin(), solvers.end(), "fem") - solvers.begin();
     if (static_cast<std::size_t>(il) < ns && static_cast<std::size_t>(ifem) < ns)
-      for (const RunMetrics* a : runs[static_cast<std::size_t>(il)])
-        for (const RunMetrics* b : runs[static_cast<std::size_t>(ifem)]) e.cross_pairs.push_back(distance(*a, *b));
+      for (const Trace& a : runs[static_cast<std::size_t>(il)])
+        for (const Trace& b : runs[static_cast<std::size_t>(ifem)]) e.cross_pairs.push_back(distance(a, b));
     r.ensembles.push_back(std::move(e));
   }
   return r;
@@ -532,7 +549,7 @@ json report_json(const ValidationReport& r) {
     for (const auto& e : r.ensembles) {
       json js = json::object();
       for (const auto& se : e.solvers)
-        js[se.solver] = {{"seeds", se.seeds},          {"labels", se.labels},
+        js[se.solver] = {{"seeds", se.seeds},          {"cases", se.cases},       {"labels", se.labels},
                          {"mean_force", nums(se.mean_force)}, {"peak_force", nums(se.peak_force)},
                          {"dissipated", nums(se.dissipated)}, {"path_pairs", nums(se.path_pairs)}};
       ens.push_back({{"case", e.case_id}, {"solvers", js}, {"cross_pairs", nums(e.cross_pairs)}});
@@ -879,16 +896,6 @@ std::string report_markdown(const ValidationReport& r, const std::vector<std::pa
 
   // seed to seed
   if (!r.ensembles.empty()) {
-    auto mean_of = [](const std::vector<double>& v) {
-      double m = 0.0;
-      int n = 0;
-      for (double x : v)
-        if (std::isfinite(x)) {
-          m += x;
-          ++n;
-        }
-      return n ? m / n : kNaN;
-    };
     const bool cross = std::any_of(r.ensembles.begin(), r.ensembles.end(), [](const SeedEnsemble& e) { return !e.cross_pairs.empty(); });
     s += "## Seed to seed\n\n"
          "Each case on its sheet seeds, each solver against itself: how far apart two runs of one solver are when "
@@ -942,7 +949,7 @@ std::string report_markdown(const ValidationReport& r, const std::vector<std::pa
           if (se.solver == "fem") fem = &se;
         }
         if (cross) {
-          const double a = lat ? mean_of(values(*lat)) : kNaN, b = fem ? mean_of(values(*fem)) : kNaN;
+          const double a = lat ? finite_mean(values(*lat)) : kNaN, b = fem ? finite_mean(values(*fem)) : kNaN;
           s += fmt::format(" {} |", std::isfinite(a) && std::isfinite(b) && a != 0.0 ? g3(b / a) : std::string("—"));
         }
       }

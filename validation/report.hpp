@@ -97,6 +97,7 @@ struct TableRow {
 struct SolverEnsemble {
   std::string solver;
   std::vector<int> seeds;                  ///< the seeds whose run finished, ascending
+  std::vector<std::string> cases;          ///< the case id of each of those seeds
   std::vector<std::string> labels;         ///< morphology label per seed
   std::vector<double> mean_force, peak_force, dissipated;  ///< per seed [E h^2, E h^2, E h^3]
   std::vector<double> path_pairs;          ///< mean path distance [h] of every pair of seeds i < j

@@ -639,6 +639,7 @@ TEST_F(ComparisonTest, ReportSetsEachSolversSeedsAgainstEachOther) {
   EXPECT_EQ(l.solver, "lattice");
   EXPECT_EQ(l.seeds, (std::vector<int>{1, 2, 3}));
   EXPECT_EQ(f.seeds, (std::vector<int>{1, 2}));
+  EXPECT_EQ(f.cases, (std::vector<std::string>{"cylinder_D12_rinf", "cylinder_D12_rinf_seed2"}));
   EXPECT_EQ(l.labels, (std::vector<std::string>{"oscillatory", "oscillatory", "oscillatory"}));
   ASSERT_EQ(l.mean_force.size(), 3u);
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(l.mean_force[k], lat_push[k], 1e-9) << k;
@@ -671,6 +672,7 @@ TEST_F(ComparisonTest, ReportSetsEachSolversSeedsAgainstEachOther) {
   ASSERT_TRUE(j.contains("ensembles"));
   EXPECT_EQ(j["ensembles"][0]["case"], "cylinder_D12_rinf");
   EXPECT_EQ(j["ensembles"][0]["solvers"]["fem"]["seeds"], (std::vector<int>{1, 2}));
+  EXPECT_EQ(j["ensembles"][0]["solvers"]["lattice"]["cases"][2], "cylinder_D12_rinf_seed3");
   EXPECT_EQ(j["ensembles"][0]["cross_pairs"].size(), 6u);
 
   // one seed: no ensemble, no section
