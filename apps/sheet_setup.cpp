@@ -59,6 +59,9 @@ meshing::TriMesh build_fem_mesh(const io::Scenario& s, io::RunLog& log) {
   const meshing::TriMesh mesh = make_scenario_fem_mesh(s);
   log.info(fmt::format("FEM mesh: {} nodes, {} triangles in {:.2f} s", mesh.num_nodes(), mesh.num_elements(),
                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
+  if (s.fem.band_mesh == "random")
+    log.info(fmt::format("FEM band: random nodes at band_size {}, seed {} (solver.fem.band_mesh)", s.fem.band_size,
+                         s.sheet.seed));
   if (s.fem.mesh_jitter > 0)
     log.info(fmt::format("FEM mesh jitter {} of the shortest edge, seed {}: interior nodes moved in the plane "
                          "(solver.fem.mesh_jitter)",
@@ -78,6 +81,8 @@ meshing::TriMesh make_scenario_fem_mesh(const io::Scenario& s) {
     meshing::FemMeshOptions opt;
     opt.size = s.fem.mesh_size;
     opt.band_size = s.fem.band_size;
+    opt.random_band = s.fem.band_mesh == "random";
+    opt.band_seed = s.sheet.seed;
     opt.band_halfwidth = s.fem.band_halfwidth > 0 ? s.fem.band_halfwidth
                                                   : (s.tool.shape == "blade" ? s.tool.blade_width : s.tool.diameter);
     mesh = meshing::make_fem_mesh(sheet_geometry(s), opt);

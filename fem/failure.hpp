@@ -36,8 +36,16 @@ namespace tearlab::fem {
 /// over the thickness points.
 int face_failure(const ThicknessQuadrature& q, const Voigt& eps_m, const Voigt& kappa, double gamma, double* score);
 
-/// The factor on gamma_s that gives the FEM the lattice's brittle toughness (see the file comment).
+/// The factor on gamma_s that gives the FEM the lattice's brittle toughness (see the file comment),
+/// on gmsh's Frontal-Delaunay band (solver.fem.band_mesh = frontal).
 inline constexpr double kLatticeToughnessFactor = 1.55;
+/// The same on a random band (solver.fem.band_mesh = random, meshing/random_band.hpp): at 1.55 its
+/// Gamma was 1.12 of the lattice's over seeds 1-3 (0.221, 0.232, 0.224 E h against 0.207, 0.201,
+/// 0.199), with Gamma ~ factor^1.7 that asks 1.45, and at 1.45 it is 1.02 of the lattice's (0.203,
+/// 0.212, 0.202 E h) (docs/validation.md, "What sets the FEM's path"). Its faces are less regular
+/// than gmsh's (mean quality 0.91 against 0.98), so a crack through them deletes more area per
+/// length at the same strain.
+inline constexpr double kLatticeToughnessFactorRandomBand = 1.45;
 
 /// Failure strain of every face (see the file comment).
 std::vector<double> failure_strains(const ShellModel& m, double gamma_s, bool crack_band);

@@ -79,9 +79,11 @@ inline ShellMesh shell_mesh(const io::Scenario& s, const meshing::TriMesh& mesh)
 }
 
 /// The factor on material.fracture_strain before the crack band rule: the lattice calibration's
-/// (solver.fem.failure_calibration) times solver.fem.failure_strain_scale (fem/failure.hpp).
+/// (solver.fem.failure_calibration; its value for the band's mesh, solver.fem.band_mesh) times
+/// solver.fem.failure_strain_scale (fem/failure.hpp).
 inline double scenario_failure_factor(const io::Scenario& s) {
-  return (s.fem.failure_calibration == "lattice" ? kLatticeToughnessFactor : 1.0) * s.fem.failure_strain_scale;
+  const double lattice = s.fem.band_mesh == "random" ? kLatticeToughnessFactorRandomBand : kLatticeToughnessFactor;
+  return (s.fem.failure_calibration == "lattice" ? lattice : 1.0) * s.fem.failure_strain_scale;
 }
 
 /// The failure strain of every face from the scenario: material.fracture_strain times

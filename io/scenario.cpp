@@ -182,6 +182,7 @@ std::vector<KeyDef> make_keys() {
       Pos("solver.fem.band_size", 2, Dim::Length, "element size in the refined band along the expected crack path (a Kirchhoff element spans two thicknesses or more; the crack band rule keeps the fracture energy per length)"),
       NonNeg("solver.fem.band_halfwidth", 0, Dim::Length, "half-width of the refined band (0: the tool diameter)"),
       D("solver.fem.mesh_jitter", 0, Dim::Ratio, 0, 0.3, false, false, "random in-plane move of every interior FEM node, up to this fraction of its shortest edge, seeded by sheet.seed (boundary and slit nodes stay): each seed gets its own mesh, as each lattice seed its own sites, so that an ensemble over seeds samples the element rows an element-deletion crack runs along (meshing/mesh_jitter.hpp; docs/validation.md). Planar sheets only. 0: the mesh as gmsh makes it"),
+      E("solver.fem.band_mesh", "frontal", {"frontal", "random"}, "nodes of the refined band: frontal: the nodes gmsh's Frontal-Delaunay algorithm places, the same for every seed; random: a random set at the band's size, seeded by sheet.seed (random sequential addition, as the lattice's sites) and triangulated by gmsh, so that each seed has its own element rows for the element-deletion crack to run along (meshing/random_band.hpp; docs/validation.md). Generated sheets only (not sheet.mesh_file)"),
       I("solver.fem.layers", 5, 5, 99, "integration layers through the thickness"),
       E("solver.fem.linear_solver", "auto", {"auto", "lu", "ilu_gmres"}, "linear solver of each Newton iteration: lu: MUMPS' LU; ilu_gmres: GMRES preconditioned by ILU(1) to a relative 1e-6, a Newton solve whose linear solve fails redone with the LU (serial runs; several ranks take the LU); auto: ilu_gmres for dynamic tearing runs (inertia and damping on the diagonal: about 20 GMRES iterations, the runs about 20 % faster, docs/fem.md), lu for quasi-static runs and shell problems (thin shells' matrices are beyond ILU(1)). A -fem_ksp_type or -fem_pc_type in solver.fem.petsc_options overrides both"),
       S("solver.fem.petsc_options", "", "extra PETSc options database entries (solver prefix fem_), e.g. \"-fem_snes_monitor -fem_snes_rtol 1e-10\""),
@@ -191,7 +192,7 @@ std::vector<KeyDef> make_keys() {
       Pos("solver.fem.min_step", 1e-4, Dim::Length, "smallest tool-travel increment before the run gives up"),
       NonNeg("solver.fem.regularisation", 1e-6, Dim::Ratio, "nodal spring to the last converged positions, in units of E h (keeps detached fragments non-singular; its work is booked as dissipation)"),
       E("solver.fem.failure_regularisation", "crack_band", {"crack_band", "none"}, "element-size regularisation of the failure strain: crack_band: gamma_s sqrt(h / l_e) (equal fracture energy per crack length at any element size l_e); none: gamma_s"),
-      E("solver.fem.failure_calibration", "lattice", {"lattice", "none"}, "lattice: the FEM's failure strain is gamma_s x 1.55 (after the crack band rule), the factor that gives the FEM the lattice's toughness on the quick brittle cylinder tear, measured (fem/failure.hpp, docs/validation.md); none: gamma_s"),
+      E("solver.fem.failure_calibration", "lattice", {"lattice", "none"}, "lattice: the FEM's failure strain is gamma_s x 1.55 on a frontal band, x 1.45 on a random one (solver.fem.band_mesh; after the crack band rule), the factor that gives the FEM the lattice's toughness on the quick brittle cylinder tear, measured (fem/failure.hpp, docs/validation.md); none: gamma_s"),
       Pos("solver.fem.failure_strain_scale", 1, Dim::Ratio, "further factor on the FEM's failure strain, after the crack band rule and solver.fem.failure_calibration"),
       I("solver.fem.max_deletion_passes", 30, 1, 100000, "deletion and re-solve passes per load step at most"),
       I("solver.fem.deletions_per_pass", 8, 1, 100000, "most-strained failing elements deleted per pass"),
@@ -634,6 +635,14 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.fem.band_size = r.get_double("solver.fem.band_size");
   s.fem.band_halfwidth = r.get_double("solver.fem.band_halfwidth");
   s.fem.mesh_jitter = r.get_double("solver.fem.mesh_jitter");
+  s.fem.band_mesh = r.get_string("solver.fem.band_mesh");
+  if (s.fem.band_mesh == "random" && !s.sheet.mesh_file.empty())
+    throw err(s, "solver.fem.band_mesh",
+              "a random band is placed in the generated sheet; sheet.mesh_file brings its own nodes");
+  if (s.fem.band_mesh == "random" && !(s.fem.band_size < s.fem.mesh_size))
+    throw err(s, "solver.fem.band_mesh",
+              fmt::format("a random band needs a band: solver.fem.band_size ({}) must be below solver.fem.mesh_size ({})",
+                          s.fem.band_size, s.fem.mesh_size));
   s.fem.layers = r.get_int("solver.fem.layers");
   s.fem.petsc_options = r.get_string("solver.fem.petsc_options");
   s.fem.linear_solver = r.get_string("solver.fem.linear_solver");

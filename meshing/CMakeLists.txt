@@ -4,6 +4,7 @@ add_library(tearlab_meshing
   random_lattice.cpp
   fem_mesh.cpp
   mesh_jitter.cpp
+  random_band.cpp
   stats.cpp
   detail/gmsh_session.cpp
 )

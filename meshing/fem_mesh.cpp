@@ -1,6 +1,7 @@
 #include "meshing/fem_mesh.hpp"
 
 #include "meshing/detail/gmsh_session.hpp"
+#include "meshing/random_band.hpp"
 
 #include <gmsh.h>
 
@@ -16,6 +17,9 @@
 namespace tearlab::meshing {
 
 namespace {
+
+// gmsh's size in a random band, in units of band_size (see make_fem_mesh)
+constexpr double kRandomBandFill = 1.1;
 
 // Nodes and 3-node triangles of the current gmsh model, compacted to the nodes the triangles use
 // (ascending tag order). tag_to_index receives the mapping (-1 for unused tags).
@@ -136,10 +140,30 @@ TriMesh make_fem_mesh(const SheetGeometry& g, const FemMeshOptions& opt) {
       tip = geo::addPoint(xt, ny, 0.0, lc);
       slit_line = geo::addLine(pt.back(), tip);
     }
+    std::vector<int> band_points;
+    if (band && opt.random_band) {
+      RandomBandOptions ro;
+      ro.x_min = notch ? std::max(0.0, xt - opt.band_halfwidth) : 0.0;
+      ro.x_max = L;
+      ro.y_min = std::max(-0.5 * W, ny - opt.band_halfwidth);
+      ro.y_max = std::min(0.5 * W, ny + opt.band_halfwidth);
+      ro.spacing = opt.band_size;
+      ro.seed = opt.band_seed;
+      std::vector<Segment2> segs;
+      for (std::size_t i = 0; i < poly.size(); ++i) segs.push_back({poly[i], poly[(i + 1) % poly.size()]});
+      if (slit) segs.push_back({poly.back(), {xt, ny}});
+      const auto inside = [&](double x, double y) {
+        if (x <= 0.0 || x >= L || y <= -0.5 * W || y >= 0.5 * W) return false;
+        return !(notch && !slit && x < xt && y > ylo && y < yhi);
+      };
+      for (const auto& p : random_band_nodes(ro, segs, inside))
+        band_points.push_back(geo::addPoint(p[0], p[1], 0.0, opt.band_size));
+    }
     const int loop = geo::addCurveLoop(ln);
     const int surf = geo::addPlaneSurface({loop});
     geo::synchronize();
     if (slit) gmsh::model::mesh::embed(1, {slit_line}, 2, surf);
+    if (!band_points.empty()) gmsh::model::mesh::embed(0, band_points, 2, surf);
 
     gmsh::option::setNumber("Mesh.Algorithm", opt.algorithm);
     gmsh::option::setNumber("Mesh.ElementOrder", 1);
@@ -147,7 +171,10 @@ TriMesh make_fem_mesh(const SheetGeometry& g, const FemMeshOptions& opt) {
     gmsh::option::setNumber("Mesh.MeshSizeMax", opt.size);
     if (band) {
       const int f = gmsh::model::mesh::field::add("Box");
-      gmsh::model::mesh::field::setNumber(f, "VIn", opt.band_size);
+      // a random band's own nodes already fill it at about band_size; gmsh's size 10 % above it
+      // only fills the gaps between them (at band_size it inserts about 20 % more nodes, and the
+      // band's mean edge comes out 7 % short: docs/validation.md)
+      gmsh::model::mesh::field::setNumber(f, "VIn", opt.random_band ? kRandomBandFill * opt.band_size : opt.band_size);
       gmsh::model::mesh::field::setNumber(f, "VOut", opt.size);
       gmsh::model::mesh::field::setNumber(f, "XMin", notch ? std::max(0.0, xt - opt.band_halfwidth) : 0.0);
       gmsh::model::mesh::field::setNumber(f, "XMax", L);

@@ -18,6 +18,14 @@
 // (a true zero-width cut); the originals lie on the -y face, the duplicates on the +y face and
 // are appended after all gmsh nodes. Both carry the NOTCH bit.
 //
+// Random band (random_band = true, needs a band): the band's interior nodes are placed by
+// random sequential addition from band_seed (meshing/random_band.hpp) and embedded in the surface
+// as points (gmsh::model::mesh::embed), so gmsh's triangulation of the band has its element rows
+// from the seed. gmsh still places the boundary nodes and the nodes outside the band; its size
+// inside the box is then 1.1 band_size, so that it fills only the gaps between the seeded nodes
+// (at band_size it adds ~20 % more nodes; with 1.1 the band's mean edge is band_size within 2 %
+// and the node count gmsh's own band's, measured on the quick cylinder's sheet).
+//
 // Node order: gmsh's node order (by tag), then slit duplicates. Triangles are CCW seen from +z.
 // Edge flags / node groups: nodes on x = 0, x = L, y = -W/2, y = +W/2 and on the notch faces
 // get X0, X1, Y0, Y1, NOTCH (tolerance 1e-9 * max(L, W)); node_groups holds the same sets under
@@ -27,6 +35,7 @@
 
 #include "meshing/types.hpp"
 
+#include <cstdint>
 #include <string>
 
 namespace tearlab::meshing {
@@ -43,6 +52,10 @@ struct FemMeshOptions {
   double band_transition = -1.0;
   // gmsh Mesh.Algorithm for 2-D: 1 MeshAdapt, 5 Delaunay, 6 Frontal-Delaunay (default).
   int algorithm = 6;
+  // Random band: the band's interior nodes are a seeded random set (meshing/random_band.hpp),
+  // embedded in the surface before gmsh meshes it, instead of the nodes gmsh's algorithm places.
+  bool random_band = false;
+  std::uint64_t band_seed = 1;
 };
 
 // Mesh of the sheet `g` (see above). Throws std::invalid_argument for an invalid geometry or

@@ -155,6 +155,37 @@ TEST(Cli, MeshJitterMovesTheInteriorNodesOfTheFemMesh) {
   EXPECT_NE(text.find("FEM mesh jitter 0.2"), std::string::npos);
 }
 
+// solver.fem.band_mesh = random: the sheet's seed chooses the FEM band's nodes (another seed,
+// another mesh; the same seed, the same mesh), and the log says so; the default mesh is the same
+// for every seed.
+TEST(Cli, ARandomBandGivesEachSheetSeedItsOwnFemMesh) {
+  const fs::path scratch = scratch_dir("random_band");
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/brittle_cylinder_small.toml";
+  auto mesh = [&](const std::string& name, const std::string& sets) {
+    const Result r = run_cli("mesh " + sc + " --quiet " + sets + " --out " + (scratch / name).string(), scratch);
+    EXPECT_EQ(r.code, 0) << r.err;
+    vtkNew<vtkXMLUnstructuredGridReader> rd;
+    rd->SetFileName((scratch / name / "fem_mesh.vtu").c_str());
+    rd->Update();
+    std::vector<std::array<double, 3>> p(static_cast<std::size_t>(rd->GetOutput()->GetNumberOfPoints()));
+    for (std::size_t k = 0; k < p.size(); ++k) rd->GetOutput()->GetPoint(static_cast<vtkIdType>(k), p[k].data());
+    return p;
+  };
+  const auto f1 = mesh("f1", "--set sheet.seed=1"), f2 = mesh("f2", "--set sheet.seed=2");
+  const auto r1 = mesh("r1", "--set sheet.seed=1 --set solver.fem.band_mesh=random"),
+             r1b = mesh("r1b", "--set sheet.seed=1 --set solver.fem.band_mesh=random"),
+             r2 = mesh("r2", "--set sheet.seed=2 --set solver.fem.band_mesh=random");
+  ASSERT_GT(f1.size(), 100u);
+  EXPECT_EQ(f1, f2);
+  EXPECT_EQ(r1, r1b);
+  EXPECT_NE(r1, r2);
+  EXPECT_NE(r1, f1);
+  EXPECT_NEAR(static_cast<double>(r1.size()), static_cast<double>(f1.size()), 0.05 * static_cast<double>(f1.size()));
+  std::ifstream log(scratch / "r2" / "log.txt");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("FEM band: random nodes at band_size 2, seed 2"), std::string::npos) << text;
+}
+
 // solver.fem.mesh_jitter on a curved user mesh is bad input found once the mesh is read (so not in
 // tests/data/bad, whose files fail at parsing): one line naming the key and the file, exit code 2,
 // no output directory, for `run` and `mesh`.

@@ -54,7 +54,8 @@ ShellModel tensile_strip() {
 }
 }  // namespace
 
-// The scenario's factor on gamma_s: the lattice calibration's by default, 1 with it off, times
+// The scenario's factor on gamma_s: the lattice calibration's by default (its value for the band's
+// mesh), 1 with it off, times
 // failure_strain_scale; and the key's description states the factor the code uses.
 TEST(FemDeletion, ScenarioFailureFactorIsTheCalibrationsTimesTheScale) {
   tearlab::io::Scenario s;
@@ -62,11 +63,14 @@ TEST(FemDeletion, ScenarioFailureFactorIsTheCalibrationsTimesTheScale) {
   EXPECT_DOUBLE_EQ(detail::scenario_failure_factor(s), kLatticeToughnessFactor);
   s.fem.failure_strain_scale = 2;
   EXPECT_DOUBLE_EQ(detail::scenario_failure_factor(s), 2 * kLatticeToughnessFactor);
+  s.fem.band_mesh = "random";
+  EXPECT_DOUBLE_EQ(detail::scenario_failure_factor(s), 2 * kLatticeToughnessFactorRandomBand);
   s.fem.failure_calibration = "none";
   EXPECT_DOUBLE_EQ(detail::scenario_failure_factor(s), 2.0);
   const tearlab::io::KeyDef* k = tearlab::io::scenario_spec().find("solver.fem.failure_calibration");
   ASSERT_NE(k, nullptr);
   EXPECT_NE(k->doc.find(fmt::format("x {:g}", kLatticeToughnessFactor)), std::string::npos) << k->doc;
+  EXPECT_NE(k->doc.find(fmt::format("x {:g}", kLatticeToughnessFactorRandomBand)), std::string::npos) << k->doc;
 }
 
 TEST(FemDeletion, TensileStripBreaksAtGammaSAndUnloads) {

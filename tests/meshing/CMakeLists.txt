@@ -1,6 +1,6 @@
 # Tests of tearlab::meshing (label "meshing").
 tearlab_add_test(test_meshing
-  SOURCES test_random_lattice.cpp test_fem_mesh.cpp test_mesh_jitter.cpp test_stats.cpp
+  SOURCES test_random_lattice.cpp test_fem_mesh.cpp test_mesh_jitter.cpp test_random_band.cpp test_stats.cpp
   LIBS tearlab::meshing gmsh::gmsh
   LABELS meshing)
 

@@ -1,0 +1,83 @@
+#include "meshing/random_band.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+namespace tearlab::meshing {
+namespace {
+
+double unit_double(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+double distance_to_segment(double x, double y, const Segment2& s) {
+  const double dx = s.b[0] - s.a[0], dy = s.b[1] - s.a[1];
+  const double l2 = dx * dx + dy * dy;
+  double t = l2 > 0.0 ? ((x - s.a[0]) * dx + (y - s.a[1]) * dy) / l2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  return std::hypot(x - (s.a[0] + t * dx), y - (s.a[1] + t * dy));
+}
+
+}  // namespace
+
+std::vector<std::array<double, 2>> random_band_nodes(const RandomBandOptions& opt,
+                                                     const std::vector<Segment2>& boundary,
+                                                     const std::function<bool(double, double)>& inside) {
+  const double wx = opt.x_max - opt.x_min, wy = opt.y_max - opt.y_min, s = opt.spacing;
+  if (!(wx > 0.0 && wy > 0.0 && std::isfinite(wx) && std::isfinite(wy)))
+    throw std::invalid_argument("random_band_nodes: the band's box is empty");
+  if (!(s > 0.0 && std::isfinite(s))) throw std::invalid_argument("random_band_nodes: spacing must be > 0");
+  const double d_min = opt.min_spacing * s, clear = opt.clearance * s;
+  auto usable = [&](double x, double y) {
+    if (!inside(x, y)) return false;
+    for (const auto& seg : boundary)
+      if (distance_to_segment(x, y, seg) < clear) return false;
+    return true;
+  };
+
+  // usable area on a 256 x 256 grid of cell centres
+  constexpr int G = 256;
+  int hits = 0;
+  for (int i = 0; i < G; ++i)
+    for (int j = 0; j < G; ++j)
+      hits += usable(opt.x_min + (i + 0.5) * wx / G, opt.y_min + (j + 0.5) * wy / G) ? 1 : 0;
+  const double area = wx * wy * hits / double(G * G);
+  const double rho = opt.density * 2.0 / (std::sqrt(3.0) * s * s);
+  const auto target = static_cast<std::size_t>(std::llround(rho * area));
+
+  // background grid of cell d_min / sqrt(2): at most one node per cell
+  const double cell = d_min / std::sqrt(2.0);
+  const int nx = std::max(1, static_cast<int>(std::ceil(wx / cell))), ny = std::max(1, static_cast<int>(std::ceil(wy / cell)));
+  std::vector<int> grid(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny), -1);
+  std::vector<std::array<double, 2>> nodes;
+  nodes.reserve(target);
+  std::mt19937_64 rng(opt.seed);
+  const std::size_t max_attempts = static_cast<std::size_t>(opt.max_attempts_per_node) * std::max<std::size_t>(target, 1);
+  const double d2 = d_min * d_min;
+  for (std::size_t attempt = 0; nodes.size() < target; ++attempt) {
+    if (attempt >= max_attempts)
+      throw std::runtime_error("random_band_nodes: placed " + std::to_string(nodes.size()) + " of " +
+                               std::to_string(target) + " nodes in " + std::to_string(max_attempts) +
+                               " candidates (min_spacing too large)");
+    const double x = opt.x_min + unit_double(rng) * wx, y = opt.y_min + unit_double(rng) * wy;
+    if (!usable(x, y)) continue;
+    const int ci = std::min(nx - 1, static_cast<int>((x - opt.x_min) / cell));
+    const int cj = std::min(ny - 1, static_cast<int>((y - opt.y_min) / cell));
+    bool ok = true;
+    for (int i = std::max(0, ci - 2); ok && i <= std::min(nx - 1, ci + 2); ++i)
+      for (int j = std::max(0, cj - 2); ok && j <= std::min(ny - 1, cj + 2); ++j) {
+        const int k = grid[static_cast<std::size_t>(i) * static_cast<std::size_t>(ny) + static_cast<std::size_t>(j)];
+        if (k < 0) continue;
+        const double ex = nodes[static_cast<std::size_t>(k)][0] - x, ey = nodes[static_cast<std::size_t>(k)][1] - y;
+        if (ex * ex + ey * ey < d2) ok = false;
+      }
+    if (!ok) continue;
+    grid[static_cast<std::size_t>(ci) * static_cast<std::size_t>(ny) + static_cast<std::size_t>(cj)] =
+        static_cast<int>(nodes.size());
+    nodes.push_back({x, y});
+  }
+  return nodes;
+}
+
+}  // namespace tearlab::meshing
