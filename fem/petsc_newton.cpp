@@ -546,7 +546,14 @@ NewtonReport PetscNewton::solve(NonlinearProblem& p, Eigen::VectorXd& x) {
   // solve: stiff shells stop there at |F| ~ 1e-5 |F_0|) or |F| is at the noise floor,
   // max(1e3 atol, 1e-6 |F_0|); not after a shortened step with |F| above it. (Measured on the
   // plastic D = 12 h cylinder: a step accepted at |F| = 4.96 from 6.21 put 0.13 E h^3 into
-  // self-contact and opened the book by 0.30 E h^3.)
+  // self-contact and opened the book by 0.30 E h^3.) Nor when the line search failed: PETSc 3.18's
+  // Newton line-search loop (SNESSolve_NEWTONLS) reports a failed search whose step came out
+  // shorter than stol |x| as CONVERGED_SNORM_RELATIVE and returns before counting the iteration,
+  // so the solve ends "converged" at iteration 0 with x at the predictor and |F| = |F_0|, whatever
+  // lambda the search left. (Measured on the quick plastic D = 6 h cylinder with a random band,
+  // seed 3: accepted at |F| = 6.55, the slit mouth's corner node 0.11 h inside a self-contact
+  // edge's range, 0.32 E h^3 in the term against 0.048 E h^3 of tool work, and the energy guard
+  // stopped the run at 2.25 h of travel.)
   if (reason == SNES_CONVERGED_SNORM_RELATIVE && !rep.residuals.empty()) {
     PetscReal atol = 0, rtol = 0, stol = 0, lambda = 1;
     PetscInt maxit = 0, maxf = 0;
@@ -554,10 +561,14 @@ NewtonReport PetscNewton::solve(NonlinearProblem& p, Eigen::VectorXd& x) {
     SNESLineSearch ls = nullptr;
     SNESGetLineSearch(m.snes, &ls);
     SNESLineSearchGetLambda(ls, &lambda);
+    SNESLineSearchReason ls_reason = SNES_LINESEARCH_SUCCEEDED;
+    SNESLineSearchGetReason(ls, &ls_reason);
     const double f = rep.residuals.back(), f0 = rep.residuals.front();
-    if (lambda < 1 && !(f <= std::max(1e3 * static_cast<double>(atol), 1e-6 * f0))) {
+    const bool at_floor = f <= std::max(1e3 * static_cast<double>(atol), 1e-6 * f0);
+    if (!at_floor && (lambda < 1 || ls_reason != SNES_LINESEARCH_SUCCEEDED || its == 0)) {
       rep.converged = false;
       rep.reason_text += fmt_residual(f, f0, lambda);
+      if (ls_reason != SNES_LINESEARCH_SUCCEEDED) rep.reason_text += ", line search failed";
     }
   }
   rep.iterations = static_cast<int>(its);
