@@ -186,6 +186,27 @@ TEST(Cli, ARandomBandGivesEachSheetSeedItsOwnFemMesh) {
   EXPECT_NE(text.find("FEM band: random nodes at band_size 2, seed 2"), std::string::npos) << text;
 }
 
+// The quick plan's plastic D = 6 h cylinder (sigma_y/E = gamma_s/4) on a random band, seed 3,
+// through its first 4 h, where the tool meets the slit's mouth: a Newton solve whose line search
+// failed there came back "converged" by PETSc's step-norm test at iteration 0 with |F| = 6.55, and
+// the energy guard stopped the run at 2.25 h with 0.76 E h^3 unbooked (fem/petsc_newton.cpp). The
+// step is now cut back instead: the run goes on, and its energy book closes.
+TEST(Cli, ThePlasticSmallCylinderOnARandomBandPassesTheSlitMouth) {
+  const fs::path scratch = scratch_dir("random_band_mouth");
+  const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/validation/cases/cylinder.toml";
+  const Result r = run_cli("run " + sc +
+                               " --quiet --threads 1 --set solver.kind=fem --set sheet.length=120 --set sheet.width=40 "
+                               "--set sheet.notch_length=10 --set tool.diameter=6 --set tool.start=[-4,0,0] "
+                               "--set material.yield_strain=0.1 --set sheet.seed=3 --set solver.fem.band_mesh=random "
+                               "--set tool.travel=4 --out " + (scratch / "out").string(),
+                           scratch);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = tearlab::io::read_json_file(scratch / "out" / "summary.json");
+  EXPECT_EQ(j["exit_status"], "ok");
+  EXPECT_EQ(j["energy_balance_ok"], true);
+  EXPECT_NEAR(static_cast<double>(j["tool_travel"]), 4.0, 1e-9);
+}
+
 // solver.fem.mesh_jitter on a curved user mesh is bad input found once the mesh is read (so not in
 // tests/data/bad, whose files fail at parsing): one line naming the key and the file, exit code 2,
 // no output directory, for `run` and `mesh`.
