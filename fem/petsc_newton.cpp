@@ -589,9 +589,16 @@ PetscSession::PetscSession(const std::string& options) {
     // A process not started by a launcher is an MPI singleton: it talks to nobody, yet Open MPI's
     // MPI_Init opens every point-to-point layer it has, and probing the fabric libraries (libfabric,
     // PSM) took 0.23 of its 0.36 s on this machine (a bare MPI_Init/MPI_Finalize program: 0.36 s,
-    // 0.13 s with the ob1 layer named). So a singleton names it, unless the user set one; under
-    // mpiexec (OMPI_COMM_WORLD_SIZE or PMIX_RANK set) nothing is changed. Other MPIs ignore it.
-    if (!std::getenv("OMPI_COMM_WORLD_SIZE") && !std::getenv("PMIX_RANK")) setenv("OMPI_MCA_pml", "ob1", 0);
+    // 0.13 s with the ob1 layer named). So a singleton names it, unless the user set one. Of what
+    // is left, most is Open MPI 4's singleton forking its own runtime daemon (orted), which only
+    // MPI_Comm_spawn and connect/accept need, and tearlab uses neither: the singleton runs isolated
+    // (ess_singleton_isolated; a bare MPI_Init with ob1 0.22 s, isolated 0.06 s, the other core
+    // busy; docs/fem.md). Under mpiexec (OMPI_COMM_WORLD_SIZE or PMIX_RANK set) nothing is
+    // changed; a value the user set is kept. Other MPIs ignore both.
+    if (!std::getenv("OMPI_COMM_WORLD_SIZE") && !std::getenv("PMIX_RANK")) {
+      setenv("OMPI_MCA_pml", "ob1", 0);
+      setenv("OMPI_MCA_ess_singleton_isolated", "1", 0);
+    }
     check(PetscInitializeNoArguments(), "PetscInitialize");
     owner_ = true;
   }
