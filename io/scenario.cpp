@@ -182,7 +182,7 @@ std::vector<KeyDef> make_keys() {
       Pos("solver.fem.band_size", 2, Dim::Length, "element size in the refined band along the expected crack path (a Kirchhoff element spans two thicknesses or more; the crack band rule keeps the fracture energy per length)"),
       NonNeg("solver.fem.band_halfwidth", 0, Dim::Length, "half-width of the refined band (0: the tool diameter)"),
       D("solver.fem.mesh_jitter", 0, Dim::Ratio, 0, 0.3, false, false, "random in-plane move of every interior FEM node, up to this fraction of its shortest edge, seeded by sheet.seed (boundary and slit nodes stay): each seed gets its own mesh, as each lattice seed its own sites, so that an ensemble over seeds samples the element rows an element-deletion crack runs along (meshing/mesh_jitter.hpp; docs/validation.md). Planar sheets only. 0: the mesh as gmsh makes it"),
-      E("solver.fem.band_mesh", "frontal", {"frontal", "random"}, "nodes of the refined band: frontal: the nodes gmsh's Frontal-Delaunay algorithm places, the same for every seed; random: a random set at the band's size, seeded by sheet.seed (random sequential addition, as the lattice's sites) and triangulated by gmsh, so that each seed has its own element rows for the element-deletion crack to run along (meshing/random_band.hpp; docs/validation.md). Generated sheets only (not sheet.mesh_file)"),
+      E("solver.fem.band_mesh", "auto", {"auto", "frontal", "random"}, "nodes of the refined band: frontal: the nodes gmsh's Frontal-Delaunay algorithm places, the same for every seed (an element-deletion crack then follows the same element rows on every seed); random: a random set at the band's size, seeded by sheet.seed (random sequential addition, as the lattice's sites) and triangulated by gmsh, so that each seed has its own element rows (meshing/random_band.hpp; docs/validation.md), generated sheets with a band only; auto: random for tearing runs on a generated sheet with a band, frontal otherwise (shell problems, sheet.mesh_file, no band)"),
       I("solver.fem.layers", 5, 5, 99, "integration layers through the thickness"),
       E("solver.fem.linear_solver", "auto", {"auto", "lu", "ilu_gmres"}, "linear solver of each Newton iteration: lu: MUMPS' LU; ilu_gmres: GMRES preconditioned by ILU(1) to a relative 1e-6, a Newton solve whose linear solve fails redone with the LU (serial runs; several ranks take the LU); auto: ilu_gmres for dynamic tearing runs (inertia and damping on the diagonal: about 20 GMRES iterations, the runs about 20 % faster, docs/fem.md), lu for quasi-static runs and shell problems (thin shells' matrices are beyond ILU(1)). A -fem_ksp_type or -fem_pc_type in solver.fem.petsc_options overrides both"),
       S("solver.fem.petsc_options", "", "extra PETSc options database entries (solver prefix fem_), e.g. \"-fem_snes_monitor -fem_snes_rtol 1e-10\""),
@@ -720,6 +720,13 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
       sp.probes.push_back(x);
     }
   }
+
+  // solver.fem.band_mesh = auto: a random band for a tearing run on a generated sheet with a band
+  // (each seed its own element rows, as each lattice seed its own sites), gmsh's frontal band
+  // otherwise (a shell problem, a user's mesh, no band)
+  if (s.fem.band_mesh == "auto")
+    s.fem.band_mesh =
+        !s.shell.enabled && s.sheet.mesh_file.empty() && s.fem.band_size < s.fem.mesh_size ? "random" : "frontal";
 
   s.output.directory = r.get_string("output.directory");
   if (s.output.directory.empty()) s.output.directory = "out/" + s.name;

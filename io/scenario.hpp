@@ -96,7 +96,7 @@ struct LatticeSolverParams {
 struct FemSolverParams {
   double mesh_size = 0, band_size = 0, band_halfwidth = 0;
   double mesh_jitter = 0;  ///< interior nodes moved by up to this fraction of their shortest edge
-  std::string band_mesh = "frontal";  ///< frontal | random (meshing/random_band.hpp)
+  std::string band_mesh = "frontal";  ///< frontal | random (meshing/random_band.hpp); the file's "auto" is resolved at parsing
   std::int64_t layers = 5;
   std::string petsc_options;
   std::string linear_solver = "auto";  ///< auto | lu | ilu_gmres (fem/petsc_newton.hpp LinearSolver)

@@ -61,7 +61,7 @@ long_tests=(  # instrumented seconds, measured
   FemBenchmark.CantileverRollsUpIntoACircleUnderEndRotation # 67
   # not measured instrumented: Release time x ~50 (the FEM tests above run 40-60 times slower)
   ToughnessCli.CalibratedFemTearsTheQuickBrittleCylinderWithTheLatticesToughnessAndForce # ~300 s Release
-  ToughnessCli.CalibratedFemMeanForceOverThreeSeedsIsTheLatticesWithinFifteenPercent # 212 s Release
+  ToughnessCli.CalibratedFemForcesOverThreeSeedsAreTheLatticesWithinFifteenPercent # 212 s Release
   Resume.InterruptedFemRunResumesToTheUninterruptedResult  # 77 s Release
   BlowUp.FemRunStopsOnAnEnergyJumpAndANonFinitePosition    # 20 s Release
   FemRestart.CheckpointedPlasticTearingStripContinuesWithinSolverTolerance # 5 s Release

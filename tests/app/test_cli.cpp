@@ -156,8 +156,8 @@ TEST(Cli, MeshJitterMovesTheInteriorNodesOfTheFemMesh) {
 }
 
 // solver.fem.band_mesh = random: the sheet's seed chooses the FEM band's nodes (another seed,
-// another mesh; the same seed, the same mesh), and the log says so; the default mesh is the same
-// for every seed.
+// another mesh; the same seed, the same mesh), and the log says so; the frontal band is the same
+// for every seed; a tearing run's default (auto) is the random band.
 TEST(Cli, ARandomBandGivesEachSheetSeedItsOwnFemMesh) {
   const fs::path scratch = scratch_dir("random_band");
   const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/scenarios/brittle_cylinder_small.toml";
@@ -171,13 +171,16 @@ TEST(Cli, ARandomBandGivesEachSheetSeedItsOwnFemMesh) {
     for (std::size_t k = 0; k < p.size(); ++k) rd->GetOutput()->GetPoint(static_cast<vtkIdType>(k), p[k].data());
     return p;
   };
-  const auto f1 = mesh("f1", "--set sheet.seed=1"), f2 = mesh("f2", "--set sheet.seed=2");
+  const auto f1 = mesh("f1", "--set sheet.seed=1 --set solver.fem.band_mesh=frontal"),
+             f2 = mesh("f2", "--set sheet.seed=2 --set solver.fem.band_mesh=frontal");
+  const auto d1 = mesh("d1", "--set sheet.seed=1");
   const auto r1 = mesh("r1", "--set sheet.seed=1 --set solver.fem.band_mesh=random"),
              r1b = mesh("r1b", "--set sheet.seed=1 --set solver.fem.band_mesh=random"),
              r2 = mesh("r2", "--set sheet.seed=2 --set solver.fem.band_mesh=random");
   ASSERT_GT(f1.size(), 100u);
   EXPECT_EQ(f1, f2);
   EXPECT_EQ(r1, r1b);
+  EXPECT_EQ(r1, d1);
   EXPECT_NE(r1, r2);
   EXPECT_NE(r1, f1);
   EXPECT_NEAR(static_cast<double>(r1.size()), static_cast<double>(f1.size()), 0.05 * static_cast<double>(f1.size()));

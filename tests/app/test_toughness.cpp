@@ -157,8 +157,13 @@ TEST(ToughnessCli, CalibratedFemTearsTheQuickBrittleCylinderWithTheLatticesTough
 // sites, the FEM's out-of-plane imperfection; `tearlab validate --seeds 3`, report.json's
 // "ensembles") the ratio of the seed means is the material's, not one path's: measured 1.10
 // (lattice 0.940 +- 0.018, FEM 1.03 +- 0.02 E h^2), dissipated energy 0.96 (docs/validation.md,
-// "The quick plan with GMRES, and on three seeds").
-TEST(ToughnessCli, CalibratedFemMeanForceOverThreeSeedsIsTheLatticesWithinFifteenPercent) {
+// "The quick plan with GMRES, and on three seeds"), on gmsh's frontal band. The peak force is
+// asserted here too. On the frontal band it was a known defect: the same three seeds gave 1.33
+// (lattice 1.88 +- 0.09, FEM 2.49 +- 0.22 E h^2), the FEM's peak on every seed its first deletion at
+// the slit (u = 21.6 +- 0.4 h), and its band's rows the same for every seed. On the random band of
+// the default (solver.fem.band_mesh = auto), each seed with its own rows and the factor 1.45,
+// the three pairs gave 1.04, 1.07 and 1.14 (docs/validation.md, "What sets the FEM's path").
+TEST(ToughnessCli, CalibratedFemForcesOverThreeSeedsAreTheLatticesWithinFifteenPercent) {
   const fs::path d = scratch_dir("toughness", "calibration_seeds");
   const auto r = run_cli("validate --quick --cases cylinder_D12_rinf --seeds 3 -j 2 -t 1 --no-plots -q -o " +
                              (d / "out").string(),
@@ -177,24 +182,11 @@ TEST(ToughnessCli, CalibratedFemMeanForceOverThreeSeedsIsTheLatticesWithinFiftee
     return v.empty() ? 0.0 : m / static_cast<double>(v.size());
   };
   const double force = mean("fem", "mean_force") / mean("lattice", "mean_force");
+  const double peak = mean("fem", "peak_force") / mean("lattice", "peak_force");
   const double dissipated = mean("fem", "dissipated") / mean("lattice", "dissipated");
-  std::printf("three seeds, FEM / lattice of the seed means: mean force %.3f, dissipated energy %.3f\n", force,
-              dissipated);
+  std::printf("three seeds, FEM / lattice of the seed means: mean force %.3f, peak force %.3f, dissipated energy %.3f\n",
+              force, peak, dissipated);
   EXPECT_NEAR(force, 1.0, 0.15);
+  EXPECT_NEAR(peak, 1.0, 0.15);
   EXPECT_NEAR(dissipated, 1.0, 0.15);
-}
-
-// Known defect (docs/validation.md, "One material"): the peak pushing force of the pair. The FEM's
-// peak is the initiation at the slit tip (2.17 E h^2 at 21.6 h of travel, where the lattice's
-// crack starts at 1.52), the lattice's a burst of the running crack (1.86 at 33 h); their ratio
-// was 1.135 on an AVX-512 host and is 1.166 on an AMD EPYC (AVX2), the same code, so it sits on the
-// 15 % of the target and follows the round-off of the FEM's path. Over three seeds it is 1.33
-// (lattice 1.88 +- 0.09, FEM 2.49 +- 0.22 E h^2, docs/validation.md "The quick plan with GMRES, and
-// on three seeds"): beyond both solvers' scatter. On every seed the FEM's peak is its first
-// deletion at the slit (u = 21.6 +- 0.4 h), where the lattice breaks its first bonds earlier under
-// 0.7 E h^2; the running crack's largest force, from 10 h after the first break, is 0.86 of the
-// lattice's. Enabled once the FEM's initiation at a sharp slit matches the lattice's.
-TEST(ToughnessCli, DISABLED_CalibratedFemPeakForceIsTheLatticesWithinFifteenPercent) {
-  const CalibratedPair p = run_calibrated_pair("calibration_peak");
-  EXPECT_NEAR(p.peak, 1.0, 0.15);
 }
