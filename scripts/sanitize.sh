@@ -64,6 +64,7 @@ long_tests=(  # instrumented seconds, measured
   ToughnessCli.CalibratedFemForcesOverThreeSeedsAreTheLatticesWithinFifteenPercent # 212 s Release
   Resume.InterruptedFemRunResumesToTheUninterruptedResult  # 77 s Release
   BlowUp.FemRunStopsOnAnEnergyJumpAndANonFinitePosition    # 20 s Release
+  Cli.ThePlasticSmallCylinderOnARandomBandPassesTheSlitMouth # 8 s Release
   FemRestart.CheckpointedPlasticTearingStripContinuesWithinSolverTolerance # 5 s Release
   FemObstacleCourse.PinchedCylinderConvergesToFluegge      # 3 s Release
   FemObstacleCourse.FrontalDelaunayMeshesConvergeLikeRegularOnes # 4 s Release
@@ -81,7 +82,7 @@ if [ "${TEARLAB_SANITIZE_FULL:-0}" != "1" ]; then
 fi
 nolk='fem|petsc|render'
 # tests in other executables that run the FEM through the command line: without leak checks too
-petsc_cli='^(Resume\.InterruptedFemRun.*|BlowUp\.FemRun.*|CompareCli\.ScenarioWithBothSolvers)$'
+petsc_cli='^(Resume\.InterruptedFemRun.*|BlowUp\.FemRun.*|CompareCli\.ScenarioWithBothSolvers|Cli\.ThePlasticSmallCylinderOnARandomBand.*)$'
 status=0
 # ctest, then a search of its log: a report of a child process that writes to the test's stderr
 # and whose exit code the test does not check fails the run too
