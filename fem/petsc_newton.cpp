@@ -547,10 +547,10 @@ NewtonReport PetscNewton::solve(NonlinearProblem& p, Eigen::VectorXd& x) {
   // max(1e3 atol, 1e-6 |F_0|); not after a shortened step with |F| above it. (Measured on the
   // plastic D = 12 h cylinder: a step accepted at |F| = 4.96 from 6.21 put 0.13 E h^3 into
   // self-contact and opened the book by 0.30 E h^3.) Nor when the line search failed: PETSc 3.18's
-  // Newton line-search loop (SNESSolve_NEWTONLS) reports a failed search whose step came out
-  // shorter than stol |x| as CONVERGED_SNORM_RELATIVE and returns before counting the iteration,
-  // so the solve ends "converged" at iteration 0 with x at the predictor and |F| = |F_0|, whatever
-  // lambda the search left. (Measured on the quick plastic D = 6 h cylinder with a random band,
+  // Newton line-search loop (SNESSolve_NEWTONLS) ends CONVERGED_SNORM_RELATIVE when a search
+  // fails with its step norm below stol |x|, before counting the iteration; a search that fails to
+  // reduce does not update its norms, so the test can read an earlier solve's. The solve then ends
+  // "converged" at iteration 0 with x at the predictor and |F| = |F_0|, whatever lambda reads. (Measured on the quick plastic D = 6 h cylinder with a random band,
   // seed 3: accepted at |F| = 6.55, the slit mouth's corner node 0.11 h inside a self-contact
   // edge's range, 0.32 E h^3 in the term against 0.048 E h^3 of tool work, and the energy guard
   // stopped the run at 2.25 h of travel.)

@@ -724,9 +724,12 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   // solver.fem.band_mesh = auto: a random band for a tearing run on a generated sheet with a band
   // (each seed its own element rows, as each lattice seed its own sites), gmsh's frontal band
   // otherwise (a shell problem, a user's mesh, no band)
-  if (s.fem.band_mesh == "auto")
+  // (scenario.resolved.toml records the choice, so that a resumed run keeps it)
+  if (s.fem.band_mesh == "auto") {
     s.fem.band_mesh =
         !s.shell.enabled && s.sheet.mesh_file.empty() && s.fem.band_size < s.fem.mesh_size ? "random" : "frontal";
+    s.resolved.values["solver.fem.band_mesh"] = s.fem.band_mesh;
+  }
 
   s.output.directory = r.get_string("output.directory");
   if (s.output.directory.empty()) s.output.directory = "out/" + s.name;

@@ -172,8 +172,9 @@ TriMesh make_fem_mesh(const SheetGeometry& g, const FemMeshOptions& opt) {
     if (band) {
       const int f = gmsh::model::mesh::field::add("Box");
       // a random band's own nodes already fill it at about band_size; gmsh's size 10 % above it
-      // only fills the gaps between them (at band_size it inserts about 20 % more nodes, and the
-      // band's mean edge comes out 7 % short: docs/validation.md)
+      // only fills the gaps between them (at band_size it inserted about 12 % more nodes than
+      // gmsh's own band on the quick cylinder's sheet, 1 424 against 1 272, and the band's mean
+      // edge came out 6 % short, 1.87 against 1.99: fem_mesh.hpp)
       gmsh::model::mesh::field::setNumber(f, "VIn", opt.random_band ? kRandomBandFill * opt.band_size : opt.band_size);
       gmsh::model::mesh::field::setNumber(f, "VOut", opt.size);
       gmsh::model::mesh::field::setNumber(f, "XMin", notch ? std::max(0.0, xt - opt.band_halfwidth) : 0.0);

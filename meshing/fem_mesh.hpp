@@ -23,8 +23,9 @@
 // as points (gmsh::model::mesh::embed), so gmsh's triangulation of the band has its element rows
 // from the seed. gmsh still places the boundary nodes and the nodes outside the band; its size
 // inside the box is then 1.1 band_size, so that it fills only the gaps between the seeded nodes
-// (at band_size it adds ~20 % more nodes; with 1.1 the band's mean edge is band_size within 2 %
-// and the node count gmsh's own band's, measured on the quick cylinder's sheet).
+// (at band_size it added 12 % more nodes, 1 424 against gmsh's own band's 1 272, and the band's
+// mean edge came out 1.87 against 1.99; with 1.1 the mean edge is band_size within 2 % and the
+// node count within 2 % of gmsh's own band's, measured on the quick cylinder's sheet).
 //
 // Node order: gmsh's node order (by tag), then slit duplicates. Triangles are CCW seen from +z.
 // Edge flags / node groups: nodes on x = 0, x = L, y = -W/2, y = +W/2 and on the notch faces

@@ -11,6 +11,17 @@ namespace {
 
 double unit_double(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
+// SplitMix64's finaliser (Steele, Lea & Flood, OOPSLA 2014), applied to the seed xor a tag, so
+// that the band's stream is not the lattice's for the same sheet.seed (the lattice seeds its
+// std::mt19937_64 with the seed itself, meshing/random_lattice.hpp)
+std::uint64_t band_stream_seed(std::uint64_t seed) {
+  std::uint64_t z = seed ^ 0x62616e645f6d7368ULL;  // "band_msh"
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
 double distance_to_segment(double x, double y, const Segment2& s) {
   const double dx = s.b[0] - s.a[0], dy = s.b[1] - s.a[1];
   const double l2 = dx * dx + dy * dy;
@@ -28,6 +39,13 @@ std::vector<std::array<double, 2>> random_band_nodes(const RandomBandOptions& op
   if (!(wx > 0.0 && wy > 0.0 && std::isfinite(wx) && std::isfinite(wy)))
     throw std::invalid_argument("random_band_nodes: the band's box is empty");
   if (!(s > 0.0 && std::isfinite(s))) throw std::invalid_argument("random_band_nodes: spacing must be > 0");
+  if (!(opt.min_spacing >= 0.1 && opt.min_spacing <= 2.0))
+    throw std::invalid_argument("random_band_nodes: min_spacing must lie in [0.1, 2]");
+  if (!(opt.density > 0.0 && opt.density <= 10.0))
+    throw std::invalid_argument("random_band_nodes: density must lie in (0, 10]");
+  if (!(opt.clearance >= 0.0 && std::isfinite(opt.clearance)))
+    throw std::invalid_argument("random_band_nodes: clearance must be >= 0");
+  if (opt.max_attempts_per_node < 1) throw std::invalid_argument("random_band_nodes: max_attempts_per_node must be >= 1");
   const double d_min = opt.min_spacing * s, clear = opt.clearance * s;
   auto usable = [&](double x, double y) {
     if (!inside(x, y)) return false;
@@ -52,7 +70,7 @@ std::vector<std::array<double, 2>> random_band_nodes(const RandomBandOptions& op
   std::vector<int> grid(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny), -1);
   std::vector<std::array<double, 2>> nodes;
   nodes.reserve(target);
-  std::mt19937_64 rng(opt.seed);
+  std::mt19937_64 rng(band_stream_seed(opt.seed));
   const std::size_t max_attempts = static_cast<std::size_t>(opt.max_attempts_per_node) * std::max<std::size_t>(target, 1);
   const double d2 = d_min * d_min;
   for (std::size_t attempt = 0; nodes.size() < target; ++attempt) {

@@ -19,8 +19,12 @@
 // 256 x 256 grid of cell centres). With min_spacing = 0.7 the covered fraction is
 // pi d_min^2 rho / 4 = 0.44, below RSA's jamming limit 0.547. If N nodes cannot be placed in
 // max_attempts_per_node N candidates, std::runtime_error.
-// Random numbers: std::mt19937_64(seed), doubles from its top 53 bits (no library
-// distribution), two draws per candidate: one seed gives the same nodes on every machine.
+// Random numbers: std::mt19937_64 seeded with SplitMix64's finaliser of seed xor a fixed tag (so
+// that a sheet seed's band is not drawn from its lattice's stream: the lattice seeds the same
+// generator with the seed itself), doubles from its top 53 bits (no library distribution), two
+// draws per candidate: one seed gives the same nodes on every machine.
+// Options: min_spacing in [0.1, 2], density in (0, 10], clearance >= 0, max_attempts_per_node
+// >= 1, else std::invalid_argument.
 
 #include <array>
 #include <cstdint>

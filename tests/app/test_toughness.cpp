@@ -20,12 +20,12 @@
 //     plan's brittle cylinder (validation/plan.cpp, cylinder_D12_rinf) with both solvers through
 //     `tearlab compare`. The FEM's toughness, E_fracture / crack length, equals the lattice's within
 //     15 %, and so do the mean and peak pushing forces and the dissipated energy (the paired-run
-//     targets). Measured (docs/validation.md, "One material"): at the calibration's factor 1.55
-//     Gamma_FEM 0.206 against 0.207 E h, mean force 1.09, peak 1.13, dissipated energy 0.95;
-//     without it (solver.fem.failure_calibration = none) Gamma_FEM / Gamma_lattice = 0.46, mean
-//     force 0.57, peak 0.63, dissipated 0.46. The mean force is asserted on the seed means of
-//     three seeds of each solver (`tearlab validate --seeds 3`), the peak force is a disabled
-//     test of a known defect.
+//     targets). Measured on gmsh's frontal band (docs/validation.md, "One material"): at the
+//     calibration's factor 1.55 Gamma_FEM 0.206 against 0.207 E h, mean force 1.09, peak 1.13,
+//     dissipated energy 0.95; without it (solver.fem.failure_calibration = none) Gamma_FEM /
+//     Gamma_lattice = 0.46, mean force 0.57, peak 0.63, dissipated 0.46. On the random band of
+//     the default, factor 1.45 ("What sets the FEM's path"). The forces are asserted on the seed
+//     means of three seeds of each solver (`tearlab validate --seeds 3`).
 #include <gtest/gtest.h>
 
 #include <algorithm>

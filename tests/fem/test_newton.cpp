@@ -17,6 +17,8 @@
 
 #include "fem/petsc_newton.hpp"
 
+#include <petscsnes.h>
+
 using namespace tearlab::fem;
 
 namespace {
@@ -115,4 +117,35 @@ TEST(FemNewton, HybridHessianReachesTheMinimumWhereExactNewtonCannotDescend) {
   for (std::size_t k = 1; k + 1 < r.size(); ++k)
     if (r[k] < 1e-3 * r[0] && r[k + 1] > 1e-14 && r[k + 1] <= 10.0 * r[k] * r[k]) ++quadratic;
   EXPECT_GE(quadratic, 1) << "no quadratic step near the solution";
+}
+
+// A failed line search is no convergence. PETSc 3.18's Newton loop (SNESSolve_NEWTONLS) ends a
+// solve CONVERGED_SNORM_RELATIVE when a line search fails with its step norm below stol |x|,
+// before counting the iteration, and a search that fails to reduce does not update its norms: the
+// test reads the last step of the previous solve. Here a first solve (projected Hessian) converges
+// to the minimum with a last step far below stol |x| (stol 1e-6 here); a second solve from x0 with
+// the exact Hessian, whose Newton direction points uphill, fails its first search and SNES says
+// "converged" at iteration 0 with |F| = |F_0|. The driver must report it as not converged (the
+// caller then cuts the load step back; fem/petsc_newton.cpp, docs/fem.md).
+TEST(FemNewton, AStepNormEndAfterAFailedLineSearchIsNotConvergence) {
+  PetscOptionsSetValue(nullptr, "-fem_test_stale_snes_stol", "1e-6");
+  NewtonOptions opt;
+  opt.prefix = "fem_test_stale_";
+  opt.atol = 1e-12;
+  opt.rtol = 1e-14;
+  PetscNewton newton(false, 1, {{0}}, opt);
+  Eigen::VectorXd x0(3);
+  x0 << 0.3, 0.2, -0.25;
+  DoubleWell projected(DoubleWell::Mode::Projected);
+  Eigen::VectorXd x = x0;
+  const NewtonReport first = newton.solve(projected, x);
+  ASSERT_TRUE(first.converged) << first.reason_text;
+  DoubleWell exact(DoubleWell::Mode::Exact);
+  x = x0;
+  const NewtonReport r = newton.solve(exact, x);
+  std::printf("second solve: %s after %d iterations, |F| %.3g from %.3g\n", r.reason_text.c_str(), r.iterations,
+              r.residuals.empty() ? -1.0 : r.residuals.back(), r.residuals.empty() ? -1.0 : r.residuals.front());
+  EXPECT_EQ(r.reason, static_cast<int>(SNES_CONVERGED_SNORM_RELATIVE)) << "what SNES says: " << r.reason_text;
+  EXPECT_FALSE(r.converged) << r.reason_text;
+  PetscOptionsClearValue(nullptr, "-fem_test_stale_snes_stol");
 }

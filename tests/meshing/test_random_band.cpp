@@ -3,7 +3,7 @@
 //    material, and their number is rho A_usable (the triangular lattice's density at edge s);
 //  - one seed gives the same nodes, another seed another set;
 //  - the FEM mesh of a slit sheet with a random band is a valid mesh of the sheet (positive
-//    triangles, the sheet's area, the slit cut), its band has a mean edge within 5 % of the band
+//    triangles, the sheet's area, the slit cut: each slit node's faces on one side), its band has a mean edge within 5 % of the band
 //    size and gmsh's own band's node count within 5 %, and two seeds give two meshes.
 #include <gtest/gtest.h>
 
@@ -97,13 +97,26 @@ TEST(RandomBand, OneSeedGivesOneSetAndAnotherSeedAnother) {
   EXPECT_NE(a[0], c[0]);
 }
 
-TEST(RandomBand, BadBoxSpacingOrJammingAreErrors) {
+TEST(RandomBand, BadOptionsOrJammingAreErrors) {
   const auto inside = [](double, double) { return true; };
   auto o = box(1);
   o.x_max = o.x_min;
   EXPECT_THROW(msh::random_band_nodes(o, {}, inside), std::invalid_argument);
   o = box(1);
   o.spacing = 0;
+  EXPECT_THROW(msh::random_band_nodes(o, {}, inside), std::invalid_argument);
+  for (double bad : {0.0, -1.0, 5.0}) {
+    o = box(1);
+    o.min_spacing = bad;
+    EXPECT_THROW(msh::random_band_nodes(o, {}, inside), std::invalid_argument) << bad;
+  }
+  for (double bad : {0.0, -1.0}) {
+    o = box(1);
+    o.density = bad;
+    EXPECT_THROW(msh::random_band_nodes(o, {}, inside), std::invalid_argument) << bad;
+  }
+  o = box(1);
+  o.max_attempts_per_node = -1;
   EXPECT_THROW(msh::random_band_nodes(o, {}, inside), std::invalid_argument);
   o = box(1);
   o.min_spacing = 1.2;  // covered fraction 1.3: beyond any packing
@@ -122,11 +135,28 @@ TEST(FemMesh, ARandomBandIsAValidMeshOfTheSlitSheetWithItsOwnRowsPerSeed) {
       area += s;
     }
     EXPECT_NEAR(area, 60.0 * 30.0, 1e-9 * 1800.0);
-    // the slit is cut: its nodes (x < 15 on y = 0) come in pairs
+    // the slit is cut along its own line: every face touching a slit node lies on one side of it
+    // (the node's copy for that side), and no other node sits near the line, where a seeded node
+    // would have been taken for a slit node and cut
     int on_slit = 0;
-    for (int v = 0; v < m->num_nodes(); ++v)
-      if (std::abs(m->V(1, v)) < 1e-9 && m->V(0, v) < 15 - 1e-9) ++on_slit;
-    EXPECT_EQ(on_slit % 2, 0);
+    std::vector<int> side(static_cast<std::size_t>(m->num_nodes()), 0);
+    for (int v = 0; v < m->num_nodes(); ++v) {
+      const double x = m->V(0, v), y = m->V(1, v);
+      if (std::abs(y) < 1e-9 && x < 15 - 1e-9) {
+        ++on_slit;
+      } else if (x < 15) {
+        EXPECT_GT(std::abs(y), 0.25 * 2.0) << "node " << v << " at " << x << " " << y;
+      }
+    }
+    for (const auto& t : m->F) {
+      const double yc = (m->V(1, t[0]) + m->V(1, t[1]) + m->V(1, t[2])) / 3.0;
+      for (int v : t)
+        if (std::abs(m->V(1, v)) < 1e-9 && m->V(0, v) < 15 - 1e-9) {
+          const int s = yc > 0 ? 1 : -1;
+          EXPECT_NE(side[static_cast<std::size_t>(v)], -s) << "slit node " << v << " has faces on both sides";
+          side[static_cast<std::size_t>(v)] = s;
+        }
+    }
     EXPECT_GT(on_slit, 10);
     EXPECT_NEAR(band_mean_edge(*m), 2.0, 0.05 * 2.0);
     EXPECT_NEAR(m->num_nodes(), frontal.num_nodes(), 0.05 * frontal.num_nodes());
