@@ -192,8 +192,10 @@ TEST(Cli, ARandomBandGivesEachSheetSeedItsOwnFemMesh) {
 // The quick plan's plastic D = 6 h cylinder (sigma_y/E = gamma_s/4) on a random band, seed 3,
 // through its first 4 h, where the tool meets the slit's mouth: a Newton solve whose line search
 // failed there came back "converged" by PETSc's step-norm test at iteration 0 with |F| = 6.55, and
-// the energy guard stopped the run at 2.25 h with 0.76 E h^3 unbooked (fem/petsc_newton.cpp). The
-// step is now cut back instead: the run goes on, and its energy book closes.
+// the energy guard stopped the run at 2.25 h with 0.76 E h^3 unbooked (fem/petsc_newton.cpp; that
+// was on the band's first random stream, shared with the lattice's: its mesh is not this one). The
+// step is now cut back instead: the run goes on, and its energy book closes. The mechanism itself
+// is FemNewton.AStepNormEndAfterAFailedLineSearchIsNotConvergence.
 TEST(Cli, ThePlasticSmallCylinderOnARandomBandPassesTheSlitMouth) {
   const fs::path scratch = scratch_dir("random_band_mouth");
   const std::string sc = std::string(TEARLAB_SOURCE_DIR) + "/validation/cases/cylinder.toml";
