@@ -140,10 +140,12 @@ TriMesh make_fem_mesh(const SheetGeometry& g, const FemMeshOptions& opt) {
       tip = geo::addPoint(xt, ny, 0.0, lc);
       slit_line = geo::addLine(pt.back(), tip);
     }
+    // the band's box: the size field's, and where a random band's nodes go
+    const double band_x0 = notch ? std::max(0.0, xt - opt.band_halfwidth) : 0.0;
     std::vector<int> band_points;
     if (band && opt.random_band) {
       RandomBandOptions ro;
-      ro.x_min = notch ? std::max(0.0, xt - opt.band_halfwidth) : 0.0;
+      ro.x_min = band_x0;
       ro.x_max = L;
       ro.y_min = std::max(-0.5 * W, ny - opt.band_halfwidth);
       ro.y_max = std::min(0.5 * W, ny + opt.band_halfwidth);
@@ -177,7 +179,7 @@ TriMesh make_fem_mesh(const SheetGeometry& g, const FemMeshOptions& opt) {
       // edge came out 6 % short, 1.87 against 1.99: fem_mesh.hpp)
       gmsh::model::mesh::field::setNumber(f, "VIn", opt.random_band ? kRandomBandFill * opt.band_size : opt.band_size);
       gmsh::model::mesh::field::setNumber(f, "VOut", opt.size);
-      gmsh::model::mesh::field::setNumber(f, "XMin", notch ? std::max(0.0, xt - opt.band_halfwidth) : 0.0);
+      gmsh::model::mesh::field::setNumber(f, "XMin", band_x0);
       gmsh::model::mesh::field::setNumber(f, "XMax", L);
       gmsh::model::mesh::field::setNumber(f, "YMin", ny - opt.band_halfwidth);
       gmsh::model::mesh::field::setNumber(f, "YMax", ny + opt.band_halfwidth);

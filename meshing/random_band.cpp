@@ -1,15 +1,15 @@
 #include "meshing/random_band.hpp"
 
+#include "meshing/detail/geometry2d.hpp"
+#include "meshing/detail/rng.hpp"
+
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <stdexcept>
 #include <string>
 
 namespace tearlab::meshing {
 namespace {
-
-double unit_double(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 // SplitMix64's finaliser (Steele, Lea & Flood, OOPSLA 2014), applied to the seed xor a tag, so
 // that the band's stream is not the lattice's for the same sheet.seed (the lattice seeds its
@@ -20,14 +20,6 @@ std::uint64_t band_stream_seed(std::uint64_t seed) {
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
   return z ^ (z >> 31);
-}
-
-double distance_to_segment(double x, double y, const Segment2& s) {
-  const double dx = s.b[0] - s.a[0], dy = s.b[1] - s.a[1];
-  const double l2 = dx * dx + dy * dy;
-  double t = l2 > 0.0 ? ((x - s.a[0]) * dx + (y - s.a[1]) * dy) / l2 : 0.0;
-  t = std::clamp(t, 0.0, 1.0);
-  return std::hypot(x - (s.a[0] + t * dx), y - (s.a[1] + t * dy));
 }
 
 }  // namespace
@@ -50,7 +42,7 @@ std::vector<std::array<double, 2>> random_band_nodes(const RandomBandOptions& op
   auto usable = [&](double x, double y) {
     if (!inside(x, y)) return false;
     for (const auto& seg : boundary)
-      if (distance_to_segment(x, y, seg) < clear) return false;
+      if (detail::point_segment_distance({x, y}, {seg.a[0], seg.a[1]}, {seg.b[0], seg.b[1]}) < clear) return false;
     return true;
   };
 
@@ -70,7 +62,7 @@ std::vector<std::array<double, 2>> random_band_nodes(const RandomBandOptions& op
   std::vector<int> grid(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny), -1);
   std::vector<std::array<double, 2>> nodes;
   nodes.reserve(target);
-  std::mt19937_64 rng(band_stream_seed(opt.seed));
+  detail::Rng rng(band_stream_seed(opt.seed));
   const std::size_t max_attempts = static_cast<std::size_t>(opt.max_attempts_per_node) * std::max<std::size_t>(target, 1);
   const double d2 = d_min * d_min;
   for (std::size_t attempt = 0; nodes.size() < target; ++attempt) {
@@ -78,7 +70,7 @@ std::vector<std::array<double, 2>> random_band_nodes(const RandomBandOptions& op
       throw std::runtime_error("random_band_nodes: placed " + std::to_string(nodes.size()) + " of " +
                                std::to_string(target) + " nodes in " + std::to_string(max_attempts) +
                                " candidates (min_spacing too large)");
-    const double x = opt.x_min + unit_double(rng) * wx, y = opt.y_min + unit_double(rng) * wy;
+    const double x = opt.x_min + rng.uniform() * wx, y = opt.y_min + rng.uniform() * wy;
     if (!usable(x, y)) continue;
     const int ci = std::min(nx - 1, static_cast<int>((x - opt.x_min) / cell));
     const int cj = std::min(ny - 1, static_cast<int>((y - opt.y_min) / cell));

@@ -1,5 +1,6 @@
 #include "meshing/random_lattice.hpp"
 
+#include "meshing/detail/geometry2d.hpp"
 #include "meshing/detail/gmsh_session.hpp"
 #include "meshing/detail/hilbert.hpp"
 #include "meshing/detail/rng.hpp"
@@ -32,14 +33,7 @@ inline std::uint64_t edge_key(int a, int b) {
   return (static_cast<std::uint64_t>(lo) << 32) | hi;
 }
 
-// Distance from p to the segment [a, b].
-double point_segment_distance(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 ab = b - a;
-  const double l2 = ab.squaredNorm();
-  double t = l2 > 0.0 ? (p - a).dot(ab) / l2 : 0.0;
-  t = std::clamp(t, 0.0, 1.0);
-  return (p - (a + t * ab)).norm();
-}
+using detail::point_segment_distance;
 
 // ------------------------------------------------------------------ boundary description
 // A piece of a boundary loop: a polyline from one corner to the next corner, domain on its left.

@@ -11,27 +11,14 @@
 
 #include "meshing/fem_mesh.hpp"
 #include "meshing/mesh_jitter.hpp"
+#include "slit_sheet.hpp"
 
 namespace msh = tearlab::meshing;
 
 namespace {
 
-msh::TriMesh slit_sheet() {
-  msh::SheetGeometry g;
-  g.length = 40;
-  g.width = 20;
-  g.notch_length = 10;
-  msh::FemMeshOptions o;
-  o.size = 3;
-  o.band_size = 1.5;
-  o.band_halfwidth = 4;
-  return msh::make_fem_mesh(g, o);
-}
-
-double signed_area(const msh::TriMesh& m, const std::array<int, 3>& t) {
-  const auto a = m.V.col(t[0]), b = m.V.col(t[1]), c = m.V.col(t[2]);
-  return 0.5 * ((b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y()));
-}
+msh::TriMesh slit_sheet() { return msh::testing::slit_sheet({40, 20, 10, 3, 1.5, 4}); }
+using msh::testing::signed_area;
 
 }  // namespace
 

@@ -12,6 +12,7 @@
 
 #include "meshing/fem_mesh.hpp"
 #include "meshing/random_band.hpp"
+#include "slit_sheet.hpp"
 
 namespace msh = tearlab::meshing;
 
@@ -31,23 +32,9 @@ msh::RandomBandOptions box(std::uint64_t seed) {
 const std::vector<msh::Segment2> kSlit = {{{0.0, 0.0}, {20.0, 0.0}}, {{0.0, -10.0}, {60.0, -10.0}}};
 
 msh::TriMesh slit_sheet(bool random, std::uint64_t seed) {
-  msh::SheetGeometry g;
-  g.length = 60;
-  g.width = 30;
-  g.notch_length = 15;
-  msh::FemMeshOptions o;
-  o.size = 4;
-  o.band_size = 2;
-  o.band_halfwidth = 8;
-  o.random_band = random;
-  o.band_seed = seed;
-  return msh::make_fem_mesh(g, o);
+  return msh::testing::slit_sheet({60, 30, 15, 4, 2, 8}, random, seed);
 }
-
-double signed_area(const msh::TriMesh& m, const std::array<int, 3>& t) {
-  const auto a = m.V.col(t[0]), b = m.V.col(t[1]), c = m.V.col(t[2]);
-  return 0.5 * ((b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y()));
-}
+using msh::testing::signed_area;
 
 // mean edge of the triangles whose centroid lies in |y| < 6, x > 12 (inside the band)
 double band_mean_edge(const msh::TriMesh& m) {
