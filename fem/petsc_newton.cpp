@@ -550,10 +550,12 @@ NewtonReport PetscNewton::solve(NonlinearProblem& p, Eigen::VectorXd& x) {
   // Newton line-search loop (SNESSolve_NEWTONLS) ends CONVERGED_SNORM_RELATIVE when a search
   // fails with its step norm below stol |x|, before counting the iteration; a search that fails to
   // reduce does not update its norms, so the test can read an earlier solve's. The solve then ends
-  // "converged" at iteration 0 with x at the predictor and |F| = |F_0|, whatever lambda reads. (Measured on the quick plastic D = 6 h cylinder with a random band,
-  // seed 3: accepted at |F| = 6.55, the slit mouth's corner node 0.11 h inside a self-contact
-  // edge's range, 0.32 E h^3 in the term against 0.048 E h^3 of tool work, and the energy guard
-  // stopped the run at 2.25 h of travel.)
+  // "converged" at iteration 0 with x at the predictor and |F| = |F_0|, whatever lambda reads.
+  // (SNESConvergedDefault tests the step norm only from iteration 1, so a successful search never
+  // ends a solve at iteration 0.) (Measured on the quick plastic D = 6 h cylinder with a random
+  // band on its first stream, seed 3: accepted at |F| = 6.55, the slit mouth's corner node 0.11 h
+  // inside a self-contact edge's range, 0.32 E h^3 in the term against 0.048 E h^3 of tool work,
+  // and the energy guard stopped the run at 2.25 h of travel.)
   if (reason == SNES_CONVERGED_SNORM_RELATIVE && !rep.residuals.empty()) {
     PetscReal atol = 0, rtol = 0, stol = 0, lambda = 1;
     PetscInt maxit = 0, maxf = 0;
@@ -565,7 +567,7 @@ NewtonReport PetscNewton::solve(NonlinearProblem& p, Eigen::VectorXd& x) {
     SNESLineSearchGetReason(ls, &ls_reason);
     const double f = rep.residuals.back(), f0 = rep.residuals.front();
     const bool at_floor = f <= std::max(1e3 * static_cast<double>(atol), 1e-6 * f0);
-    if (!at_floor && (lambda < 1 || ls_reason != SNES_LINESEARCH_SUCCEEDED || its == 0)) {
+    if (!at_floor && (lambda < 1 || ls_reason != SNES_LINESEARCH_SUCCEEDED)) {
       rep.converged = false;
       rep.reason_text += fmt_residual(f, f0, lambda);
       if (ls_reason != SNES_LINESEARCH_SUCCEEDED) rep.reason_text += ", line search failed";
