@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -59,6 +60,32 @@ struct PetscNewton::Impl {
     check(PCSetType(pc, PCILU), "PCSetType");
     check(PCFactorSetMatSolverType(pc, MATSOLVERPETSC), "PCFactorSetMatSolverType");
     check(PCFactorSetLevels(pc, 1), "PCFactorSetLevels");
+  }
+  // NewtonOptions::lu_scaling through the options database, which MUMPS reads when it creates
+  // its factor (at each factorisation's symbolic phase); `scaling_entry_ours`: the entry is this
+  // class's, not the user's (process-wide, as the database is)
+  bool lu_scaled = true;
+  static inline std::set<std::string> scaling_entries_ours;
+  void set_lu_scaling(const NewtonOptions& opt) {
+    const std::string key = "-" + opt.prefix + "mat_mumps_icntl_8";
+    const bool ours = scaling_entries_ours.count(key) > 0;
+    PetscBool named = PETSC_FALSE;
+    check(PetscOptionsHasName(nullptr, nullptr, key.c_str(), &named), "PetscOptionsHasName");
+    if (named && !ours) {  // the user's entry
+      PetscInt v = 77;
+      PetscBool set = PETSC_FALSE;
+      check(PetscOptionsGetInt(nullptr, nullptr, key.c_str(), &v, &set), "PetscOptionsGetInt");
+      lu_scaled = !(set && v == 0);
+      return;
+    }
+    if (!opt.lu_scaling) {
+      check(PetscOptionsSetValue(nullptr, key.c_str(), "0"), "PetscOptionsSetValue");
+      scaling_entries_ours.insert(key);
+    } else if (ours) {
+      check(PetscOptionsClearValue(nullptr, key.c_str()), "PetscOptionsClearValue");
+      scaling_entries_ours.erase(key);
+    }
+    lu_scaled = opt.lu_scaling;
   }
   MPI_Comm comm = PETSC_COMM_SELF;
   int rank = 0, size = 1, n = 0;
@@ -431,6 +458,7 @@ PetscNewton::PetscNewton(bool distributed, int nodes, const std::vector<std::vec
   check(SNESSetObjective(m.snes, Impl::objective, &m), "SNESSetObjective");
   check(SNESSetFunction(m.snes, m.r, Impl::function, &m), "SNESSetFunction");
   check(SNESSetJacobian(m.snes, m.J, m.J, Impl::jacobian, &m), "SNESSetJacobian");
+  m.set_lu_scaling(opt);
   check(SNESSetFromOptions(m.snes), "SNESSetFromOptions");
   PetscBool named = PETSC_FALSE;
   check(PetscOptionsHasName(nullptr, opt.prefix.c_str(), "-snes_linesearch_type", &named), "PetscOptionsHasName");
@@ -488,6 +516,28 @@ LinearSolver PetscNewton::linear_solver() const {
   return impl_->iterative ? LinearSolver::IluGmres : LinearSolver::Lu;
 }
 int PetscNewton::linear_fallbacks() const { return impl_->linear_fallbacks; }
+bool PetscNewton::lu_scaled() const { return impl_->lu_scaled; }
+
+int PetscNewton::lu_control(int i) const {
+  KSP ksp = nullptr;
+  PC pc = nullptr;
+  check(SNESGetKSP(impl_->snes, &ksp), "SNESGetKSP");
+  check(KSPGetPC(ksp, &pc), "KSPGetPC");
+  PetscBool lu = PETSC_FALSE;
+  check(PetscObjectTypeCompare(reinterpret_cast<PetscObject>(pc), PCLU, &lu), "PetscObjectTypeCompare");
+  MatSolverType type = nullptr;
+  if (lu) check(PCFactorGetMatSolverType(pc, &type), "PCFactorGetMatSolverType");
+  if (!lu || type == nullptr || std::string(type) != MATSOLVERMUMPS) return -1;
+  Mat F = nullptr;
+  // before the first factorisation PCFactorGetMatrix fails: quietly here
+  check(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr), "PetscPushErrorHandler");
+  const PetscErrorCode got = PCFactorGetMatrix(pc, &F);
+  check(PetscPopErrorHandler(), "PetscPopErrorHandler");
+  if (got != 0 || F == nullptr) return -1;
+  PetscInt v = -1;
+  check(MatMumpsGetIcntl(F, i, &v), "MatMumpsGetIcntl");
+  return static_cast<int>(v);
+}
 
 int PetscNewton::rank() const { return impl_->rank; }
 int PetscNewton::size() const { return impl_->size; }

@@ -77,6 +77,14 @@ struct NewtonOptions {
   double rtol = 1e-9;
   int max_it = 40;
   LinearSolver linear = LinearSolver::Lu;
+  /// MUMPS' row and column scaling of the LU (its ICNTL(8)): true, MUMPS's own choice (PETSc's
+  /// default); false, none, through the options database entry -<prefix>mat_mumps_icntl_8 0
+  /// unless the user named that entry. The entry is process-wide, as the options database is; a
+  /// later PetscNewton with true removes it again when this class set it. Measured on the four
+  /// shell benchmarks (docs/fem.md, "MUMPS' scaling"): the same Newton iterations and results to
+  /// the printed digits, the linear solves 13-30 % faster; in tearing runs it changed the Newton
+  /// path (366 -> 384 iterations on the quick cylinder's first 15 h), so they keep it.
+  bool lu_scaling = true;
 };
 
 struct NewtonReport {
@@ -132,6 +140,11 @@ class PetscNewton {
   /// this object were redone with LU after a failed iterative linear solve.
   LinearSolver linear_solver() const;
   int linear_fallbacks() const;
+  /// Whether MUMPS scales its LU (NewtonOptions::lu_scaling, or the user's -<prefix>mat_mumps_icntl_8).
+  bool lu_scaled() const;
+  /// MUMPS' control ICNTL(i) of the current LU factor (after a solve with the LU); -1 when the
+  /// linear solver holds no MUMPS factor.
+  int lu_control(int i) const;
 
   int rank() const;
   int size() const;

@@ -21,6 +21,8 @@
 
 #include "fem/petsc_newton.hpp"
 
+#include <petscsys.h>
+
 using namespace tearlab::fem;
 
 namespace {
@@ -222,4 +224,44 @@ TEST(FemLinearSolver, BlocksThatMoveBetweenAssembliesAreAddedWhereTheyBelong) {
   EXPECT_EQ(rw.residuals, rf.residuals);
   EXPECT_EQ((x_warm - x_fresh).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_GT((x_warm - x).cwiseAbs().maxCoeff(), 1e-3);
+}
+
+// NewtonOptions::lu_scaling: false sets MUMPS' ICNTL(8) to 0 through the options database (the
+// factor reads it: MatMumpsGetIcntl after a solve), and the solve ends where the scaled LU's does;
+// a later PetscNewton with the default removes the entry again; an entry the user named is kept
+// and read (lu_scaled).
+TEST(FemLinearSolver, AnUnscaledLuSolvesAsTheScaledOneAndTheUsersEntryIsKept) {
+  SpringNet p(12);
+  NewtonOptions unscaled = options("fem_test_sc_", LinearSolver::Lu);
+  unscaled.lu_scaling = false;
+  Eigen::VectorXd x_u = p.reference(), x_s = p.reference();
+  {
+    PetscNewton a(false, p.nodes(), p.adjacency(), unscaled);
+    EXPECT_FALSE(a.lu_scaled());
+    const NewtonReport r = a.solve(p, x_u);
+    ASSERT_TRUE(r.converged) << r.reason_text;
+    EXPECT_EQ(a.lu_control(8), 0);
+  }
+  {
+    PetscNewton b(false, p.nodes(), p.adjacency(), options("fem_test_sc_", LinearSolver::Lu));
+    EXPECT_TRUE(b.lu_scaled());
+    const NewtonReport r = b.solve(p, x_s);
+    ASSERT_TRUE(r.converged) << r.reason_text;
+    EXPECT_NE(b.lu_control(8), 0);  // MUMPS' own choice again (PETSc's default 77)
+  }
+  const double moved = (x_s - p.reference()).cwiseAbs().maxCoeff();
+  EXPECT_GT(moved, 0.1);
+  EXPECT_LT((x_u - x_s).cwiseAbs().maxCoeff(), 1e-9 * moved);
+  // the user's entry wins over NewtonOptions, either way
+  ASSERT_EQ(PetscOptionsSetValue(nullptr, "-fem_test_sc_user_mat_mumps_icntl_8", "77"), 0);
+  PetscNewton c(false, p.nodes(), p.adjacency(), [&] {
+    NewtonOptions o = unscaled;
+    o.prefix = "fem_test_sc_user_";
+    return o;
+  }());
+  EXPECT_TRUE(c.lu_scaled());
+  Eigen::VectorXd x_c = p.reference();
+  ASSERT_TRUE(c.solve(p, x_c).converged);
+  EXPECT_EQ(c.lu_control(8), 77);
+  PetscOptionsClearValue(nullptr, "-fem_test_sc_user_mat_mumps_icntl_8");
 }
