@@ -61,9 +61,9 @@ struct PetscNewton::Impl {
     check(PCFactorSetMatSolverType(pc, MATSOLVERPETSC), "PCFactorSetMatSolverType");
     check(PCFactorSetLevels(pc, 1), "PCFactorSetLevels");
   }
-  // NewtonOptions::lu_scaling through the options database, which MUMPS reads when it creates
-  // its factor (at each factorisation's symbolic phase); `scaling_entry_ours`: the entry is this
-  // class's, not the user's (process-wide, as the database is)
+  // NewtonOptions::lu_scaling through the options database, which PETSc's MUMPS interface reads
+  // for the factor (set here, before SNESSetFromOptions); `scaling_entries_ours`: the entries
+  // that are this class's, not the user's (process-wide, as the database is)
   bool lu_scaled = true;
   static inline std::set<std::string> scaling_entries_ours;
   void set_lu_scaling(const NewtonOptions& opt) {

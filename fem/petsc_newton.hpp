@@ -82,7 +82,7 @@ struct NewtonOptions {
   /// unless the user named that entry. The entry is process-wide, as the options database is; a
   /// later PetscNewton with true removes it again when this class set it. Measured on the four
   /// shell benchmarks (docs/fem.md, "MUMPS' scaling"): the same Newton iterations and results to
-  /// the printed digits, the linear solves 13-30 % faster; in tearing runs it changed the Newton
+  /// the printed digits, the linear solves 13-36 % faster; in tearing runs it changed the Newton
   /// path (366 -> 384 iterations on the quick cylinder's first 15 h), so they keep it.
   bool lu_scaling = true;
 };

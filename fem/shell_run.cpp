@@ -205,7 +205,7 @@ ShellRunResult run_shell(const io::Scenario& s, const meshing::TriMesh& mesh, co
   so.newton.rtol = 1e-9;
   so.newton.linear = detail::linear_solver(s.fem.linear_solver, false);
   // MUMPS without its scaling: on Sze's four benchmarks the same iterations and results, the LU
-  // 13-30 % faster (NewtonOptions::lu_scaling; docs/fem.md)
+  // 13-36 % faster (NewtonOptions::lu_scaling; docs/fem.md)
   so.newton.lu_scaling = false;
   so.regularisation = s.fem.regularisation * E * h;
   so.min_increment = 1e-6;
