@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <vector>
 
 namespace tearlab::fem {
 
@@ -21,6 +23,26 @@ int face_failure(const ThicknessQuadrature& q, const Voigt& em, const Voigt& k, 
   *score = best;
   if (2 * failed <= static_cast<int>(q.z.size())) return 0;
   return mid_mode == 1 ? 1 : 2;
+}
+
+double failure_ratio(const ThicknessQuadrature& q, const Voigt& em, const Voigt& k, double gamma) {
+  std::vector<double> r(q.z.size());
+  for (std::size_t i = 0; i < q.z.size(); ++i) {
+    const auto [e1, e2] = principal_strains(em + q.z[i] * k);
+    r[i] = std::max(e1, 0.5 * (e1 - e2)) / gamma;
+  }
+  const std::size_t m = q.z.size() / 2;  // more than half fail <=> the (m + 1)-th largest fails
+  std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(m), r.end(), std::greater<>());
+  return r[m];
+}
+
+double max_failure_ratio(const ShellSolver& solver, const ShellModel& model, const std::vector<double>& gamma) {
+  std::vector<Voigt> em, k;
+  solver.face_fields(em, k);
+  double best = 0;
+  for (int f = 0; f < model.faces(); ++f)
+    if (model.alive(f)) best = std::max(best, failure_ratio(model.quadrature(), em[f], k[f], gamma[f]));
+  return best;
 }
 
 std::vector<double> failure_strains(const ShellModel& m, double gamma_s, bool crack_band) {

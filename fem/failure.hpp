@@ -47,6 +47,14 @@ inline constexpr double kLatticeToughnessFactor = 1.55;
 /// length at the same strain.
 inline constexpr double kLatticeToughnessFactorRandomBand = 1.45;
 
+/// The face's failure ratio: the strain ratio max(e1 / gamma, (e1 - e2)/2 / gamma) that more than
+/// half of its thickness points reach (the (n/2 + 1)-th largest of the n points' ratios), so that
+/// the face fails (face_failure != 0) exactly when it exceeds 1.
+double failure_ratio(const ThicknessQuadrature& q, const Voigt& eps_m, const Voigt& kappa, double gamma);
+
+/// The largest failure_ratio over the faces alive at the solver's committed state.
+double max_failure_ratio(const ShellSolver& solver, const ShellModel& model, const std::vector<double>& gamma);
+
 /// Failure strain of every face (see the file comment).
 std::vector<double> failure_strains(const ShellModel& m, double gamma_s, bool crack_band);
 

@@ -194,6 +194,24 @@ double ContactForm::value(const Eigen::VectorXd& x) const {
   return s;
 }
 
+void ContactForm::lookahead(const Eigen::VectorXd& x, const Eigen::VectorXd& s,
+                            std::vector<NodeModelTerm>& out) const {
+  const auto [lo, hi] = part_.range(m_.nodes());
+  for (int v = lo; v < hi; ++v) {
+    if (m_.orphan()[v]) continue;
+    const Eigen::Vector3d p = x.segment<3>(3 * v);
+    const contact::SdfEval e0 = ob_.tool.eval_at(p, ob_.position);
+    if (e0.phi < ob_.delta) continue;  // in contact at x: already in the model
+    const contact::SdfEval e1 = ob_.tool.eval_at(p + s.segment<3>(3 * v), ob_.position);
+    if (e1.phi >= ob_.delta) continue;
+    NodeModelTerm t;
+    t.node = v;
+    t.a = ob_.kappa * (e0.phi - ob_.delta) * e0.grad;
+    t.H = ob_.kappa * e0.grad * e0.grad.transpose();
+    out.push_back(t);
+  }
+}
+
 void ContactForm::add_gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const {
   const auto [lo, hi] = part_.range(m_.nodes());
   for (int v = lo; v < hi; ++v) {

@@ -118,6 +118,14 @@ struct Obstacle {
   std::vector<contact::FrictionLag> lag;  ///< per node (empty: no friction); normal_force 0 = none
 };
 
+/// A quadratic term a.d + 1/2 d^T H d in one node's displacement d, added to the Newton model of a
+/// step (ContactForm::lookahead).
+struct NodeModelTerm {
+  int node = -1;
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+};
+
 class ContactForm : public Form {
  public:
   /// psd = false: the exact penalty Hessian, with the tool's curvature term (indefinite across the
@@ -137,6 +145,14 @@ class ContactForm : public Form {
   double friction_energy(const Eigen::VectorXd& x) const;
   /// Total force of the sheet on the obstacle, sum over ALL nodes of dE/dx [force].
   Eigen::Vector3d force_on_obstacle(const Eigen::VectorXd& x) const;
+  /// Contact look-ahead (the rank's share of nodes): for every node out of contact at x
+  /// (phi >= delta) that the step s takes into it (phi(x + s) < delta), the penalty as if it
+  /// were in contact, linearised at x: E(d) = kappa/2 (delta - phi - g.d)^2, i.e.
+  /// a = kappa (phi - delta) g, H = kappa g g^T (g = grad phi at x). The Newton model at x leaves
+  /// such a node out (its penalty is zero there, with its derivatives), so the full step drives it
+  /// into the tool; adding the term gives the piecewise-quadratic model's active set
+  /// (PetscNewton's look-ahead, fem/petsc_newton.hpp). Appends to out.
+  void lookahead(const Eigen::VectorXd& x, const Eigen::VectorXd& s, std::vector<NodeModelTerm>& out) const;
 
  private:
   const ShellModel& m_;

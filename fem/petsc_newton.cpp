@@ -36,6 +36,11 @@ struct PetscNewton::Impl {
   bool line_search_named = false;  ///< the options database names one: set_line_search keeps it
   bool iterative = false;          ///< GMRES + ILU(1) set by the constructor (LinearSolver::IluGmres)
   int linear_fallbacks = 0;        ///< solves redone with LU
+  bool lookahead = false;          ///< NewtonOptions::contact_lookahead (serial runs)
+  int lookahead_max = 3;           ///< NewtonOptions::lookahead_solves
+  long lookahead_solves_all = 0, lookahead_directions_all = 0;  ///< over every solve of this object
+  Vec yall = nullptr, rhs = nullptr, ynew = nullptr;  // the look-ahead's work vectors
+  Eigen::VectorXd ye;
 
   // The two linear solvers of NewtonOptions::linear, set on the SNES's KSP.
   void set_lu() {
@@ -361,6 +366,109 @@ struct PetscNewton::Impl {
     std::size_t calls_ = 0;  // whole-node blocks added so far in this assembly
   };
 
+  // ---- contact look-ahead (NewtonOptions::contact_lookahead) ----
+  // Adds sign * the terms' H into J's free rows (the node's own block is in the pattern).
+  void add_model_terms(const std::vector<NodeModelTerm>& terms, double sign) {
+    const auto& mask = problem->constrained();
+    for (const NodeModelTerm& t : terms) {
+      PetscInt rows[3], cols[3];
+      PetscScalar vals[9];
+      for (int i = 0; i < 3; ++i) {
+        const int d = 3 * t.node + i;
+        cols[i] = d;
+        rows[i] = mask[d] ? -1 : d;
+        for (int j = 0; j < 3; ++j) vals[3 * i + j] = sign * t.H(i, j);
+      }
+      check(MatSetValues(J, 3, rows, 3, cols, vals, ADD_VALUES), "MatSetValues");
+    }
+    check(MatAssemblyBegin(J, MAT_FINAL_ASSEMBLY), "MatAssemblyBegin");
+    check(MatAssemblyEnd(J, MAT_FINAL_ASSEMBLY), "MatAssemblyEnd");
+  }
+  static bool same_nodes(const std::vector<NodeModelTerm>& a, const std::vector<NodeModelTerm>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (a[i].node != b[i].node) return false;
+    return true;
+  }
+  // The direction Y (x_new = X - lambda Y) solved again with the penalty of the nodes it takes
+  // into an obstacle, until the set of such nodes repeats (a primal active-set iteration on the
+  // piecewise-quadratic model) or lookahead_max solves were made. J Y = F becomes
+  // (J + sum H) Y = F + sum a (model m(d) = F.d + d^T J d / 2 + sum (a.d_v + d_v^T H d_v / 2),
+  // d = -Y). J is restored; Y is replaced only by a direction of descent (F.Y > 0).
+  void lookahead_direction(Vec X, Vec Y, PetscBool* changed) {
+    Vec F = nullptr;
+    check(SNESGetFunction(snes, &F, nullptr, nullptr), "SNESGetFunction");
+    KSP ksp = nullptr;
+    check(SNESGetKSP(snes, &ksp), "SNESGetKSP");
+    gather(X);
+    check(VecScatterBegin(scatter, Y, yall, INSERT_VALUES, SCATTER_FORWARD), "VecScatterBegin");
+    check(VecScatterEnd(scatter, Y, yall, INSERT_VALUES, SCATTER_FORWARD), "VecScatterEnd");
+    const auto read_all = [&](Vec all) {
+      const PetscScalar* a = nullptr;
+      check(VecGetArrayRead(all, &a), "VecGetArrayRead");
+      for (int i = 0; i < n; ++i) ye[i] = -a[i];  // the step s = -Y
+      check(VecRestoreArrayRead(all, &a), "VecRestoreArrayRead");
+    };
+    read_all(yall);
+    const auto& mask = problem->constrained();
+    std::vector<NodeModelTerm> in_model, next;
+    bool solved = false;
+    // GMRES keeps the ILU of the iteration's Jacobian: the terms change a few 3 x 3 diagonal blocks
+    // (the LU would be refactorised)
+    if (iterative) check(KSPSetReusePreconditioner(ksp, PETSC_TRUE), "KSPSetReusePreconditioner");
+    for (int round = 0; round < lookahead_max; ++round) {
+      next.clear();
+      problem->model_terms(xe, ye, next);
+      if (next.empty() || same_nodes(next, in_model)) break;  // nothing new: the set is settled
+      if (!in_model.empty()) add_model_terms(in_model, -1.0);
+      add_model_terms(next, 1.0);
+      in_model = next;
+      check(VecCopy(F, rhs), "VecCopy");
+      for (const NodeModelTerm& t : in_model)
+        for (int i = 0; i < 3; ++i) {
+          const PetscInt d = 3 * t.node + i;
+          if (!mask[d]) check(VecSetValue(rhs, d, t.a[i], ADD_VALUES), "VecSetValue");
+        }
+      check(VecAssemblyBegin(rhs), "VecAssemblyBegin");
+      check(VecAssemblyEnd(rhs), "VecAssemblyEnd");
+      check(KSPSolve(ksp, rhs, ynew), "KSPSolve");
+      ++report->lookahead_solves;
+      ++lookahead_solves_all;
+      KSPConvergedReason kr = KSP_CONVERGED_ITERATING;
+      check(KSPGetConvergedReason(ksp, &kr), "KSPGetConvergedReason");
+      if (kr < 0) {  // keep the Newton direction
+        solved = false;
+        break;
+      }
+      solved = true;
+      check(VecScatterBegin(scatter, ynew, yall, INSERT_VALUES, SCATTER_FORWARD), "VecScatterBegin");
+      check(VecScatterEnd(scatter, ynew, yall, INSERT_VALUES, SCATTER_FORWARD), "VecScatterEnd");
+      read_all(yall);
+    }
+    if (!in_model.empty()) add_model_terms(in_model, -1.0);  // J as the Jacobian callback left it
+    if (iterative) check(KSPSetReusePreconditioner(ksp, PETSC_FALSE), "KSPSetReusePreconditioner");
+    if (!solved) return;
+    PetscScalar slope = 0;
+    check(VecDot(ynew, F, &slope), "VecDot");
+    if (!(slope > 0)) return;
+    check(VecCopy(ynew, Y), "VecCopy");
+    *changed = PETSC_TRUE;
+    ++report->lookahead_directions;
+    ++lookahead_directions_all;
+  }
+  static PetscErrorCode precheck(SNESLineSearch, Vec X, Vec Y, PetscBool* changed, void* ctx) {
+    auto* self = static_cast<Impl*>(ctx);
+    *changed = PETSC_FALSE;
+    try {
+      self->lookahead_direction(X, Y, changed);
+    } catch (const std::exception& e) {
+      KSP ksp = nullptr;
+      if (SNESGetKSP(self->snes, &ksp) == 0) KSPSetReusePreconditioner(ksp, PETSC_FALSE);
+      SETERRQ(PETSC_COMM_SELF, PETSC_ERR_LIB, "%s", e.what());
+    }
+    return 0;
+  }
+
   static PetscErrorCode jacobian(SNES snes, Vec X, Mat, Mat P, void* ctx) {
     auto* self = static_cast<Impl*>(ctx);
     const double t0 = now_s();
@@ -435,6 +543,14 @@ PetscNewton::PetscNewton(bool distributed, int nodes, const std::vector<std::vec
   check(VecDuplicate(m.x, &m.r), "VecDuplicate");
   check(VecScatterCreateToAll(m.x, &m.scatter, &m.xall), "VecScatterCreateToAll");
   m.create_matrix();
+  m.lookahead = opt.contact_lookahead && m.size == 1;
+  m.lookahead_max = std::max(1, opt.lookahead_solves);
+  if (m.lookahead) {
+    check(VecDuplicate(m.xall, &m.yall), "VecDuplicate");
+    check(VecDuplicate(m.r, &m.rhs), "VecDuplicate");
+    check(VecDuplicate(m.x, &m.ynew), "VecDuplicate");
+    m.ye = Eigen::VectorXd::Zero(m.n);
+  }
   m.xe = Eigen::VectorXd::Zero(m.n);
   m.ge = Eigen::VectorXd::Zero(m.n);
   m.all_idx.resize(static_cast<std::size_t>(m.n));
@@ -481,6 +597,9 @@ PetscNewton::~PetscNewton() {
   SNESDestroy(&m.snes);
   MatDestroy(&m.J);
   VecScatterDestroy(&m.scatter);
+  VecDestroy(&m.yall);
+  VecDestroy(&m.rhs);
+  VecDestroy(&m.ynew);
   VecDestroy(&m.xall);
   VecDestroy(&m.r);
   VecDestroy(&m.x);
@@ -516,6 +635,9 @@ LinearSolver PetscNewton::linear_solver() const {
   return impl_->iterative ? LinearSolver::IluGmres : LinearSolver::Lu;
 }
 int PetscNewton::linear_fallbacks() const { return impl_->linear_fallbacks; }
+bool PetscNewton::contact_lookahead() const { return impl_->lookahead; }
+long PetscNewton::lookahead_directions() const { return impl_->lookahead_directions_all; }
+long PetscNewton::lookahead_solves() const { return impl_->lookahead_solves_all; }
 bool PetscNewton::lu_scaled() const { return impl_->lu_scaled; }
 
 int PetscNewton::lu_control(int i) const {
@@ -559,6 +681,12 @@ NewtonReport PetscNewton::solve(NonlinearProblem& p, Eigen::VectorXd& x) {
   std::vector<PetscReal> hist(static_cast<std::size_t>(m.n > 0 ? 256 : 1));
   check(SNESSetConvergenceHistory(m.snes, hist.data(), nullptr, static_cast<PetscInt>(hist.size()), PETSC_TRUE),
         "SNESSetConvergenceHistory");
+  if (m.lookahead) {
+    // set before every solve: set_line_search changes the line search's type
+    SNESLineSearch ls = nullptr;
+    check(SNESGetLineSearch(m.snes, &ls), "SNESGetLineSearch");
+    check(SNESLineSearchSetPreCheck(ls, Impl::precheck, &m), "SNESLineSearchSetPreCheck");
+  }
   PetscErrorCode ierr = SNESSolve(m.snes, nullptr, m.x);
   SNESConvergedReason reason = SNES_CONVERGED_ITERATING;
   SNESGetConvergedReason(m.snes, &reason);

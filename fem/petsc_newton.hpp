@@ -55,6 +55,11 @@ class NonlinearProblem {
   /// Called (on every rank, with the same values) before each Hessian is assembled: a problem may
   /// change how it forms the next Hessian (e.g. projected or exact); the default does nothing.
   virtual void before_hessian(const NewtonProgress&) {}
+  /// Contact look-ahead (NewtonOptions::contact_lookahead): the rank's share of the terms to add
+  /// to the Newton model at x for the step s (the full Newton step, x + s its end), e.g. the
+  /// penalty of nodes that s takes into an obstacle (ContactForm::lookahead). The default adds none.
+  virtual void model_terms(const Eigen::VectorXd& /*x*/, const Eigen::VectorXd& /*s*/,
+                           std::vector<NodeModelTerm>& /*out*/) const {}
 };
 
 /// The linear solver of each Newton iteration.
@@ -85,6 +90,18 @@ struct NewtonOptions {
   /// the printed digits, the linear solves 13-36 % faster; in tearing runs it changed the Newton
   /// path (366 -> 384 iterations on the quick cylinder's first 15 h), so they keep it.
   bool lu_scaling = true;
+  /// Contact look-ahead before each line search (serial runs): when the full Newton step takes
+  /// nodes out of contact into an obstacle, the model's active set is wrong there (their penalty
+  /// and its derivatives are zero at the iterate, so nothing in the model resists them, and the
+  /// line search then cuts the step to where the potential stops rising: measured, the full step
+  /// put nodes ~1.4 h deep into the cylinder). The direction is then solved again with those
+  /// nodes' penalty added, linearised at the iterate (NonlinearProblem::model_terms), and the
+  /// set updated from the new direction (a primal active-set iteration on the piecewise-quadratic
+  /// model), at most lookahead_solves extra linear solves, the last direction taken if it is one of
+  /// descent. The function and the Jacobian stay exact: only the direction changes, so the
+  /// converged state is the same. docs/fem.md, "The contact look-ahead".
+  bool contact_lookahead = false;
+  int lookahead_solves = 3;
 };
 
 struct NewtonReport {
@@ -96,6 +113,9 @@ struct NewtonReport {
   /// LinearSolver::IluGmres: the Newton iterations of a try whose linear solve failed, before the
   /// solve was redone with LU (not counted in `iterations`, which are the LU solve's); 0 otherwise
   int lu_fallback_iterations = 0;
+  /// NewtonOptions::contact_lookahead: the extra linear solves it made, and the Newton iterations
+  /// whose direction it changed
+  int lookahead_solves = 0, lookahead_directions = 0;
   std::vector<double> residuals;  ///< |F| per Newton iteration, from the initial one
   double assembly_s = 0, solve_s = 0, total_s = 0;
 };
@@ -139,6 +159,11 @@ class PetscNewton {
   /// The linear solver in use (LinearSolver::Lu on several ranks), and how many Newton solves of
   /// this object were redone with LU after a failed iterative linear solve.
   LinearSolver linear_solver() const;
+  /// NewtonOptions::contact_lookahead in use (serial runs), the Newton directions it replaced and
+  /// the extra linear solves it made, over every solve of this object.
+  bool contact_lookahead() const;
+  long lookahead_directions() const;
+  long lookahead_solves() const;
   int linear_fallbacks() const;
   /// Whether MUMPS scales its LU (NewtonOptions::lu_scaling, or the user's -<prefix>mat_mumps_icntl_8).
   bool lu_scaled() const;

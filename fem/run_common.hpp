@@ -59,9 +59,13 @@ inline LinearSolver linear_solver(const std::string& key, bool dynamic) {
 /// The log line of a run's end: the linear solver used and the Newton solves redone with the LU.
 inline std::string linear_solver_summary(const PetscNewton& n) {
   const std::string lu = n.lu_scaled() ? "LU (MUMPS)" : "LU (MUMPS, unscaled)";
-  if (n.linear_solver() != LinearSolver::IluGmres) return "linear solver: " + lu;
+  const std::string look = n.contact_lookahead() ? "; contact look-ahead: " + std::to_string(n.lookahead_directions()) +
+                                                       " Newton direction(s) replaced, " +
+                                                       std::to_string(n.lookahead_solves()) + " extra linear solve(s)"
+                                                 : "";
+  if (n.linear_solver() != LinearSolver::IluGmres) return "linear solver: " + lu + look;
   return "linear solver: GMRES + ILU(1); " + std::to_string(n.linear_fallbacks()) +
-         " Newton solve(s) redone with the " + lu + " after a failed linear solve";
+         " Newton solve(s) redone with the " + lu + " after a failed linear solve" + look;
 }
 
 /// The mesh as a ShellMesh, with the stress-free out-of-plane imperfection of the lattice:

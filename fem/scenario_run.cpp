@@ -32,6 +32,8 @@ using detail::u_time;
 /// after_deletion = continue: the increment after a step that deleted elements, relative to the last
 /// one (the release is fastest right after the deletion).
 constexpr double kIncrementAfterDeletion = 0.5;
+/// solver.fem.step_near_failure applies while the largest failure ratio is at least this.
+constexpr double kNearFailureRatio = 0.8;
 
 }  // namespace
 
@@ -118,6 +120,7 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
   so.newton.atol = 1e-9 * Eh * h;
   so.newton.rtol = 1e-9;
   so.newton.linear = detail::linear_solver(s.fem.linear_solver, s.fem.dynamic);
+  so.newton.contact_lookahead = s.fem.contact_lookahead;
   so.regularisation = s.fem.regularisation * Eh;
   so.min_increment = s.fem.min_step;
   so.dynamic = s.fem.dynamic;
@@ -331,6 +334,11 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
     // load stepping after easy steps)
     if (dr.deleted > 0 && carry)
       inc = std::max(s.fem.min_step, kIncrementAfterDeletion * inc);
+    // steps near failure: a face is deleted between steps, strained past its limit by what the
+    // step added, so the crack's toughness depends on the step it runs in (docs/fem.md)
+    if (s.fem.step_near_failure < s.fem.step &&
+        (dr.deleted > 0 || max_failure_ratio(solver, model, gamma) >= kNearFailureRatio))
+      inc = std::max(s.fem.min_step, std::min(inc, s.fem.step_near_failure));
     if (dr.relaxed_only > 0)
       log.warn(fmt::format("fem: at tool travel {:.4g} {}: {} re-solve(s) after deletion ended on the spring-relaxed "
                            "state, not a static equilibrium",

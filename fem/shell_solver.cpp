@@ -31,6 +31,10 @@ class ShellSolver::Problem : public NonlinearProblem {
   void hessian(const Eigen::VectorXd& x, HessianSink& s) const override {
     for (const auto& f : forms) f->add_hessian(x, s);
   }
+  void model_terms(const Eigen::VectorXd& x, const Eigen::VectorXd& s,
+                   std::vector<NodeModelTerm>& out) const override {
+    for (const ContactForm* c : contacts) c->lookahead(x, s, out);
+  }
   /// Hybrid mode (hybrid_wants_exact): projected element Hessians far from the solution, exact
   /// ones near it (quadratic convergence to the stable equilibrium, where the exact Hessian is
   /// positive definite).

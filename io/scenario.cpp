@@ -189,6 +189,7 @@ std::vector<KeyDef> make_keys() {
       E("solver.fem.bending", "auto", {"auto", "shared_gradient", "midedge_average", "quadratic_patch"}, "bending discretisation of the rotation-free triangle: auto: shared_gradient for shell problems ([shell]), midedge_average for tearing runs (half the assembly time on a small tearing run, within a few % on their Frontal-Delaunay meshes); midedge_average: mid-edge normals averaged across each edge (passes the patch test; exact on point-symmetric patches only); quadratic_patch: curvature of the quadratic interpolant over the face and its three neighbours (exact for quadratic surfaces on any patch, fails the patch test: wrong limits on alternating and criss-cross grids); shared_gradient: mid-side gradients of a least-squares quadratic per edge, shared by its two faces (both properties; a 12-node stencil); docs/fem.md"),
       E("solver.fem.quadrature", "simpson", {"simpson", "gauss", "midpoint"}, "rule through the thickness (simpson: odd layers, exact elastic bending and fully plastic moment when layers - 1 is a multiple of 4)"),
       Pos("solver.fem.step", 0.5, Dim::Length, "tool travel per load step: halved on divergence, regrown by 1.5 after easy steps up to this value"),
+      Pos("solver.fem.step_near_failure", 0.16, Dim::Length, "tearing runs: the largest load step while some face is near failure (its failure ratio, the strain ratio that more than half of its thickness points reach, at least 0.8) or the step deleted faces. The FEM's toughness depends on the step in which the crack runs (a face is deleted between steps, strained past its limit by up to a step's increment): on the quick brittle cylinder Gamma = 0.166, 0.208, 0.199, 0.185 E h at steps 0.5, 0.25, 0.16, 0.1 h, and the lattice calibration (solver.fem.failure_calibration) holds at 0.16 h (docs/fem.md, \"Steps near failure\"). At least solver.fem.step: no cap"),
       Pos("solver.fem.min_step", 1e-4, Dim::Length, "smallest tool-travel increment before the run gives up"),
       NonNeg("solver.fem.regularisation", 1e-6, Dim::Ratio, "nodal spring to the last converged positions, in units of E h (keeps detached fragments non-singular; its work is booked as dissipation)"),
       E("solver.fem.failure_regularisation", "crack_band", {"crack_band", "none"}, "element-size regularisation of the failure strain: crack_band: gamma_s sqrt(h / l_e) (equal fracture energy per crack length at any element size l_e); none: gamma_s"),
@@ -198,6 +199,7 @@ std::vector<KeyDef> make_keys() {
       I("solver.fem.deletions_per_pass", 8, 1, 100000, "most-strained failing elements deleted per pass"),
       Pos("solver.fem.contact_scale", 10, Dim::Ratio, "FEM penalty stiffness per node = contact_scale x tool.stiffness (or substrate.stiffness) x E h x (mean nodal area / h^2): nodes stand for larger areas than lattice sites and the implicit solve takes stiffer contact"),
       B("solver.fem.self_contact", true, "repulsion of range h between the shell's nodes and between a node and an edge (terms that hold energy at rest excluded; the nodes of one face included), the lattice's self-avoidance: stiffness solver.lattice.repulsion_stiffness x E h x solver.fem.contact_scale x (mean nodal area / h^2). Keeps faces from being crushed onto a line and layers from passing through each other (fem/self_contact.hpp); tearing runs only"),
+      B("solver.fem.contact_lookahead", true, "contact look-ahead of each Newton iteration of a tearing run (serial runs): where the full Newton step takes nodes out of contact into the tool or the substrate, the direction is solved again with their penalty added, linearised at the iterate (a primal active-set iteration, at most 3 extra linear solves), and replaces the Newton direction if it is one of descent. The function and Jacobian stay exact, so the converged state is the same; the line search cuts fewer steps (fem/petsc_newton.hpp; docs/fem.md)"),
       B("solver.fem.dynamic", true, "inertia (solver.fem.integrator, with solver.fem.damping) instead of quasi-static steps, for the bursts of tearing; tearing runs only (shell problems are quasi-static)"),
       E("solver.fem.integrator", "backward_euler", {"newmark", "backward_euler"}, "dynamic: backward_euler: L-stable, its numerical dissipation booked from its exact energy identity (W_numerical); newmark: trapezoidal rule, no numerical dissipation, its book open by the rule's quadrature error (energy is gained in the bursts of tearing)"),
       NonNeg("solver.fem.damping", 0.01, Dim::Ratio, "dynamic: mass-proportional damping rate c, in units of c/h (force -c m v on every node; its work is booked as damping); the lattice's default"),
@@ -649,6 +651,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.fem.quadrature = r.get_string("solver.fem.quadrature");
   s.fem.bending = r.get_string("solver.fem.bending");
   s.fem.step = r.get_double("solver.fem.step");
+  s.fem.step_near_failure = r.get_double("solver.fem.step_near_failure");
   s.fem.min_step = r.get_double("solver.fem.min_step");
   s.fem.regularisation = r.get_double("solver.fem.regularisation");
   s.fem.failure_regularisation = r.get_string("solver.fem.failure_regularisation");
@@ -658,6 +661,7 @@ Scenario parse_scenario(const std::string& text, const std::string& file,
   s.fem.deletions_per_pass = r.get_int("solver.fem.deletions_per_pass");
   s.fem.dynamic = r.get_bool("solver.fem.dynamic");
   s.fem.self_contact = r.get_bool("solver.fem.self_contact");
+  s.fem.contact_lookahead = r.get_bool("solver.fem.contact_lookahead");
   s.fem.damping = r.get_double("solver.fem.damping");
   s.fem.integrator = r.get_string("solver.fem.integrator");
   s.fem.after_deletion = r.get_string("solver.fem.after_deletion");

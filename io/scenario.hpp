@@ -103,11 +103,13 @@ struct FemSolverParams {
   std::string quadrature = "simpson", failure_regularisation = "crack_band";
   std::string bending = "auto";  ///< auto | shared_gradient | midedge_average | quadratic_patch
   double step = 0.5, min_step = 1e-4, regularisation = 1e-6, contact_scale = 10;
+  double step_near_failure = 0.16;  // the largest load step while a face is near failure (fem/scenario_run.cpp)
   double failure_strain_scale = 1;  ///< factor on the failure strain after the crack band rule
   std::string failure_calibration = "lattice";  ///< lattice | none (fem/failure.hpp)
   std::int64_t max_deletion_passes = 30, deletions_per_pass = 8;
   bool dynamic = true;
   bool self_contact = true;                    // repulsion of range h between nodes (fem/self_contact.hpp)
+  bool contact_lookahead = true;               // Newton direction with the nodes it takes into a tool (fem/petsc_newton.hpp)
   double damping = 0.01;                       // [c/h], dynamic only
   std::string integrator = "backward_euler";   // newmark | backward_euler
   std::string after_deletion = "continue";     // resolve | continue

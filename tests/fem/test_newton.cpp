@@ -149,3 +149,138 @@ TEST(FemNewton, AStepNormEndAfterAFailedLineSearchIsNotConvergence) {
   EXPECT_FALSE(r.converged) << r.reason_text;
   PetscOptionsClearValue(nullptr, "-fem_test_stale_snes_stol");
 }
+
+// The contact look-ahead (NewtonOptions::contact_lookahead, fem/petsc_newton.hpp). Problem: n nodes
+// on a line, each held at height z = 1 by a soft spring k_s (its x and y by stiff ones), pushed
+// down by a force f, above a floor z = 0 carried by the penalty kappa/2 (-z)^2 for z < 0 (a
+// ContactForm on a plane: phi = z, delta = 0); neighbours coupled by springs k_c in z. Every node
+// starts out of contact and the full Newton step takes each to 1 - f/k_s < 0, deep into the floor;
+// the potential is piecewise quadratic, so the model with the right active set is exact. Without the
+// look-ahead, bt cuts the step where the potential stops falling and Newton needs several iterations
+// to find the set; with it, the first direction already holds the floor's penalty (model_terms as
+// ContactForm::lookahead forms it), so the solve ends after one full step. Both must reach the
+// same state: only the direction changes, never F or J.
+namespace {
+
+class ChainOnAFloor : public NonlinearProblem {
+ public:
+  explicit ChainOnAFloor(int n) : n_(n), mask_(static_cast<std::size_t>(3 * n), 0) {}
+  int dofs() const override { return 3 * n_; }
+  const std::vector<char>& constrained() const override { return mask_; }
+  double energy(const Eigen::VectorXd& x) const override {
+    double e = 0;
+    for (int v = 0; v < n_; ++v) {
+      const double z = x[3 * v + 2];
+      e += 0.5 * kxy * (x[3 * v] * x[3 * v] + x[3 * v + 1] * x[3 * v + 1]) + 0.5 * ks * (z - 1) * (z - 1) + f * z;
+      if (z < 0) e += 0.5 * kappa * z * z;
+      if (v + 1 < n_) e += 0.5 * kc * std::pow(x[3 * v + 5] - z, 2);
+    }
+    return e;
+  }
+  void gradient(const Eigen::VectorXd& x, Eigen::VectorXd& g) const override {
+    for (int v = 0; v < n_; ++v) {
+      const double z = x[3 * v + 2];
+      g[3 * v] += kxy * x[3 * v];
+      g[3 * v + 1] += kxy * x[3 * v + 1];
+      g[3 * v + 2] += ks * (z - 1) + f + (z < 0 ? kappa * z : 0.0);
+      if (v + 1 < n_) {
+        const double d = x[3 * v + 5] - z;
+        g[3 * v + 2] -= kc * d;
+        g[3 * v + 5] += kc * d;
+      }
+    }
+  }
+  void hessian(const Eigen::VectorXd& x, HessianSink& s) const override {
+    for (int v = 0; v < n_; ++v) {
+      Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+      H(0, 0) = H(1, 1) = kxy;
+      H(2, 2) = ks + (x[3 * v + 2] < 0 ? kappa : 0.0);
+      const int d[3] = {3 * v, 3 * v + 1, 3 * v + 2};
+      s.add(d, 3, H.data());
+      if (v + 1 < n_) {
+        const int dz[2] = {3 * v + 2, 3 * v + 5};
+        const double Hc[4] = {kc, -kc, -kc, kc};
+        s.add(dz, 2, Hc);
+      }
+    }
+  }
+  void model_terms(const Eigen::VectorXd& x, const Eigen::VectorXd& step,
+                   std::vector<NodeModelTerm>& out) const override {
+    if (!lookahead_terms) return;
+    for (int v = 0; v < n_; ++v) {
+      const double z = x[3 * v + 2];
+      if (z < 0 || z + step[3 * v + 2] >= 0) continue;  // in contact already, or staying out
+      NodeModelTerm t;
+      t.node = v;
+      t.a = kappa * z * Eigen::Vector3d::UnitZ();  // kappa (phi - delta) grad phi
+      t.H(2, 2) = kappa;                           // kappa grad phi grad phi^T
+      out.push_back(t);
+    }
+  }
+  bool lookahead_terms = true;
+  double kxy = 1.0, ks = 0.01, kc = 0.05, kappa = 1e3, f = 0.1;
+
+ private:
+  int n_;
+  std::vector<char> mask_;
+};
+
+std::vector<std::vector<int>> chain_adjacency(int n) {
+  std::vector<std::vector<int>> adj(static_cast<std::size_t>(n));
+  for (int v = 0; v < n; ++v) {
+    if (v > 0) adj[v].push_back(v - 1);
+    adj[v].push_back(v);
+    if (v + 1 < n) adj[v].push_back(v + 1);
+  }
+  return adj;
+}
+
+}  // namespace
+
+TEST(FemNewton, ContactLookAheadFindsTheActiveSetInTheDirectionAndReachesTheSameState) {
+  const int n = 8;
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(3 * n);
+  for (int v = 0; v < n; ++v) x0[3 * v + 2] = 1.0 + 0.05 * v;  // heights 1 .. 1.35: all out of contact
+  NewtonReport r[2];
+  Eigen::VectorXd x[2];
+  for (int on = 0; on < 2; ++on) {
+    for (const LinearSolver ls : {LinearSolver::Lu, LinearSolver::IluGmres}) {
+      NewtonOptions opt;
+      opt.prefix = "fem_test_lookahead_";
+      opt.atol = 1e-12;
+      opt.rtol = 1e-14;
+      opt.linear = ls;
+      opt.contact_lookahead = on == 1;
+      PetscNewton newton(false, n, chain_adjacency(n), opt);
+      EXPECT_EQ(newton.contact_lookahead(), on == 1);
+      ChainOnAFloor p(n);
+      Eigen::VectorXd xi = x0;
+      const NewtonReport ri = newton.solve(p, xi);
+      ASSERT_TRUE(ri.converged) << "look-ahead " << on << ": " << ri.reason_text;
+      std::printf("look-ahead %d, %s: %d iterations, %d directions replaced, %d extra linear solves\n", on,
+                  ls == LinearSolver::Lu ? "LU" : "GMRES + ILU", ri.iterations, ri.lookahead_directions,
+                  ri.lookahead_solves);
+      if (ls == LinearSolver::IluGmres) {  // the LU's state; GMRES' relative 1e-6 may leave one more iteration
+        for (int i = 0; i < 3 * n; ++i) EXPECT_NEAR(xi[i], x[on][i], 1e-9) << "DOF " << i;
+        EXPECT_LE(ri.iterations, r[on].iterations + 1);
+        EXPECT_EQ(ri.lookahead_directions > 0, r[on].lookahead_directions > 0);
+      } else {
+        r[on] = ri;
+        x[on] = xi;
+      }
+    }
+  }
+  // the same equilibrium: every node on the floor, pressed in by f - k_s (1 - z) ~ kappa |z|
+  for (int i = 0; i < 3 * n; ++i) EXPECT_NEAR(x[1][i], x[0][i], 1e-10) << "DOF " << i;
+  for (int v = 0; v < n; ++v) {
+    EXPECT_LT(x[1][3 * v + 2], 0.0) << "node " << v;
+    EXPECT_GT(x[1][3 * v + 2], -1e-3) << "node " << v;
+  }
+  // without: bt and several iterations; with: the first full step is the solution (the model with
+  // the floor in it is exact), and F = 0 at the next iterate ends the solve
+  EXPECT_EQ(r[0].lookahead_directions, 0);
+  EXPECT_GE(r[0].iterations, 3);
+  EXPECT_GE(r[1].lookahead_directions, 1);
+  EXPECT_LE(r[1].iterations, 2);
+  EXPECT_LT(r[1].iterations, r[0].iterations);
+}
