@@ -1,48 +1,38 @@
 #include "fem/failure.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <vector>
 
 namespace tearlab::fem {
 
-int face_failure(const ThicknessQuadrature& q, const Voigt& em, const Voigt& k, double gamma, double* score) {
+int face_failure(const ThicknessQuadrature& q, const Voigt& em, const Voigt& k, double gamma, double* score,
+                 double* ratio) {
+  const std::size_t n = q.z.size(), mid = n / 2;
+  std::array<double, 128> small{};  // the points' ratios (solver.fem.layers <= 99)
+  std::vector<double> large(n > small.size() ? n : 0);
+  double* r = n > small.size() ? large.data() : small.data();
   int failed = 0, mid_mode = 0;
   double best = 0;
-  const std::size_t mid = q.z.size() / 2;
-  for (std::size_t i = 0; i < q.z.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     const auto [e1, e2] = principal_strains(em + q.z[i] * k);
     const double rt = e1 / gamma, rs = 0.5 * (e1 - e2) / gamma;
-    best = std::max({best, rt, rs});
-    if (rt > 1 || rs > 1) {
+    r[i] = std::max(rt, rs);
+    best = std::max(best, r[i]);
+    if (r[i] > 1) {
       ++failed;
       if (i == mid) mid_mode = rt > 1 ? 1 : 2;
     }
   }
   *score = best;
-  if (2 * failed <= static_cast<int>(q.z.size())) return 0;
-  return mid_mode == 1 ? 1 : 2;
-}
-
-double failure_ratio(const ThicknessQuadrature& q, const Voigt& em, const Voigt& k, double gamma) {
-  std::vector<double> r(q.z.size());
-  for (std::size_t i = 0; i < q.z.size(); ++i) {
-    const auto [e1, e2] = principal_strains(em + q.z[i] * k);
-    r[i] = std::max(e1, 0.5 * (e1 - e2)) / gamma;
+  if (ratio != nullptr) {  // more than half fail <=> the (mid + 1)-th largest fails
+    std::nth_element(r, r + mid, r + n, std::greater<>());
+    *ratio = r[mid];
   }
-  const std::size_t m = q.z.size() / 2;  // more than half fail <=> the (m + 1)-th largest fails
-  std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(m), r.end(), std::greater<>());
-  return r[m];
-}
-
-double max_failure_ratio(const ShellSolver& solver, const ShellModel& model, const std::vector<double>& gamma) {
-  std::vector<Voigt> em, k;
-  solver.face_fields(em, k);
-  double best = 0;
-  for (int f = 0; f < model.faces(); ++f)
-    if (model.alive(f)) best = std::max(best, failure_ratio(model.quadrature(), em[f], k[f], gamma[f]));
-  return best;
+  if (2 * failed <= static_cast<int>(n)) return 0;
+  return mid_mode == 1 ? 1 : 2;
 }
 
 std::vector<double> failure_strains(const ShellModel& m, double gamma_s, bool crack_band) {
@@ -63,8 +53,9 @@ DeletionReport delete_failed_faces(ShellSolver& solver, ShellModel& model, const
     std::vector<int> mode(static_cast<std::size_t>(model.faces()), 0);
     for (int f = 0; f < model.faces(); ++f) {
       if (!model.alive(f)) continue;
-      double score = 0;
-      mode[f] = face_failure(model.quadrature(), em[f], k[f], gamma[f], &score);
+      double score = 0, ratio = 0;
+      mode[f] = face_failure(model.quadrature(), em[f], k[f], gamma[f], &score, pass == 0 ? &ratio : nullptr);
+      if (pass == 0) rep.max_ratio = std::max(rep.max_ratio, ratio);
       if (mode[f] != 0) failing.push_back({-score, f});
     }
     if (failing.empty()) break;

@@ -33,8 +33,11 @@
 namespace tearlab::fem {
 
 /// 0 intact, 1 tension, 2 shear; `score` = the largest strain ratio (e1 / gamma, (e1-e2)/2 / gamma)
-/// over the thickness points.
-int face_failure(const ThicknessQuadrature& q, const Voigt& eps_m, const Voigt& kappa, double gamma, double* score);
+/// over the thickness points; `ratio` (if given) = the face's failure ratio, the strain ratio that
+/// more than half of its thickness points reach (the (n/2 + 1)-th largest of the n points'), so that
+/// the face fails exactly when it exceeds 1.
+int face_failure(const ThicknessQuadrature& q, const Voigt& eps_m, const Voigt& kappa, double gamma, double* score,
+                 double* ratio = nullptr);
 
 /// The factor on gamma_s that gives the FEM the lattice's brittle toughness (see the file comment),
 /// on gmsh's Frontal-Delaunay band (solver.fem.band_mesh = frontal).
@@ -47,19 +50,13 @@ inline constexpr double kLatticeToughnessFactor = 1.55;
 /// length at the same strain.
 inline constexpr double kLatticeToughnessFactorRandomBand = 1.45;
 
-/// The face's failure ratio: the strain ratio max(e1 / gamma, (e1 - e2)/2 / gamma) that more than
-/// half of its thickness points reach (the (n/2 + 1)-th largest of the n points' ratios), so that
-/// the face fails (face_failure != 0) exactly when it exceeds 1.
-double failure_ratio(const ThicknessQuadrature& q, const Voigt& eps_m, const Voigt& kappa, double gamma);
-
-/// The largest failure_ratio over the faces alive at the solver's committed state.
-double max_failure_ratio(const ShellSolver& solver, const ShellModel& model, const std::vector<double>& gamma);
-
 /// Failure strain of every face (see the file comment).
 std::vector<double> failure_strains(const ShellModel& m, double gamma_s, bool crack_band);
 
 struct DeletionReport {
   int deleted = 0, passes = 0, newton_iterations = 0, relaxed_only = 0;
+  /// the largest failure ratio (face_failure) over the faces alive before the first pass
+  double max_ratio = 0;
   bool converged = true;
   std::string message;
 };

@@ -37,7 +37,7 @@ struct PetscNewton::Impl {
   bool iterative = false;          ///< GMRES + ILU(1) set by the constructor (LinearSolver::IluGmres)
   int linear_fallbacks = 0;        ///< solves redone with LU
   bool lookahead = false;          ///< NewtonOptions::contact_lookahead (serial runs)
-  int lookahead_max = 3;           ///< NewtonOptions::lookahead_solves
+  int lookahead_max = 3;           ///< NewtonOptions::lookahead_max_solves
   long lookahead_solves_all = 0, lookahead_directions_all = 0;  ///< over every solve of this object
   Vec yall = nullptr, rhs = nullptr, ynew = nullptr;  // the look-ahead's work vectors
   Eigen::VectorXd ye;
@@ -544,7 +544,7 @@ PetscNewton::PetscNewton(bool distributed, int nodes, const std::vector<std::vec
   check(VecScatterCreateToAll(m.x, &m.scatter, &m.xall), "VecScatterCreateToAll");
   m.create_matrix();
   m.lookahead = opt.contact_lookahead && m.size == 1;
-  m.lookahead_max = std::max(1, opt.lookahead_solves);
+  m.lookahead_max = std::max(1, opt.lookahead_max_solves);
   if (m.lookahead) {
     check(VecDuplicate(m.xall, &m.yall), "VecDuplicate");
     check(VecDuplicate(m.r, &m.rhs), "VecDuplicate");

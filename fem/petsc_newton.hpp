@@ -97,11 +97,11 @@ struct NewtonOptions {
   /// put nodes ~1.4 h deep into the cylinder). The direction is then solved again with those
   /// nodes' penalty added, linearised at the iterate (NonlinearProblem::model_terms), and the
   /// set updated from the new direction (a primal active-set iteration on the piecewise-quadratic
-  /// model), at most lookahead_solves extra linear solves, the last direction taken if it is one of
+  /// model), at most lookahead_max_solves extra linear solves, the last direction taken if it is one of
   /// descent. The function and the Jacobian stay exact: only the direction changes, so the
   /// converged state is the same. docs/fem.md, "The contact look-ahead".
   bool contact_lookahead = false;
-  int lookahead_solves = 3;
+  int lookahead_max_solves = 3;
 };
 
 struct NewtonReport {

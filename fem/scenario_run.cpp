@@ -336,8 +336,7 @@ FemRunResult run_fem(const io::Scenario& s, const meshing::TriMesh& mesh, const 
       inc = std::max(s.fem.min_step, kIncrementAfterDeletion * inc);
     // steps near failure: a face is deleted between steps, strained past its limit by what the
     // step added, so the crack's toughness depends on the step it runs in (docs/fem.md)
-    if (s.fem.step_near_failure < s.fem.step &&
-        (dr.deleted > 0 || max_failure_ratio(solver, model, gamma) >= kNearFailureRatio))
+    if (s.fem.step_near_failure < s.fem.step && (dr.deleted > 0 || dr.max_ratio >= kNearFailureRatio))
       inc = std::max(s.fem.min_step, std::min(inc, s.fem.step_near_failure));
     if (dr.relaxed_only > 0)
       log.warn(fmt::format("fem: at tool travel {:.4g} {}: {} re-solve(s) after deletion ended on the spring-relaxed "

@@ -18,10 +18,15 @@ TEST(FemDeletion, FailureRuleNeedsMostOfTheThicknessAndNamesTheMode) {
   const ThicknessQuadrature q = thickness_quadrature(ThicknessRule::Simpson, 5, 1.0);
   double score = 0;
   // pure bending with outer fibre strain 1.5 gamma: only the outer 2 of 5 points fail -> intact
-  EXPECT_EQ(face_failure(q, Voigt::Zero(), Voigt(3 * 0.1, 0, 0), 0.1, &score), 0);
+  // The failure ratio (the third largest of the five points' ratios): at z = -h/2 .. h/2 the
+  // fibres' ratios are 0.75 (shear of the compressed fibre: (0 + 0.15)/2 / 0.1), 0.375, 0, 0.75, 1.5
+  double ratio = 0;
+  EXPECT_EQ(face_failure(q, Voigt::Zero(), Voigt(3 * 0.1, 0, 0), 0.1, &score, &ratio), 0);
   EXPECT_NEAR(score, 1.5, 1e-12);
-  // uniaxial tension above gamma everywhere -> tension
-  EXPECT_EQ(face_failure(q, Voigt(0.11, -0.03, 0), Voigt::Zero(), 0.1, &score), 1);
+  EXPECT_NEAR(ratio, 0.75, 1e-12);
+  // uniaxial tension above gamma everywhere -> tension, every point at e1 / gamma = 1.1
+  EXPECT_EQ(face_failure(q, Voigt(0.11, -0.03, 0), Voigt::Zero(), 0.1, &score, &ratio), 1);
+  EXPECT_NEAR(ratio, 1.1, 1e-12);
   // pure shear 2 E12 = 0.25: e1 = 0.125 > 0.1 -> tension first (e1 > gamma before (e1-e2)/2 > gamma)
   EXPECT_EQ(face_failure(q, Voigt(0, 0, 0.25), Voigt::Zero(), 0.1, &score), 1);
   // compression and shear: e1 small, (e1 - e2)/2 large -> shear

@@ -206,7 +206,6 @@ class ChainOnAFloor : public NonlinearProblem {
   }
   void model_terms(const Eigen::VectorXd& x, const Eigen::VectorXd& step,
                    std::vector<NodeModelTerm>& out) const override {
-    if (!lookahead_terms) return;
     for (int v = 0; v < n_; ++v) {
       const double z = x[3 * v + 2];
       if (z < 0 || z + step[3 * v + 2] >= 0) continue;  // in contact already, or staying out
@@ -217,7 +216,6 @@ class ChainOnAFloor : public NonlinearProblem {
       out.push_back(t);
     }
   }
-  bool lookahead_terms = true;
   double kxy = 1.0, ks = 0.01, kc = 0.05, kappa = 1e3, f = 0.1;
 
  private:
